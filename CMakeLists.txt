@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(lumina VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LUMINA_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(embree 3.13 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Debian's OpenImageIO config lists /usr/include/opencv4 among its interface include
+# directories even when OpenCV is not installed; CMake then refuses to configure.
+# Keep only the include directories that exist on this machine.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(oiio_dirs OpenImageIO::OpenImageIO ${prop})
+  if(oiio_dirs)
+    set(kept "")
+    foreach(dir IN LISTS oiio_dirs)
+      if(EXISTS "${dir}" OR dir MATCHES "^\\$<")
+        list(APPEND kept "${dir}")
+      endif()
+    endforeach()
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${kept}")
+  endif()
+endforeach()
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_library(lumina_core STATIC
+  src/util/error.cpp
+  src/util/progress.cpp
+  src/util/stats.cpp
+  src/math/transform.cpp
+  src/scene/scene.cpp
+  src/scene/scene_json.cpp
+  src/scene/obj_mesh.cpp
+  src/scene/bare_obj.cpp
+  src/scene/load_scene.cpp
+  src/accel/embree_accel.cpp
+  src/render/features.cpp
+  src/render/renderer.cpp
+  src/output/film.cpp
+  src/output/image_writer.cpp
+)
+target_include_directories(lumina_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lumina_core PUBLIC
+  embree TBB::tbb OpenImageIO::OpenImageIO tinyobjloader::tinyobjloader
+  nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(lumina
+  src/app/main.cpp
+  src/app/cmd_render.cpp
+  src/app/cmd_info.cpp
+  src/app/common.cpp
+)
+target_link_libraries(lumina PRIVATE lumina_core CLI11::CLI11)
+
+if(LUMINA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,196 @@
+#include "accel/embree_accel.h"
+
+#include <cmath>
+
+#include "util/error.h"
+
+namespace lumina {
+
+namespace {
+
+void recordDeviceError(void* userPtr, RTCError code, const char* message) {
+  auto* error = static_cast<std::string*>(userPtr);
+  if (error->empty()) error->assign(message ? message : "unknown Embree error");
+}
+
+// Ray/sphere in double: the ray data and centre are floats, so every product below is
+// exact or nearly so; the stable quadratic root avoids cancellation when b^2 >> ac.
+// Returns the nearest root in [tnear, tfar], or NaN.
+double sphereHitT(const Sphere& s, const Vec3d& o, const Vec3d& d, double tnear, double tfar) {
+  const Vec3d oc = o - Vec3d(s.center);
+  const double a = dot(d, d);
+  const double b = dot(oc, d);
+  // r^2 - |oc - (b/a) d|^2 is the discriminant over a, computed without subtracting two
+  // large nearly equal terms (Ray Tracing Gems, ch. 7).
+  const Vec3d perp = oc - d * (b / a);
+  const double r = double(s.radius);
+  const double disc = a * (r * r - dot(perp, perp));
+  if (disc < 0) return NAN;
+  const double c = dot(oc, oc) - r * r;
+  const double q = -b - std::copysign(std::sqrt(disc), b);
+  double t0 = q / a, t1 = (q != 0) ? c / q : t0;
+  if (t0 > t1) std::swap(t0, t1);
+  if (t0 >= tnear && t0 <= tfar) return t0;
+  if (t1 >= tnear && t1 <= tfar) return t1;
+  return NAN;
+}
+
+void sphereBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Sphere& s = scene->spheres[args->primID];
+  RTCBounds* b = args->bounds_o;
+  b->lower_x = s.center.x - s.radius;
+  b->lower_y = s.center.y - s.radius;
+  b->lower_z = s.center.z - s.radius;
+  b->upper_x = s.center.x + s.radius;
+  b->upper_y = s.center.y + s.radius;
+  b->upper_z = s.center.z + s.radius;
+}
+
+void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Sphere& s = scene->spheres[args->primID];
+  RTCRayHitN* rayhit = args->rayhit;
+  RTCRayN* ray = RTCRayHitN_RayN(rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(rayhit, args->N);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const Vec3d o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
+    const Vec3d d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
+    const double t = sphereHitT(s, o, d, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i));
+    if (std::isnan(t)) continue;
+    const Vec3d ng = o + d * t - Vec3d(s.center);
+    RTCRayN_tfar(ray, args->N, i) = float(t);
+    RTCHitN_Ng_x(hit, args->N, i) = float(ng.x);
+    RTCHitN_Ng_y(hit, args->N, i) = float(ng.y);
+    RTCHitN_Ng_z(hit, args->N, i) = float(ng.z);
+    RTCHitN_u(hit, args->N, i) = 0.f;
+    RTCHitN_v(hit, args->N, i) = 0.f;
+    RTCHitN_primID(hit, args->N, i) = args->primID;
+    RTCHitN_geomID(hit, args->N, i) = args->geomID;
+    RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
+  }
+}
+
+void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Sphere& s = scene->spheres[args->primID];
+  RTCRayN* ray = args->ray;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const Vec3d o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
+    const Vec3d d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
+    if (!std::isnan(sphereHitT(s, o, d, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i))))
+      RTCRayN_tfar(ray, args->N, i) = -INFINITY;  // Embree's "occluded" mark
+  }
+}
+
+RTCRay toRtc(const Ray& r) {
+  RTCRay out;
+  out.org_x = r.org.x;
+  out.org_y = r.org.y;
+  out.org_z = r.org.z;
+  out.dir_x = r.dir.x;
+  out.dir_y = r.dir.y;
+  out.dir_z = r.dir.z;
+  out.tnear = r.tnear;
+  out.tfar = r.tfar;
+  out.time = 0.f;
+  out.mask = UINT32_MAX;
+  out.id = 0;
+  out.flags = 0;
+  return out;
+}
+
+}  // namespace
+
+EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scene_(scene) {
+  device_ = rtcNewDevice(nullptr);
+  if (!device_) throw std::runtime_error("Embree: cannot create device");
+  rtcSetDeviceErrorFunction(device_, recordDeviceError, &deviceError_);
+  rtcScene_ = rtcNewScene(device_);
+  rtcSetSceneFlags(rtcScene_, options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  const RTCBuildQuality quality = options.quality == AccelOptions::Quality::Low    ? RTC_BUILD_QUALITY_LOW
+                                  : options.quality == AccelOptions::Quality::High ? RTC_BUILD_QUALITY_HIGH
+                                                                                   : RTC_BUILD_QUALITY_MEDIUM;
+  rtcSetSceneBuildQuality(rtcScene_, quality);
+
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree reads vertices with 16-byte loads, so the buffer must extend 4 bytes past
+    // the last vertex; loaders leave spare capacity, and only meshes without it are copied.
+    const Vec3f* vertices = mesh.positions.data();
+    if (mesh.positions.capacity() == mesh.positions.size()) {
+      paddedVertices_.emplace_back();
+      paddedVertices_.back().reserve(mesh.positions.size() + 1);
+      paddedVertices_.back().assign(mesh.positions.begin(), mesh.positions.end());
+      vertices = paddedVertices_.back().data();
+    }
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices, 0, sizeof(Vec3f),
+                               mesh.positions.size());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(), 0,
+                               3 * sizeof(uint32_t), mesh.triangleCount());
+    rtcSetGeometryBuildQuality(geom, quality);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(rtcScene_, geom, unsigned(m));
+    rtcReleaseGeometry(geom);
+  }
+  sphereGeomId_ = uint32_t(scene.meshes.size());
+  if (!scene.spheres.empty()) {
+    RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geom, unsigned(scene.spheres.size()));
+    rtcSetGeometryUserData(geom, const_cast<Scene*>(&scene));
+    rtcSetGeometryBoundsFunction(geom, sphereBounds, nullptr);
+    rtcSetGeometryIntersectFunction(geom, sphereIntersect);
+    rtcSetGeometryOccludedFunction(geom, sphereOccluded);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(rtcScene_, geom, sphereGeomId_);
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(rtcScene_);
+  if (!deviceError_.empty()) throw std::runtime_error("Embree: " + deviceError_);
+}
+
+EmbreeAccel::~EmbreeAccel() {
+  if (rtcScene_) rtcReleaseScene(rtcScene_);
+  if (device_) rtcReleaseDevice(device_);
+}
+
+bool EmbreeAccel::intersect(const Ray& ray, Hit& hit) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray = toRtc(ray);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(rtcScene_, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit.t = rh.ray.tfar;
+  hit.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+  hit.u = rh.hit.u;
+  hit.v = rh.hit.v;
+  hit.geomId = rh.hit.geomID;
+  hit.primId = rh.hit.primID;
+  return true;
+}
+
+bool EmbreeAccel::occluded(const Ray& ray) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay r = toRtc(ray);
+  rtcOccluded1(rtcScene_, &context, &r);
+  return r.tfar < 0.f;
+}
+
+void EmbreeAccel::intersect(const Ray* rays, Hit* hits, size_t n) const {
+  for (size_t i = 0; i < n; ++i)
+    if (!intersect(rays[i], hits[i])) hits[i] = Hit{};
+}
+
+void EmbreeAccel::occluded(const Ray* rays, bool* blocked, size_t n) const {
+  for (size_t i = 0; i < n; ++i) blocked[i] = occluded(rays[i]);
+}
+
+}  // namespace lumina

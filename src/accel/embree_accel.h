@@ -1,0 +1,38 @@
+#pragma once
+// Scene -> Embree 3 BVH. Triangle meshes share the scene's vertex and index buffers;
+// spheres are one user geometry (analytic, double-precision hit, reports hits from inside
+// as refraction needs).
+#include <embree3/rtcore.h>
+
+#include <string>
+#include <vector>
+
+#include "accel/intersector.h"
+#include "scene/scene.h"
+
+namespace lumina {
+
+class EmbreeAccel {
+ public:
+  EmbreeAccel(const Scene& scene, const AccelOptions& options = {});
+  ~EmbreeAccel();
+  EmbreeAccel(const EmbreeAccel&) = delete;
+  EmbreeAccel& operator=(const EmbreeAccel&) = delete;
+
+  bool intersect(const Ray& ray, Hit& hit) const;
+  bool occluded(const Ray& ray) const;
+  void intersect(const Ray* rays, Hit* hits, size_t n) const;
+  void occluded(const Ray* rays, bool* blocked, size_t n) const;
+
+  uint32_t sphereGeomId() const { return sphereGeomId_; }
+
+ private:
+  const Scene& scene_;
+  RTCDevice device_ = nullptr;
+  RTCScene rtcScene_ = nullptr;
+  uint32_t sphereGeomId_;
+  std::vector<std::vector<Vec3f>> paddedVertices_;  // only for meshes lacking SIMD padding
+  std::string deviceError_;
+};
+
+}  // namespace lumina

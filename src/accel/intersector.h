@@ -1,0 +1,40 @@
+#pragma once
+// The one interface between the integrator and whatever finds ray/primitive hits.
+//
+// An intersector is any type with these members (the integrator is a template over it,
+// so the hot loop makes no virtual calls):
+//
+//   bool intersect(const Ray& ray, Hit& hit) const;   // closest hit with t in [tnear, tfar]
+//   bool occluded(const Ray& ray) const;              // any hit with t in [tnear, tfar]
+//   void intersect(const Ray* rays, Hit* hits, size_t n) const;   // batches of independent
+//   void occluded(const Ray* rays, bool* blocked, size_t n) const; // rays, same results
+//
+// Hits name primitives the same way for every intersector, so shading never needs to
+// know which one found them: geomId < scene.meshes.size() is a mesh and primId its
+// triangle (u, v the barycentric weights of its 2nd and 3rd vertex); geomId ==
+// scene.meshes.size() (kSphereGeom) is the sphere scene.spheres[primId].
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "math/ray.h"
+
+namespace lumina {
+
+struct Hit {
+  float t = INFINITY;
+  Vec3f ng;  // geometric normal, not normalized, either orientation (shading derives its own)
+  float u = 0.f, v = 0.f;
+  uint32_t geomId = UINT32_MAX;
+  uint32_t primId = UINT32_MAX;
+};
+
+enum class IntersectorKind { Embree, Reference };
+
+struct AccelOptions {
+  enum class Quality { Low, Medium, High };
+  Quality quality = Quality::Medium;
+  bool robust = false;  // RTC_SCENE_FLAG_ROBUST: watertight traversal, slightly slower
+};
+
+}  // namespace lumina

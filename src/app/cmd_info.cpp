@@ -1,0 +1,44 @@
+#include <cstdio>
+
+#include "app/commands.h"
+#include "render/features.h"
+#include "scene/load_scene.h"
+
+namespace lumina {
+
+namespace {
+struct InfoArgs {
+  std::string scene;
+  std::string aovs;
+};
+}  // namespace
+
+AovSet parseAovList(const std::string& list);
+
+Command addInfoCommand(CLI::App& app) {
+  auto args = std::make_shared<InfoArgs>();
+  CLI::App* cmd = app.add_subcommand("info", "Print a scene's statistics and which renderer stages it needs");
+  cmd->add_option("scene", args->scene, "Scene file (.json) or bare .obj")->required();
+  cmd->add_option("--aov", args->aovs, "AOVs that would be requested (depth,normal,albedo,object)");
+  return [args]() {
+    Warnings warnings;
+    const Scene scene = loadScene(args->scene, warnings);
+    for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
+    const Features f = analyzeFeatures(scene, parseAovList(args->aovs));
+    const Bounds3f b = scene.bounds();
+    std::printf("scene               %s%s\n", args->scene.c_str(), scene.autoFramed ? " (bare OBJ, auto-framed)" : "");
+    std::printf("triangles           %zu in %zu meshes (%zu zero-area skipped)\n", scene.triangleCount(),
+                scene.meshes.size(), scene.stats.skippedDegenerateTriangles);
+    std::printf("spheres             %zu\n", scene.spheres.size());
+    std::printf("materials           %zu\n", scene.materials.size());
+    std::printf("lights              %zu\n", scene.lights.size());
+    std::printf("bounds              [%g %g %g] - [%g %g %g]\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+    std::printf("image               %dx%d, %d spp, max depth %d\n", scene.camera.width, scene.camera.height,
+                scene.render.spp, scene.render.maxDepth);
+    std::printf("stages:\n");
+    for (const std::string& line : f.describe(scene)) std::printf("  %s\n", line.c_str());
+    return 0;
+  };
+}
+
+}  // namespace lumina

@@ -1,0 +1,185 @@
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "app/commands.h"
+#include "output/image_writer.h"
+#include "render/renderer.h"
+#include "scene/bare_obj.h"
+#include "scene/load_scene.h"
+#include "scene/scene_json.h"
+#include "util/error.h"
+#include "util/progress.h"
+#include "util/stats.h"
+
+namespace lumina {
+
+AovSet parseAovList(const std::string& list);
+
+namespace {
+
+struct RenderArgs {
+  std::string scene;
+  std::string output = "out.exr";
+  std::string preview;
+  std::string statsJson;
+  std::string aovs;
+  int width = 0, height = 0, spp = 0, maxDepth = -1, threads = 0, tileSize = 0;
+  bool fullFloat = false, quiet = false;
+};
+
+void applyOverrides(const RenderArgs& a, Scene& scene) {
+  if (a.width > 0 || a.height > 0) {
+    validateResolution(a.width > 0 ? a.width : scene.camera.width, a.height > 0 ? a.height : scene.camera.height,
+                       "--width/--height");
+    if (a.width > 0) scene.camera.width = a.width;
+    if (a.height > 0) scene.camera.height = a.height;
+    // An auto-framed camera must be re-framed for the new aspect ratio.
+    if (scene.autoFramed) {
+      frameBounds(scene.bounds(), scene.camera);
+      scene.lights = defaultLightRig(scene.camera);
+    }
+  }
+  if (a.spp > 0) scene.render.spp = a.spp;
+  if (a.maxDepth >= 0) scene.render.maxDepth = std::min(a.maxDepth, SceneLimits::kMaxDepth);
+}
+
+std::string millions(uint64_t n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3fM", double(n) / 1e6);
+  return buf;
+}
+
+struct Summary {
+  double loadSeconds, writeSeconds;
+  int threads;
+};
+
+nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summary& s) {
+  const double mrays = r.renderSeconds > 0 ? double(r.rays.total()) / r.renderSeconds / 1e6 : 0.0;
+  return {{"triangles", scene.triangleCount()},
+          {"spheres", scene.spheres.size()},
+          {"lights", scene.lights.size()},
+          {"width", scene.camera.width},
+          {"height", scene.camera.height},
+          {"spp", scene.render.spp},
+          {"threads", s.threads},
+          {"tiles", r.tiles},
+          {"load_seconds", s.loadSeconds},
+          {"build_seconds", r.buildSeconds},
+          {"render_seconds", r.renderSeconds},
+          {"write_seconds", s.writeSeconds},
+          {"rays",
+           {{"primary", r.rays[RayKind::Primary]},
+            {"shadow", r.rays[RayKind::Shadow]},
+            {"reflection", r.rays[RayKind::Reflection]},
+            {"refraction", r.rays[RayKind::Refraction]},
+            {"total", r.rays.total()}}},
+          {"mrays_per_second", mrays},
+          {"peak_rss_bytes", peakRssBytes()},
+          {"stages",
+           {{"shadow", r.features.shadows()},
+            {"reflection", r.features.reflection},
+            {"refraction", r.features.refraction},
+            {"aov", r.features.aovs.any()}}}};
+}
+
+void printSummary(const nlohmann::json& j, const std::vector<std::string>& written) {
+  const auto& rays = j["rays"];
+  std::printf("geometry     %llu triangles, %llu spheres, %llu lights\n", j["triangles"].get<unsigned long long>(),
+              j["spheres"].get<unsigned long long>(), j["lights"].get<unsigned long long>());
+  std::printf("load         %.3f s\n", j["load_seconds"].get<double>());
+  std::printf("BVH build    %.3f s\n", j["build_seconds"].get<double>());
+  std::printf("render       %.3f s  (%dx%d, %d spp, %llu tiles, %d threads)\n", j["render_seconds"].get<double>(),
+              j["width"].get<int>(), j["height"].get<int>(), j["spp"].get<int>(),
+              j["tiles"].get<unsigned long long>(), j["threads"].get<int>());
+  std::printf("rays         primary %s  shadow %s  reflection %s  refraction %s  total %s\n",
+              millions(rays["primary"]).c_str(), millions(rays["shadow"]).c_str(),
+              millions(rays["reflection"]).c_str(), millions(rays["refraction"]).c_str(),
+              millions(rays["total"]).c_str());
+  std::printf("speed        %.2f Mrays/s\n", j["mrays_per_second"].get<double>());
+  std::printf("peak memory  %.1f MB\n", double(j["peak_rss_bytes"].get<uint64_t>()) / 1e6);
+  for (const std::string& w : written) std::printf("wrote        %s\n", w.c_str());
+}
+
+void writeTextAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw InputError(path, "cannot write file");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(path, "cannot write file");
+  }
+}
+
+}  // namespace
+
+Command addRenderCommand(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand("render", "Render a scene (.json) or a bare .obj to an image");
+  cmd->add_option("scene", a->scene, "Scene file (.json) or bare .obj")->required();
+  cmd->add_option("-o,--output", a->output,
+                  "Output image: .exr (linear half-float RGBA, A = coverage), .png/.jpg (sRGB 8-bit preview)")
+      ->capture_default_str();
+  cmd->add_option("--preview", a->preview, "Also write an sRGB PNG preview to this path");
+  cmd->add_flag("--float", a->fullFloat, "Write EXR colour channels as 32-bit float instead of half");
+  cmd->add_option("--width", a->width, "Image width (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
+  cmd->add_option("--height", a->height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
+  cmd->add_option("--spp", a->spp, "Samples per pixel, stratified jitter (overrides the scene)")
+      ->check(CLI::Range(1, SceneLimits::kMaxSpp));
+  cmd->add_option("--max-depth", a->maxDepth, "Maximum reflection/refraction depth (overrides the scene; capped at 64)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 4096))->capture_default_str();
+  cmd->add_option("--tile-size", a->tileSize, "Tile edge in pixels (overrides the scene; default 32)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--aov", a->aovs, "Extra EXR channels, comma-separated: depth (Z), normal (N.X/N.Y/N.Z), "
+                                    "albedo (albedo.R/G/B), object (object id), all");
+  cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
+  cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
+  return [a]() {
+    const AovSet aovs = parseAovList(a->aovs);
+    const ImageFormat format = formatForPath(a->output);
+    if (aovs.any() && format != ImageFormat::Exr) throw InputError(a->output, "AOVs need an .exr output");
+    checkWritable(a->output);
+    if (!a->preview.empty()) {
+      if (formatForPath(a->preview) == ImageFormat::Exr) throw InputError(a->preview, "--preview must be .png or .jpg");
+      checkWritable(a->preview);
+    }
+
+    Stopwatch loadClock;
+    Warnings warnings;
+    Scene scene = loadScene(a->scene, warnings);
+    for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
+    applyOverrides(*a, scene);
+    const double loadSeconds = loadClock.seconds();
+
+    RenderOptions options;
+    options.threads = a->threads;
+    options.tileSize = a->tileSize;
+    options.aovs = aovs;
+    options.progress = !a->quiet && ProgressBar::stderrIsTerminal();
+    const RenderResult result = render(scene, options);
+
+    Stopwatch writeClock;
+    WriteOptions wo;
+    wo.fullFloat = a->fullFloat;
+    std::vector<std::string> written;
+    writeImage(result.film, a->output, wo);
+    written.push_back(a->output);
+    if (!a->preview.empty()) {
+      writeImage(result.film, a->preview, wo);
+      written.push_back(a->preview);
+    }
+    const Summary s{loadSeconds, writeClock.seconds(),
+                    a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency())};
+    const nlohmann::json j = statsJson(scene, result, s);
+    if (!a->statsJson.empty()) writeTextAtomically(a->statsJson, j.dump(2) + "\n");
+    if (!a->quiet) printSummary(j, written);
+    return 0;
+  };
+}
+
+}  // namespace lumina

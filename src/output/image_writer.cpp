@@ -1,0 +1,151 @@
+#include "output/image_writer.h"
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "util/error.h"
+
+namespace lumina {
+
+namespace fs = std::filesystem;
+using OIIO::ImageOutput;
+using OIIO::ImageSpec;
+using OIIO::TypeDesc;
+
+ImageFormat formatForPath(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".exr") return ImageFormat::Exr;
+  if (ext == ".png") return ImageFormat::Png;
+  if (ext == ".jpg" || ext == ".jpeg") return ImageFormat::Jpeg;
+  throw InputError(path, "unknown output format \"" + ext + "\" (use .exr, .png or .jpg)");
+}
+
+void checkWritable(const std::string& path) {
+  formatForPath(path);
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path, "output path is a folder");
+  fs::path parent = fs::path(path).parent_path();
+  if (parent.empty()) parent = ".";
+  if (!fs::is_directory(parent, ec)) throw InputError(path, "output folder " + parent.string() + " does not exist");
+  if (access(parent.c_str(), W_OK) != 0) throw InputError(path, "output folder " + parent.string() + " is not writable");
+}
+
+float linearToSrgb(float linear) {
+  const float c = std::clamp(std::isfinite(linear) ? linear : 0.f, 0.f, 1.f);
+  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.f / 2.4f) - 0.055f;
+}
+
+namespace {
+
+struct Channels {
+  std::vector<std::string> names;
+  std::vector<TypeDesc> formats;
+  void add(const char* name, TypeDesc t) {
+    names.emplace_back(name);
+    formats.push_back(t);
+  }
+};
+
+Channels exrChannels(const AovSet& aovs, bool fullFloat) {
+  const TypeDesc colour = fullFloat ? TypeDesc::FLOAT : TypeDesc::HALF;
+  Channels c;
+  for (const char* n : {"R", "G", "B", "A"}) c.add(n, colour);
+  // Depth and ids need more than half's 11 bits of precision.
+  if (aovs.depth) c.add("Z", TypeDesc::FLOAT);
+  if (aovs.normal)
+    for (const char* n : {"N.X", "N.Y", "N.Z"}) c.add(n, colour);
+  if (aovs.albedo)
+    for (const char* n : {"albedo.R", "albedo.G", "albedo.B"}) c.add(n, colour);
+  if (aovs.object) c.add("object", TypeDesc::FLOAT);
+  return c;
+}
+
+std::vector<float> interleaveExr(const Film& film, size_t nchannels) {
+  const size_t n = size_t(film.width()) * size_t(film.height());
+  std::vector<float> px(n * nchannels);
+  const AovSet& a = film.aovs();
+  for (size_t i = 0; i < n; ++i) {
+    float* o = &px[i * nchannels];
+    *o++ = film.color[i].x;
+    *o++ = film.color[i].y;
+    *o++ = film.color[i].z;
+    *o++ = film.alpha[i];
+    if (a.depth) *o++ = film.depth[i];
+    if (a.normal) {
+      *o++ = film.normal[i].x;
+      *o++ = film.normal[i].y;
+      *o++ = film.normal[i].z;
+    }
+    if (a.albedo) {
+      *o++ = film.albedo[i].x;
+      *o++ = film.albedo[i].y;
+      *o++ = film.albedo[i].z;
+    }
+    if (a.object) *o++ = film.objectId[i];
+  }
+  return px;
+}
+
+std::vector<uint8_t> previewPixels(const Film& film) {
+  const size_t n = size_t(film.width()) * size_t(film.height());
+  std::vector<uint8_t> px(n * 3);
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) px[3 * i + c] = uint8_t(std::lround(255.f * linearToSrgb(film.color[i][c])));
+  return px;
+}
+
+std::string temporaryPathFor(const std::string& path) {
+  const fs::path p(path);
+  std::random_device rd;
+  const std::string name = "." + p.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
+                           std::to_string(rd() & 0xffffff) + p.extension().string();
+  return (p.parent_path() / name).string();
+}
+
+}  // namespace
+
+void writeImage(const Film& film, const std::string& path, const WriteOptions& options) {
+  const ImageFormat format = formatForPath(path);
+  const std::string tmp = temporaryPathFor(path);
+  auto out = ImageOutput::create(path);  // format chosen from the final name's extension
+  if (!out) throw InputError(path, "cannot create image writer: " + OIIO::geterror());
+  bool ok = false;
+  if (format == ImageFormat::Exr) {
+    const Channels ch = exrChannels(film.aovs(), options.fullFloat);
+    ImageSpec spec(film.width(), film.height(), int(ch.names.size()), TypeDesc::HALF);
+    spec.channelnames = ch.names;
+    spec.channelformats = ch.formats;
+    spec.alpha_channel = 3;
+    spec.z_channel = film.aovs().depth ? 4 : -1;
+    spec.attribute("compression", "zip");
+    spec.attribute("Software", "Lumina");
+    const std::vector<float> px = interleaveExr(film, ch.names.size());
+    ok = out->open(tmp, spec) && out->write_image(TypeDesc::FLOAT, px.data());
+  } else {
+    ImageSpec spec(film.width(), film.height(), 3, TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    if (format == ImageFormat::Jpeg) spec.attribute("CompressionQuality", 95);
+    const std::vector<uint8_t> px = previewPixels(film);
+    ok = out->open(tmp, spec) && out->write_image(TypeDesc::UINT8, px.data());
+  }
+  ok = out->close() && ok;
+  std::string error = ok ? "" : out->geterror();
+  out.reset();
+  std::error_code ec;
+  if (ok) {
+    fs::rename(tmp, path, ec);
+    if (ec) error = "cannot move finished image into place: " + ec.message();
+  }
+  if (!ok || ec) {
+    fs::remove(tmp, ec);
+    throw InputError(path, "cannot write image: " + (error.empty() ? std::string("unknown error") : error));
+  }
+}
+
+}  // namespace lumina

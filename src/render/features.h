@@ -1,0 +1,25 @@
+#pragma once
+// Only what a scene needs: which stages of the renderer this scene can use at all.
+#include <string>
+#include <vector>
+
+#include "output/film.h"
+#include "scene/scene.h"
+
+namespace lumina {
+
+struct Features {
+  bool reflection = false;   // some material has reflect > 0 and max_depth > 0
+  bool refraction = false;   // some material has transmit > 0 and max_depth > 0
+  std::vector<uint8_t> lightActive;  // per light: non-zero radiance and something to light
+  size_t activeLights = 0;
+  AovSet aovs;
+
+  bool shadows() const { return activeLights > 0; }
+  // Lines for `lumina info`: stage, on/off and why.
+  std::vector<std::string> describe(const Scene& scene) const;
+};
+
+Features analyzeFeatures(const Scene& scene, const AovSet& aovs);
+
+}  // namespace lumina

@@ -1,0 +1,25 @@
+#pragma once
+#include <cstdint>
+
+#include "math/ray.h"
+
+namespace lumina {
+
+// Rays traced, by kind. Each tile keeps its own and they are summed at the end, so the
+// hot loop never touches a shared counter.
+struct RayCounts {
+  uint64_t byKind[size_t(RayKind::Count)] = {};
+  void add(RayKind k) { ++byKind[size_t(k)]; }
+  uint64_t operator[](RayKind k) const { return byKind[size_t(k)]; }
+  uint64_t total() const {
+    uint64_t t = 0;
+    for (uint64_t n : byKind) t += n;
+    return t;
+  }
+  RayCounts& operator+=(const RayCounts& o) {
+    for (size_t i = 0; i < size_t(RayKind::Count); ++i) byKind[i] += o.byKind[i];
+    return *this;
+  }
+};
+
+}  // namespace lumina

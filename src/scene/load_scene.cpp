@@ -1,0 +1,18 @@
+#include "scene/load_scene.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "scene/bare_obj.h"
+#include "scene/scene_json.h"
+
+namespace lumina {
+
+Scene loadScene(const std::string& path, Warnings& warnings) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".obj") return loadBareObj(path, warnings);
+  return loadSceneJson(path, warnings);
+}
+
+}  // namespace lumina

@@ -1,0 +1,12 @@
+#pragma once
+#include <string>
+
+#include "scene/scene.h"
+#include "util/error.h"
+
+namespace lumina {
+
+// A .obj file becomes a framed bare-OBJ scene; anything else is read as a JSON scene.
+Scene loadScene(const std::string& path, Warnings& warnings);
+
+}  // namespace lumina

@@ -1,0 +1,29 @@
+#pragma once
+// OBJ/MTL loading through tinyobjloader, validated: face indices in range, finite
+// coordinates, zero-area triangles skipped and counted.
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+#include "util/error.h"
+
+namespace lumina {
+
+struct ObjData {
+  Mesh mesh;                       // triangleMaterials index `materials` (empty if no MTL use)
+  std::vector<Material> materials; // from the MTL files, in file order
+  size_t skippedDegenerate = 0;
+};
+
+// Throws InputError naming the file and line for anything unusable.
+ObjData loadObj(const std::string& path, Warnings& warnings);
+
+// Maps one MTL material onto Lumina's Blinn-Phong + Whitted model (see docs/scene-format.md).
+struct MtlValues {
+  float ka[3], kd[3], ks[3];
+  float ns, ni, dissolve;
+  int illum;
+};
+Material materialFromMtl(const std::string& name, const MtlValues& v);
+
+}  // namespace lumina

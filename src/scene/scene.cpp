@@ -1,0 +1,62 @@
+#include "scene/scene.h"
+
+namespace lumina {
+
+Material defaultMaterial() {
+  Material m;
+  m.name = "default";
+  m.ambient = {0.7f, 0.7f, 0.7f};
+  m.diffuse = {0.7f, 0.7f, 0.7f};
+  m.specular = {0.2f, 0.2f, 0.2f};
+  m.shininess = 32.f;
+  return m;
+}
+
+size_t Scene::triangleCount() const {
+  size_t n = 0;
+  for (const Mesh& m : meshes) n += m.triangleCount();
+  return n;
+}
+
+Bounds3f Scene::bounds() const {
+  Bounds3f b;
+  for (const Mesh& m : meshes)
+    for (const Vec3f& p : m.positions) b.extend(p);
+  for (const Sphere& s : spheres) {
+    b.extend(s.center - Vec3f(s.radius));
+    b.extend(s.center + Vec3f(s.radius));
+  }
+  return b;
+}
+
+}  // namespace lumina
+
+namespace lumina {
+
+size_t removeDegenerateTriangles(Mesh& mesh) {
+  size_t kept = 0, removed = 0;
+  const bool perTriangle = !mesh.triangleMaterials.empty();
+  for (size_t t = 0; t < mesh.triangleCount(); ++t) {
+    const Vec3d a(mesh.positions[mesh.indices[3 * t]]);
+    const Vec3d b(mesh.positions[mesh.indices[3 * t + 1]]);
+    const Vec3d c(mesh.positions[mesh.indices[3 * t + 2]]);
+    const Vec3d n = cross(b - a, c - a);
+    if (n.x == 0 && n.y == 0 && n.z == 0) {
+      ++removed;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) mesh.indices[3 * kept + k] = mesh.indices[3 * t + k];
+    if (perTriangle) mesh.triangleMaterials[kept] = mesh.triangleMaterials[t];
+    ++kept;
+  }
+  mesh.indices.resize(3 * kept);
+  if (perTriangle) mesh.triangleMaterials.resize(kept);
+  return removed;
+}
+
+void resolveMissingMaterials(Mesh& mesh) {
+  for (uint32_t& m : mesh.triangleMaterials)
+    if (m == UINT32_MAX) m = mesh.material;
+}
+
+}  // namespace lumina

@@ -1,0 +1,108 @@
+#pragma once
+// Plain scene data: what the files say, after validation, with no acceleration types.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "math/vec.h"
+
+namespace lumina {
+
+struct Camera {
+  Vec3f position{0, 1, 5};
+  Vec3f lookAt{0, 0, 0};
+  Vec3f up{0, 1, 0};
+  float fovDegrees = 45.f;  // vertical
+  int width = 640;
+  int height = 480;
+};
+
+struct RenderSettings {
+  int spp = 1;
+  int maxDepth = 5;
+  Color background{0, 0, 0};
+  int tileSize = 32;
+};
+
+enum class LightType { Point, Directional };
+
+struct Light {
+  LightType type = LightType::Point;
+  Vec3f position{0, 0, 0};   // point lights
+  Vec3f direction{0, -1, 0}; // directional lights: the direction light travels, normalized
+  Color color{1, 1, 1};
+  float intensity = 1.f;
+  // Point lights only: radiance scale 1 / (constant + linear d + quadratic d^2).
+  // The default {1,0,0} is no falloff.
+  Vec3f falloff{1, 0, 0};
+
+  Color radiance() const { return color * intensity; }
+};
+
+// Blinn-Phong plus the Whitted recursion weights.
+struct Material {
+  std::string name;
+  Color ambient{0, 0, 0};
+  Color diffuse{0.7f, 0.7f, 0.7f};
+  Color specular{0, 0, 0};
+  float shininess = 32.f;
+  float reflect = 0.f;   // kr
+  float transmit = 0.f;  // kt
+  float ior = 1.f;
+};
+
+struct Sphere {
+  Vec3f center;
+  float radius = 1.f;
+  uint32_t material = 0;
+  uint32_t objectId = 0;  // 1-based position in the scene's objects; 0 is the background
+};
+
+// Triangles sharing one vertex buffer. normals is empty or parallel to positions.
+// materials is empty (every triangle uses `material`) or one index per triangle.
+struct Mesh {
+  std::string name;
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;
+  std::vector<uint32_t> indices;  // 3 per triangle
+  std::vector<uint32_t> triangleMaterials;
+  uint32_t material = 0;
+  uint32_t objectId = 0;
+
+  size_t triangleCount() const { return indices.size() / 3; }
+  uint32_t materialOf(size_t tri) const {
+    return triangleMaterials.empty() ? material : triangleMaterials[tri];
+  }
+};
+
+struct SceneStats {
+  size_t skippedDegenerateTriangles = 0;
+};
+
+struct Scene {
+  Camera camera;
+  RenderSettings render;
+  Color ambient{0.05f, 0.05f, 0.05f};
+  std::vector<Light> lights;
+  std::vector<Material> materials;  // index 0 is always the default grey
+  std::vector<Mesh> meshes;
+  std::vector<Sphere> spheres;
+  SceneStats stats;
+  bool autoFramed = false;  // camera and lights were derived from the bounds (bare OBJ)
+
+  size_t triangleCount() const;
+  Bounds3f bounds() const;
+};
+
+// The neutral grey Blinn-Phong material used when nothing else is given.
+Material defaultMaterial();
+
+}  // namespace lumina
+
+namespace lumina {
+// Removes zero-area triangles (exactly zero cross product in double precision, which
+// covers collinear and duplicate-vertex triangles); returns how many were removed.
+size_t removeDegenerateTriangles(Mesh& mesh);
+// Gives triangles without an MTL material the mesh's material.
+void resolveMissingMaterials(Mesh& mesh);
+}  // namespace lumina

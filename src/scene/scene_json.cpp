@@ -1,0 +1,400 @@
+#include "scene/scene_json.h"
+
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "math/transform.h"
+#include "scene/bare_obj.h"
+#include "scene/obj_mesh.h"
+
+namespace lumina {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// A JSON value plus its JSON-pointer path, so every message can say exactly where.
+class Node {
+ public:
+  Node(const json& value, std::string pointer, const std::string& file, Warnings& warnings)
+      : value_(value), pointer_(std::move(pointer)), file_(file), warnings_(warnings) {}
+
+  std::string where() const { return file_ + ": " + (pointer_.empty() ? "/" : pointer_); }
+  [[noreturn]] void fail(const std::string& message) const { throw InputError(where(), message); }
+
+  const json& value() const { return value_; }
+  bool has(const char* key) const { return value_.contains(key); }
+  Node operator[](const char* key) const { return child(value_.at(key), pointer_ + "/" + key); }
+  Node operator[](size_t i) const { return child(value_.at(i), pointer_ + "/" + std::to_string(i)); }
+
+  void expectObject() const {
+    if (!value_.is_object()) fail("expected an object, got " + typeName());
+  }
+  void expectArray() const {
+    if (!value_.is_array()) fail("expected an array, got " + typeName());
+  }
+  // Warns once per key not in `known`: a typo must not silently change a render.
+  void warnUnknownKeys(std::initializer_list<const char*> known) const {
+    for (auto it = value_.begin(); it != value_.end(); ++it) {
+      bool ok = false;
+      for (const char* k : known) ok = ok || it.key() == k;
+      if (!ok) warnings_.add(where(), "unknown key \"" + it.key() + "\" ignored");
+    }
+  }
+
+  double number() const {
+    if (!value_.is_number()) fail("expected a number, got " + typeName());
+    const double v = value_.get<double>();
+    if (!std::isfinite(v)) fail("expected a finite number");
+    return v;
+  }
+  double number(double lo, double hi) const {
+    const double v = number();
+    if (v < lo || v > hi) {
+      std::ostringstream s;
+      s << "value " << v << " out of range [" << lo << ", " << hi << "]";
+      fail(s.str());
+    }
+    return v;
+  }
+  long long integer(long long lo, long long hi) const {
+    if (!value_.is_number_integer()) fail("expected an integer, got " + typeName());
+    const long long v = value_.get<long long>();
+    if (v < lo || v > hi)
+      fail("value " + std::to_string(v) + " out of range [" + std::to_string(lo) + ", " +
+           std::to_string(hi) + "]");
+    return v;
+  }
+  std::string string() const {
+    if (!value_.is_string()) fail("expected a string, got " + typeName());
+    return value_.get<std::string>();
+  }
+  Vec3f vec3() const {
+    if (!value_.is_array() || value_.size() != 3) fail("expected an array of 3 numbers");
+    return Vec3f(float((*this)[size_t(0)].number()), float((*this)[1].number()),
+                 float((*this)[2].number()));
+  }
+  Color color() const {
+    const Vec3f c = vec3();
+    if (c.x < 0 || c.y < 0 || c.z < 0) fail("colour components must not be negative");
+    return c;
+  }
+  size_t size() const { return value_.size(); }
+
+ private:
+  Node child(const json& v, std::string p) const { return Node(v, std::move(p), file_, warnings_); }
+  std::string typeName() const { return value_.type_name(); }
+
+  const json& value_;
+  std::string pointer_;
+  const std::string& file_;
+  Warnings& warnings_;
+};
+
+template <typename Fn>
+void ifHas(const Node& n, const char* key, Fn&& fn) {
+  if (n.has(key)) fn(n[key]);
+}
+
+void parseCamera(const Node& n, Camera& cam) {
+  n.expectObject();
+  n.warnUnknownKeys({"position", "look_at", "up", "fov", "width", "height"});
+  ifHas(n, "position", [&](const Node& v) { cam.position = v.vec3(); });
+  ifHas(n, "look_at", [&](const Node& v) { cam.lookAt = v.vec3(); });
+  ifHas(n, "up", [&](const Node& v) { cam.up = v.vec3(); });
+  ifHas(n, "fov", [&](const Node& v) { cam.fovDegrees = float(v.number(1e-3, 179.0)); });
+  ifHas(n, "width", [&](const Node& v) { cam.width = int(v.integer(1, SceneLimits::kMaxDimension)); });
+  ifHas(n, "height", [&](const Node& v) { cam.height = int(v.integer(1, SceneLimits::kMaxDimension)); });
+  const Vec3f view = cam.lookAt - cam.position;
+  if (dot(view, view) == 0.f) (n.has("look_at") ? n["look_at"] : n).fail("look_at equals position");
+  if (dot(cam.up, cam.up) == 0.f) n["up"].fail("up vector is zero");
+  if (length(cross(normalize(view), normalize(cam.up))) < 1e-6f)
+    (n.has("up") ? n["up"] : n).fail("up is parallel to the viewing direction");
+}
+
+void parseRender(const Node& n, RenderSettings& r, Warnings& warnings) {
+  n.expectObject();
+  n.warnUnknownKeys({"spp", "max_depth", "background", "tile_size"});
+  ifHas(n, "spp", [&](const Node& v) { r.spp = int(v.integer(1, SceneLimits::kMaxSpp)); });
+  ifHas(n, "max_depth", [&](const Node& v) {
+    r.maxDepth = int(v.integer(0, 1000000));
+    if (r.maxDepth > SceneLimits::kMaxDepth) {
+      warnings.add(v.where(), "max_depth " + std::to_string(r.maxDepth) + " clamped to " +
+                                  std::to_string(SceneLimits::kMaxDepth));
+      r.maxDepth = SceneLimits::kMaxDepth;
+    }
+  });
+  ifHas(n, "background", [&](const Node& v) { r.background = v.color(); });
+  ifHas(n, "tile_size", [&](const Node& v) { r.tileSize = int(v.integer(1, 4096)); });
+}
+
+Light parseLight(const Node& n) {
+  n.expectObject();
+  Light l;
+  const std::string type = n.has("type") ? n["type"].string() : "point";
+  if (type == "point") {
+    n.warnUnknownKeys({"type", "position", "color", "intensity", "falloff"});
+    ifHas(n, "position", [&](const Node& v) { l.position = v.vec3(); });
+    ifHas(n, "falloff", [&](const Node& v) {
+      if (v.value().is_string()) {
+        const std::string f = v.string();
+        if (f == "none") l.falloff = {1, 0, 0};
+        else if (f == "linear") l.falloff = {0, 1, 0};
+        else if (f == "quadratic" || f == "inverse_square") l.falloff = {0, 0, 1};
+        else v.fail("unknown falloff \"" + f + "\" (none, linear, quadratic, or [c, l, q])");
+      } else {
+        l.falloff = v.vec3();
+        if (l.falloff.x < 0 || l.falloff.y < 0 || l.falloff.z < 0 ||
+            l.falloff.x + l.falloff.y + l.falloff.z == 0)
+          v.fail("falloff coefficients must be non-negative and not all zero");
+      }
+    });
+  } else if (type == "directional") {
+    n.warnUnknownKeys({"type", "direction", "color", "intensity"});
+    l.type = LightType::Directional;
+    ifHas(n, "direction", [&](const Node& v) {
+      const Vec3f d = v.vec3();
+      if (dot(d, d) == 0.f) v.fail("direction is zero");
+      l.direction = normalize(d);
+    });
+  } else {
+    n["type"].fail("unknown light type \"" + type + "\" (point, directional)");
+  }
+  ifHas(n, "color", [&](const Node& v) { l.color = v.color(); });
+  ifHas(n, "intensity", [&](const Node& v) { l.intensity = float(v.number(0.0, 1e30)); });
+  return l;
+}
+
+Material parseMaterial(const Node& n, const std::string& name) {
+  n.expectObject();
+  n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior"});
+  Material m;
+  m.name = name;
+  m.ambient = m.diffuse = Color(0.7f);  // overridden below; ambient follows diffuse by default
+  ifHas(n, "diffuse", [&](const Node& v) { m.diffuse = v.color(); });
+  m.ambient = m.diffuse;
+  ifHas(n, "ambient", [&](const Node& v) { m.ambient = v.color(); });
+  ifHas(n, "specular", [&](const Node& v) { m.specular = v.color(); });
+  ifHas(n, "shininess", [&](const Node& v) { m.shininess = float(v.number(0.0, 1e6)); });
+  ifHas(n, "reflect", [&](const Node& v) { m.reflect = float(v.number(0.0, 1.0)); });
+  ifHas(n, "transmit", [&](const Node& v) { m.transmit = float(v.number(0.0, 1.0)); });
+  ifHas(n, "ior", [&](const Node& v) { m.ior = float(v.number(1e-3, 100.0)); });
+  return m;
+}
+
+Transform parseMeshTransform(const Node& n) {
+  Transform s, r, t;
+  ifHas(n, "scale", [&](const Node& v) {
+    Vec3f k = v.value().is_array() ? v.vec3() : Vec3f(float(v.number()));
+    if (k.x == 0 || k.y == 0 || k.z == 0) v.fail("scale must not be zero");
+    s = Transform::scale(Vec3d(k));
+  });
+  ifHas(n, "rotate", [&](const Node& v) {
+    if (!v.value().is_array() || v.size() != 4) v.fail("expected [axis x, axis y, axis z, degrees]");
+    const Vec3d axis(v[size_t(0)].number(), v[1].number(), v[2].number());
+    if (dot(axis, axis) == 0) v.fail("rotation axis is zero");
+    r = Transform::rotate(axis, v[3].number());
+  });
+  ifHas(n, "translate", [&](const Node& v) { t = Transform::translate(Vec3d(v.vec3())); });
+  return t * r * s;  // scale, then rotate, then translate
+}
+
+void applyTransform(Mesh& mesh, const Transform& xf) {
+  for (Vec3f& p : mesh.positions) p = Vec3f(xf.point(Vec3d(p)));
+  for (Vec3f& nrm : mesh.normals) {
+    const Vec3d v(nrm);
+    nrm = dot(v, v) > 0 ? Vec3f(xf.normal(v)) : nrm;
+  }
+  // A mirroring transform flips winding; flip it back so geometric normals keep facing
+  // the same side as the shading normals.
+  if (xf.determinant() < 0)
+    for (size_t t = 0; t < mesh.triangleCount(); ++t) std::swap(mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]);
+}
+
+class SceneParser {
+ public:
+  SceneParser(const std::string& path, Warnings& warnings) : path_(path), warnings_(warnings) {
+    baseDir_ = fs::path(path).parent_path();
+  }
+
+  Scene parse(const json& root) {
+    Node n(root, "", path_, warnings_);
+    n.expectObject();
+    n.warnUnknownKeys({"camera", "render", "ambient", "lights", "materials", "objects"});
+    Scene scene;
+    scene.materials.push_back(defaultMaterial());
+    ifHas(n, "camera", [&](const Node& v) { parseCamera(v, scene.camera); });
+    ifHas(n, "render", [&](const Node& v) { parseRender(v, scene.render, warnings_); });
+    ifHas(n, "ambient", [&](const Node& v) { scene.ambient = v.color(); });
+    validateResolution(scene.camera.width, scene.camera.height, path_ + ": /camera");
+    ifHas(n, "materials", [&](const Node& v) {
+      v.expectObject();
+      for (auto it = v.value().begin(); it != v.value().end(); ++it) {
+        const std::string name = it.key();
+        namedMaterials_[name] = uint32_t(scene.materials.size());
+        scene.materials.push_back(parseMaterial(v[name.c_str()], name));
+      }
+    });
+    if (!n.has("objects")) n.fail("missing \"objects\": a scene needs geometry");
+    const Node objects = n["objects"];
+    objects.expectArray();
+    for (size_t i = 0; i < objects.size(); ++i) parseObject(objects[i], uint32_t(i + 1), scene);
+    if (scene.triangleCount() == 0 && scene.spheres.empty()) objects.fail("scene has no usable geometry");
+    if (n.has("lights")) {
+      const Node lights = n["lights"];
+      lights.expectArray();
+      for (size_t i = 0; i < lights.size(); ++i) scene.lights.push_back(parseLight(lights[i]));
+    } else {
+      scene.lights = defaultLightRig(scene.camera);
+    }
+    return scene;
+  }
+
+ private:
+  uint32_t materialRef(const Node& obj) {
+    if (!obj.has("material")) return 0;
+    const Node v = obj["material"];
+    const std::string name = v.string();
+    auto it = namedMaterials_.find(name);
+    if (it == namedMaterials_.end()) v.fail("material \"" + name + "\" is not defined in /materials");
+    return it->second;
+  }
+
+  void addTriangles(const Node& obj, std::vector<Vec3f> vertices, uint32_t objectId, Scene& scene) {
+    Mesh mesh;
+    mesh.name = "object " + std::to_string(objectId);
+    mesh.positions = std::move(vertices);
+    for (uint32_t i = 2; i < mesh.positions.size(); ++i) mesh.indices.insert(mesh.indices.end(), {0, i - 1, i});
+    mesh.material = materialRef(obj);
+    mesh.objectId = objectId;
+    if (obj.has("normals")) {
+      const Node nv = obj["normals"];
+      if (!nv.value().is_array() || nv.size() != mesh.positions.size())
+        nv.fail("expected one normal per vertex");
+      for (size_t k = 0; k < nv.size(); ++k) mesh.normals.push_back(nv[k].vec3());
+    }
+    const size_t removed = removeDegenerateTriangles(mesh);
+    if (removed) {
+      warnings_.add(obj.where(), "zero-area triangle skipped");
+      scene.stats.skippedDegenerateTriangles += removed;
+    }
+    if (mesh.triangleCount()) scene.meshes.push_back(std::move(mesh));
+  }
+
+  std::vector<Vec3f> vertexList(const Node& obj, size_t count) {
+    if (!obj.has("vertices")) obj.fail("missing \"vertices\"");
+    const Node v = obj["vertices"];
+    if (!v.value().is_array() || v.size() != count)
+      v.fail("expected an array of " + std::to_string(count) + " points");
+    std::vector<Vec3f> pts;
+    for (size_t k = 0; k < count; ++k) pts.push_back(v[k].vec3());
+    return pts;
+  }
+
+  void parseObject(const Node& obj, uint32_t objectId, Scene& scene) {
+    obj.expectObject();
+    if (!obj.has("type")) obj.fail("missing \"type\" (sphere, triangle, quad, mesh)");
+    const std::string type = obj["type"].string();
+    if (type == "sphere") {
+      obj.warnUnknownKeys({"type", "center", "radius", "material"});
+      Sphere s;
+      ifHas(obj, "center", [&](const Node& v) { s.center = v.vec3(); });
+      ifHas(obj, "radius", [&](const Node& v) {
+        s.radius = float(v.number());
+        if (!(s.radius > 0)) v.fail("radius must be positive");
+      });
+      s.material = materialRef(obj);
+      s.objectId = objectId;
+      scene.spheres.push_back(s);
+    } else if (type == "triangle") {
+      obj.warnUnknownKeys({"type", "vertices", "normals", "material"});
+      addTriangles(obj, vertexList(obj, 3), objectId, scene);
+    } else if (type == "quad") {
+      obj.warnUnknownKeys({"type", "vertices", "normals", "material"});
+      addTriangles(obj, vertexList(obj, 4), objectId, scene);
+    } else if (type == "mesh") {
+      obj.warnUnknownKeys({"type", "file", "translate", "scale", "rotate", "material"});
+      if (!obj.has("file")) obj.fail("missing \"file\"");
+      const fs::path file = baseDir_ / obj["file"].string();
+      const Transform xf = parseMeshTransform(obj);
+      ObjData data = loadObj(file.string(), warnings_);
+      Mesh& mesh = data.mesh;
+      mesh.name = file.filename().string();
+      mesh.objectId = objectId;
+      if (obj.has("material")) {
+        mesh.material = materialRef(obj);
+        mesh.triangleMaterials.clear();
+      } else {
+        mesh.material = 0;
+        const uint32_t base = uint32_t(scene.materials.size());
+        for (uint32_t& m : mesh.triangleMaterials)
+          if (m != UINT32_MAX) m += base;
+        scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
+        resolveMissingMaterials(mesh);
+      }
+      applyTransform(mesh, xf);
+      const size_t removed = removeDegenerateTriangles(mesh);
+      if (removed) {
+        warnings_.add(file.string(), std::to_string(removed) + " zero-area triangles skipped");
+        scene.stats.skippedDegenerateTriangles += removed;
+      }
+      if (mesh.triangleCount() == 0) throw InputError(file.string(), "no usable geometry (no faces)");
+      scene.meshes.push_back(std::move(mesh));
+    } else {
+      obj["type"].fail("unknown object type \"" + type + "\" (sphere, triangle, quad, mesh)");
+    }
+  }
+
+  std::string path_;
+  fs::path baseDir_;
+  Warnings& warnings_;
+  std::map<std::string, uint32_t> namedMaterials_;
+};
+
+std::string readFile(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path, "is a directory, not a scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+void validateResolution(long long width, long long height, const std::string& where) {
+  if (width < 1 || height < 1) throw InputError(where, "resolution must be at least 1x1");
+  if (width > SceneLimits::kMaxDimension || height > SceneLimits::kMaxDimension ||
+      width * height > SceneLimits::kMaxPixels)
+    throw InputError(where, "resolution " + std::to_string(width) + "x" + std::to_string(height) +
+                                " is too large (at most " + std::to_string(SceneLimits::kMaxDimension) +
+                                " per side and " + std::to_string(SceneLimits::kMaxPixels) + " pixels)");
+}
+
+Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Turn the byte offset into a line number for the message.
+    const size_t upTo = std::min(text.size(), size_t(e.byte));
+    const size_t line = 1 + size_t(std::count(text.begin(), text.begin() + long(upTo), '\n'));
+    std::string what = e.what();
+    const size_t colon = what.find("error: ");
+    what = colon == std::string::npos ? what : what.substr(colon + 7);
+    throw InputError(path + ":" + std::to_string(line), "malformed JSON: " + what);
+  }
+  return SceneParser(path, warnings).parse(root);
+}
+
+Scene loadSceneJson(const std::string& path, Warnings& warnings) {
+  return parseSceneJson(readFile(path), path, warnings);
+}
+
+}  // namespace lumina
