@@ -53,19 +53,7 @@ std::vector<Light> defaultLightRig(const Camera& camera) {
 Scene loadBareObj(const std::string& path, Warnings& warnings) {
   Scene scene;
   scene.materials.push_back(defaultMaterial());
-  ObjData data = loadObj(path, warnings);
-  Mesh& mesh = data.mesh;
-  mesh.name = path;
-  mesh.objectId = 1;
-  for (uint32_t& m : mesh.triangleMaterials)
-    if (m != UINT32_MAX) m += 1;
-  scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
-  resolveMissingMaterials(mesh);
-  scene.stats.skippedDegenerateTriangles = removeDegenerateTriangles(mesh);
-  if (scene.stats.skippedDegenerateTriangles)
-    warnings.add(path, std::to_string(scene.stats.skippedDegenerateTriangles) + " zero-area triangles skipped");
-  if (mesh.triangleCount() == 0) throw InputError(path, "no usable geometry (no faces)");
-  scene.meshes.push_back(std::move(mesh));
+  addObjToScene(loadObj(path, warnings), path, std::nullopt, Transform(), 1, scene, warnings);
   frameBounds(scene.bounds(), scene.camera);
   scene.autoFramed = true;
   scene.lights = defaultLightRig(scene.camera);

@@ -3,6 +3,7 @@
 #include <tiny_obj_loader.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <unordered_map>
@@ -37,6 +38,49 @@ std::string firstLine(const std::string& text) {
   if (s.rfind("ERROR: ", 0) == 0) s = s.substr(7);
   if (s.rfind("WARN: ", 0) == 0) s = s.substr(6);
   return s;
+}
+
+// tinyobjloader reads "nan", "inf" or "1.#IND" as some finite number without a word, so
+// vertex lines are checked here first: every coordinate must be a plain decimal number.
+void checkCoordinatesAreNumbers(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  size_t lineNo = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    const size_t i = line.find_first_not_of(" \t");
+    if (i == std::string::npos || line[i] != 'v') continue;
+    const size_t keyEnd = line.find_first_of(" \t", i);
+    if (keyEnd == std::string::npos) continue;
+    const std::string key = line.substr(i, keyEnd - i);
+    if (key != "v" && key != "vn" && key != "vt") continue;
+    auto fail = [&](size_t k) {
+      const size_t start = line.find_last_of(" \t", k) + 1;  // npos + 1 == 0
+      const std::string token = line.substr(start, line.find_first_of(" \t\r", start) - start);
+      throw InputError(path + ":" + std::to_string(lineNo),
+                       "'" + key + "' coordinate \"" + token + "\" is not a finite number");
+    };
+    for (size_t k = keyEnd; k < line.size(); ++k) {
+      const char c = line[k];
+      const bool digit = (c >= '0' && c <= '9') || c == '.';
+      // "1.#IND" and "1.#INF": a '#' right after a digit is part of the number, not a comment.
+      if (digit && k + 1 < line.size() && line[k + 1] == '#') fail(k);
+      if (c == '#') break;
+      const bool numeric = digit || c == '-' || c == '+' || c == 'e' || c == 'E' || c == ' ' || c == '\t' || c == '\r';
+      if (!numeric) fail(k);
+    }
+  }
+}
+
+// tinyobjloader's "... line 16.)" becomes "path:16: ..." with a plainer message.
+InputError parseErrorFrom(const std::string& path, const std::string& text) {
+  std::string msg = firstLine(text);
+  const size_t pos = msg.find("line ");
+  size_t line = 0;
+  if (pos != std::string::npos) line = std::strtoul(msg.c_str() + pos + 5, nullptr, 10);
+  if (msg.find("zero value for face index") != std::string::npos)
+    msg = "face index 0 is not allowed (OBJ indices start at 1)";
+  return InputError(at(path, line), msg);
 }
 
 bool isBinary(const std::string& path) {
@@ -84,14 +128,15 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
     if (!probe) throw InputError(path, "cannot open file");
   }
   if (isBinary(path)) throw InputError(path, "not a text OBJ file (binary data)");
+  checkCoordinatesAreNumbers(path);
 
   tinyobj::ObjReaderConfig config;
   config.triangulate = false;  // we fan-triangulate ourselves to keep face numbers for errors
   config.vertex_color = false;
   tinyobj::ObjReader reader;
   if (!reader.ParseFromFile(path, config)) {
-    const std::string err = reader.Error().empty() ? "cannot parse OBJ" : firstLine(reader.Error());
-    throw InputError(path, err);
+    if (reader.Error().empty()) throw InputError(path, "cannot parse OBJ");
+    throw parseErrorFrom(path, reader.Error());
   }
   if (!reader.Warning().empty()) {
     std::istringstream lines(reader.Warning());
@@ -182,6 +227,31 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
   }
   if (!anyMaterial) mesh.triangleMaterials.clear();
   return out;
+}
+
+void addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
+                   const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings) {
+  Mesh& mesh = data.mesh;
+  mesh.name = path;
+  mesh.objectId = objectId;
+  if (material) {
+    mesh.material = *material;
+    mesh.triangleMaterials.clear();
+  } else {
+    mesh.material = 0;  // the default grey for faces without usemtl
+    const uint32_t base = uint32_t(scene.materials.size());
+    for (uint32_t& m : mesh.triangleMaterials) m = (m == UINT32_MAX) ? mesh.material : m + base;
+    scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
+  }
+  applyTransform(mesh, xf);
+  const size_t removed = removeDegenerateTriangles(mesh);
+  if (removed) warnings.add(path, std::to_string(removed) + " zero-area triangles skipped");
+  scene.stats.skippedDegenerateTriangles += removed;
+  if (mesh.triangleCount() == 0)
+    throw InputError(path, "no usable geometry (no face with three or more vertices and non-zero area)");
+  // Spare capacity lets Embree share the vertex buffer (it reads 4 bytes past the end).
+  mesh.positions.reserve(mesh.positions.size() + 1);
+  scene.meshes.push_back(std::move(mesh));
 }
 
 }  // namespace lumina

@@ -4,6 +4,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "math/transform.h"
 #include "scene/scene.h"
 #include "util/error.h"
 
@@ -17,6 +20,12 @@ struct ObjData {
 
 // Throws InputError naming the file and line for anything unusable.
 ObjData loadObj(const std::string& path, Warnings& warnings);
+
+// Adds a loaded OBJ to the scene as one mesh: transformed, its MTL materials appended
+// (unless `material` overrides them all), zero-area triangles removed and counted.
+// Throws InputError when nothing usable is left.
+void addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
+                   const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings);
 
 // Maps one MTL material onto Lumina's Blinn-Phong + Whitted model (see docs/scene-format.md).
 struct MtlValues {

@@ -1,5 +1,9 @@
 #include "scene/scene.h"
 
+#include <utility>
+
+#include "math/transform.h"
+
 namespace lumina {
 
 Material defaultMaterial() {
@@ -54,9 +58,16 @@ size_t removeDegenerateTriangles(Mesh& mesh) {
   return removed;
 }
 
-void resolveMissingMaterials(Mesh& mesh) {
-  for (uint32_t& m : mesh.triangleMaterials)
-    if (m == UINT32_MAX) m = mesh.material;
+void applyTransform(Mesh& mesh, const Transform& xf) {
+  for (Vec3f& p : mesh.positions) p = Vec3f(xf.point(Vec3d(p)));
+  for (Vec3f& nrm : mesh.normals) {
+    const Vec3d v(nrm);
+    if (dot(v, v) > 0) nrm = Vec3f(xf.normal(v));
+  }
+  // A mirroring transform flips the winding; swap two corners so the geometric normal
+  // keeps facing the same side as before (and as the shading normals).
+  if (xf.determinant() < 0)
+    for (size_t t = 0; t < mesh.triangleCount(); ++t) std::swap(mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]);
 }
 
 }  // namespace lumina

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "math/transform.h"
 #include "math/vec.h"
 
 namespace lumina {
@@ -103,6 +104,6 @@ namespace lumina {
 // Removes zero-area triangles (exactly zero cross product in double precision, which
 // covers collinear and duplicate-vertex triangles); returns how many were removed.
 size_t removeDegenerateTriangles(Mesh& mesh);
-// Gives triangles without an MTL material the mesh's material.
-void resolveMissingMaterials(Mesh& mesh);
+// Applies an affine transform to positions and normals, keeping winding consistent.
+void applyTransform(Mesh& mesh, const Transform& xf);
 }  // namespace lumina

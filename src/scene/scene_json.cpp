@@ -4,6 +4,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -204,18 +205,6 @@ Transform parseMeshTransform(const Node& n) {
   return t * r * s;  // scale, then rotate, then translate
 }
 
-void applyTransform(Mesh& mesh, const Transform& xf) {
-  for (Vec3f& p : mesh.positions) p = Vec3f(xf.point(Vec3d(p)));
-  for (Vec3f& nrm : mesh.normals) {
-    const Vec3d v(nrm);
-    nrm = dot(v, v) > 0 ? Vec3f(xf.normal(v)) : nrm;
-  }
-  // A mirroring transform flips winding; flip it back so geometric normals keep facing
-  // the same side as the shading normals.
-  if (xf.determinant() < 0)
-    for (size_t t = 0; t < mesh.triangleCount(); ++t) std::swap(mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]);
-}
-
 class SceneParser {
  public:
   SceneParser(const std::string& path, Warnings& warnings) : path_(path), warnings_(warnings) {
@@ -322,29 +311,9 @@ class SceneParser {
       if (!obj.has("file")) obj.fail("missing \"file\"");
       const fs::path file = baseDir_ / obj["file"].string();
       const Transform xf = parseMeshTransform(obj);
-      ObjData data = loadObj(file.string(), warnings_);
-      Mesh& mesh = data.mesh;
-      mesh.name = file.filename().string();
-      mesh.objectId = objectId;
-      if (obj.has("material")) {
-        mesh.material = materialRef(obj);
-        mesh.triangleMaterials.clear();
-      } else {
-        mesh.material = 0;
-        const uint32_t base = uint32_t(scene.materials.size());
-        for (uint32_t& m : mesh.triangleMaterials)
-          if (m != UINT32_MAX) m += base;
-        scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
-        resolveMissingMaterials(mesh);
-      }
-      applyTransform(mesh, xf);
-      const size_t removed = removeDegenerateTriangles(mesh);
-      if (removed) {
-        warnings_.add(file.string(), std::to_string(removed) + " zero-area triangles skipped");
-        scene.stats.skippedDegenerateTriangles += removed;
-      }
-      if (mesh.triangleCount() == 0) throw InputError(file.string(), "no usable geometry (no faces)");
-      scene.meshes.push_back(std::move(mesh));
+      const std::optional<uint32_t> material =
+          obj.has("material") ? std::optional<uint32_t>(materialRef(obj)) : std::nullopt;
+      addObjToScene(loadObj(file.string(), warnings_), file.string(), material, xf, objectId, scene, warnings_);
     } else {
       obj["type"].fail("unknown object type \"" + type + "\" (sphere, triangle, quad, mesh)");
     }

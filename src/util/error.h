@@ -21,8 +21,12 @@ class InputError : public std::runtime_error {
 // so that library users and tests decide what to do with them.
 struct Warnings {
   std::vector<std::string> lines;
+  // Repeats of the same line (one per face naming a missing material, say) are dropped.
   void add(const std::string& where, const std::string& message) {
-    lines.push_back(where + ": warning: " + message);
+    std::string line = where + ": warning: " + message;
+    for (const std::string& l : lines)
+      if (l == line) return;
+    lines.push_back(std::move(line));
   }
 };
 
