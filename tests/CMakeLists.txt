@@ -1,10 +1,23 @@
 find_package(GTest REQUIRED)
 add_executable(lumina_tests
   math/transform_test.cpp
+  math/spawn_test.cpp
+  accel/embree_accel_test.cpp
+  render/optics_test.cpp
+  render/integrator_test.cpp
+  render/renderer_test.cpp
+  render/sampler_test.cpp
+  scene/scene_json_test.cpp
+  scene/obj_mesh_test.cpp
+  output/image_writer_test.cpp
+  app/cli_test.cpp
+  scenes/figures_test.cpp
 )
+target_include_directories(lumina_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lumina_tests PRIVATE lumina_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(lumina_tests PRIVATE
   LUMINA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LUMINA_BINARY="$<TARGET_FILE:lumina>")
+add_dependencies(lumina_tests lumina)
 include(GoogleTest)
 gtest_discover_tests(lumina_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)

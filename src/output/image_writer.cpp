@@ -38,7 +38,9 @@ void checkWritable(const std::string& path) {
 
 float linearToSrgb(float linear) {
   const float c = std::clamp(std::isfinite(linear) ? linear : 0.f, 0.f, 1.f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.f / 2.4f) - 0.055f;
+  if (c <= 0.0031308f) return 12.92f * c;
+  // In float, 1.055 - 0.055 lands one ulp under 1; double keeps white at exactly 1.
+  return float(1.055 * std::pow(double(c), 1.0 / 2.4) - 0.055);
 }
 
 namespace {

@@ -358,6 +358,10 @@ Scene parseSceneJson(const std::string& text, const std::string& path, Warnings&
     const size_t colon = what.find("error: ");
     what = colon == std::string::npos ? what : what.substr(colon + 7);
     throw InputError(path + ":" + std::to_string(line), "malformed JSON: " + what);
+  } catch (const json::exception& e) {  // e.g. number overflow: no position is known
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    throw InputError(path, "malformed JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2)));
   }
   return SceneParser(path, warnings).parse(root);
 }

@@ -1,0 +1,154 @@
+#include "accel/embree_accel.h"
+
+#include <gtest/gtest.h>
+
+#include "support/test_scenes.h"
+
+namespace lumina {
+namespace {
+
+using test::addSphere;
+using test::addTriangle;
+using test::emptyScene;
+
+Ray ray(Vec3f o, Vec3f d, float tnear = 0.f, float tfar = INFINITY) {
+  Ray r;
+  r.org = o;
+  r.dir = d;
+  r.tnear = tnear;
+  r.tfar = tfar;
+  return r;
+}
+
+class TriangleHits : public ::testing::Test {
+ protected:
+  void SetUp() override { addTriangle(scene, {-1, -1, 0}, {1, -1, 0}, {0, 1, 0}); }
+  Scene scene = emptyScene();
+};
+
+TEST_F(TriangleHits, HitsInsideAtTheExactDistance) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  ASSERT_TRUE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}), hit));
+  EXPECT_EQ(hit.t, 5.f);  // every operand is a small integer: no rounding anywhere
+  EXPECT_EQ(hit.geomId, 0u);
+  EXPECT_EQ(hit.primId, 0u);
+  // (0,0,0) = a + u (b - a) + v (c - a) gives u = 1/4, v = 1/2; Embree's barycentrics
+  // come from a few float products and one division, so within a few ulps.
+  EXPECT_NEAR(hit.u, 0.25f, 4e-7f);
+  EXPECT_NEAR(hit.v, 0.5f, 4e-7f);
+  EXPECT_TRUE(accel.occluded(ray({0, 0, 5}, {0, 0, -1})));
+}
+
+TEST_F(TriangleHits, MissesOutside) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  EXPECT_FALSE(accel.intersect(ray({2, 0, 5}, {0, 0, -1}), hit));
+  EXPECT_FALSE(accel.intersect(ray({0, 1.01f, 5}, {0, 0, -1}), hit));
+  EXPECT_FALSE(accel.occluded(ray({2, 0, 5}, {0, 0, -1})));
+}
+
+TEST_F(TriangleHits, MissesTrianglesBehindTheOrigin) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  EXPECT_FALSE(accel.intersect(ray({0, 0, -5}, {0, 0, -1}), hit));
+  EXPECT_FALSE(accel.occluded(ray({0, 0, -5}, {0, 0, -1})));
+}
+
+TEST_F(TriangleHits, MissesParallelRays) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  EXPECT_FALSE(accel.intersect(ray({-5, 0, 1}, {1, 0, 0}), hit));  // above the plane
+  EXPECT_FALSE(accel.intersect(ray({-5, 0, 0}, {1, 0, 0}), hit));  // in the plane
+}
+
+TEST_F(TriangleHits, RespectsTheRayInterval) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  EXPECT_FALSE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}, 0.f, 4.5f), hit));
+  EXPECT_FALSE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}, 5.5f), hit));
+  EXPECT_FALSE(accel.occluded(ray({0, 0, 5}, {0, 0, -1}, 0.f, 4.5f)));
+}
+
+TEST_F(TriangleHits, HitsFromBehindToo) {
+  // Triangles are two-sided for intersection; shading decides what the back looks like.
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  ASSERT_TRUE(accel.intersect(ray({0, 0, -5}, {0, 0, 1}), hit));
+  EXPECT_EQ(hit.t, 5.f);
+}
+
+class SphereHits : public ::testing::Test {
+ protected:
+  void SetUp() override { addSphere(scene, {0, 0, 0}, 1.f); }
+  Scene scene = emptyScene();
+};
+
+TEST_F(SphereHits, HitsFromOutsideAtTheNearRoot) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  ASSERT_TRUE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}), hit));
+  EXPECT_EQ(hit.t, 4.f);
+  EXPECT_EQ(hit.geomId, accel.sphereGeomId());
+  EXPECT_EQ(hit.primId, 0u);
+  EXPECT_GT(hit.ng.z, 0.f);
+}
+
+TEST_F(SphereHits, HitsFromInsideAtTheFarRoot) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  ASSERT_TRUE(accel.intersect(ray({0, 0, 0}, {0, 0, 1}), hit));
+  EXPECT_EQ(hit.t, 1.f);
+  ASSERT_TRUE(accel.intersect(ray({0, 0, 0.5f}, {0, 0, -1}), hit));
+  EXPECT_EQ(hit.t, 1.5f);
+}
+
+TEST_F(SphereHits, TangentRayTouchesOnce) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  // x = 1 exactly: the discriminant is exactly zero, one (double) root at t = 5.
+  ASSERT_TRUE(accel.intersect(ray({1, 0, 5}, {0, 0, -1}), hit));
+  EXPECT_EQ(hit.t, 5.f);
+  EXPECT_FALSE(accel.intersect(ray({1.0001f, 0, 5}, {0, 0, -1}), hit));
+  EXPECT_FALSE(accel.occluded(ray({1.0001f, 0, 5}, {0, 0, -1})));
+}
+
+TEST_F(SphereHits, MissesBehindAndBeyondTfar) {
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  EXPECT_FALSE(accel.intersect(ray({0, 0, 5}, {0, 0, 1}), hit));
+  EXPECT_FALSE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}, 0.f, 3.9f), hit));
+  EXPECT_TRUE(accel.occluded(ray({0, 0, 5}, {0, 0, -1}, 0.f, 4.1f)));
+  EXPECT_FALSE(accel.occluded(ray({0, 0, 5}, {0, 0, -1}, 0.f, 3.9f)));
+}
+
+TEST(EmbreeAccel, ClosestOfSeveralPrimitivesAndBatchesMatchSingleRays) {
+  Scene scene = emptyScene();
+  addSphere(scene, {0, 0, 0}, 1.f);
+  addTriangle(scene, {-1, -1, 2}, {1, -1, 2}, {0, 1, 2});
+  const EmbreeAccel accel(scene);
+  Hit hit;
+  ASSERT_TRUE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}), hit));
+  EXPECT_EQ(hit.t, 3.f);  // the triangle at z = 2 is in front of the sphere at z = 1
+  EXPECT_EQ(hit.geomId, 0u);
+
+  std::vector<Ray> rays;
+  for (int i = 0; i < 50; ++i) rays.push_back(ray({-2.5f + 0.1f * float(i), 0.1f, 5}, {0, 0, -1}));
+  std::vector<Hit> hits(rays.size());
+  std::unique_ptr<bool[]> blocked(new bool[rays.size()]);
+  accel.intersect(rays.data(), hits.data(), rays.size());
+  accel.occluded(rays.data(), blocked.get(), rays.size());
+  for (size_t i = 0; i < rays.size(); ++i) {
+    Hit single;
+    const bool any = accel.intersect(rays[i], single);
+    EXPECT_EQ(any, hits[i].geomId != UINT32_MAX) << i;
+    EXPECT_EQ(any, blocked[i]) << i;
+    if (any) {
+      EXPECT_EQ(single.t, hits[i].t);
+      EXPECT_EQ(single.primId, hits[i].primId);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lumina

@@ -1,0 +1,134 @@
+// The command line as a user meets it: help, errors, outputs, the summary.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "support/run_cli.h"
+
+namespace lumina {
+namespace {
+
+namespace fs = std::filesystem;
+using test::runLumina;
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("lumina-cli-test-" + std::to_string(::getpid()) + "-" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  std::string file(const std::string& name) const { return (dir / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(file(name)) << text;
+    return file(name);
+  }
+  size_t entries() const { return size_t(std::distance(fs::directory_iterator(dir), fs::directory_iterator())); }
+  fs::path dir;
+};
+
+TEST_F(Cli, HelpListsEveryRenderOption) {
+  const auto top = runLumina("--help");
+  EXPECT_EQ(top.exitCode, 0);
+  EXPECT_NE(top.out.find("render"), std::string::npos);
+  EXPECT_NE(top.out.find("info"), std::string::npos);
+  const auto r = runLumina("render --help");
+  EXPECT_EQ(r.exitCode, 0);
+  for (const char* opt : {"--output", "--preview", "--float", "--width", "--height", "--spp", "--max-depth",
+                          "--threads", "--aov", "--quiet", "--stats-json", "--tile-size"})
+    EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
+}
+
+TEST_F(Cli, RendersAnExrWithPreviewAovsAndStats) {
+  const auto r = runLumina("render scenes/fig3-blinn-phong.json --width 64 --height 48 -o " + file("a.exr") +
+                           " --preview " + file("a.png") + " --aov depth,normal,albedo,object --stats-json " +
+                           file("s.json"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto in = OIIO::ImageInput::open(file("a.exr"));
+  ASSERT_TRUE(in);
+  EXPECT_EQ(in->spec().width, 64);
+  EXPECT_EQ(in->spec().nchannels, 12);
+  EXPECT_TRUE(fs::exists(file("a.png")));
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(file("s.json")));
+  for (const char* key : {"load_seconds", "build_seconds", "render_seconds", "rays", "mrays_per_second",
+                          "peak_rss_bytes"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["rays"]["primary"].get<int>(), 64 * 48 * 4);
+  for (const char* kind : {"shadow", "reflection", "refraction"}) EXPECT_TRUE(j["rays"].contains(kind)) << kind;
+  EXPECT_GT(j["peak_rss_bytes"].get<double>(), 0);
+  // The summary names the same figures.
+  for (const char* word : {"triangles", "load", "BVH build", "render", "primary", "shadow", "Mrays/s", "peak memory"})
+    EXPECT_NE(r.out.find(word), std::string::npos) << word;
+}
+
+TEST_F(Cli, BareObjRendersWithItsMtl) {
+  const auto r = runLumina("render tests/data/obj-edge-cases/cube.obj --width 32 --height 24 -q -o " + file("c.exr"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());  // --quiet
+  EXPECT_TRUE(fs::exists(file("c.exr")));
+}
+
+TEST_F(Cli, InfoShowsStatisticsAndStages) {
+  const auto r = runLumina("info scenes/fig5-reflection.json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("spheres             2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("reflection rays     on"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("refraction rays     off"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("AOV buffers         off"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, BadInputIsOneLineAndANonZeroExitAndNothingIsWritten) {
+  const std::string out = file("out.exr");
+  struct Case {
+    std::string scene, expect;
+  };
+  const Case cases[] = {
+      {write("bad.json", "{\"objects\": [}"), "bad.json:1: malformed JSON"},
+      {write("neg.json", R"({"objects":[{"type":"sphere","radius":-2}]})"), "/objects/0/radius"},
+      {write("type.json", R"({"objects":[{"type":"torus"}]})"), "unknown object type"},
+      {file("missing.json"), "cannot open file"},
+      {write("empty.obj", ""), "no usable geometry"},
+      {"tests/data/obj-edge-cases/test-nan.obj", "test-nan.obj:12"},
+      {write("huge.json", R"({"camera":{"width":32768,"height":32768},"objects":[{"type":"sphere"}]})"), "too large"},
+  };
+  for (const Case& c : cases) {
+    const auto r = runLumina("render '" + c.scene + "' -o " + out);
+    EXPECT_NE(r.exitCode, 0) << c.scene;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.scene;
+  }
+}
+
+TEST_F(Cli, AFailedRenderLeavesAnExistingOutputUntouched) {
+  const std::string out = file("good.exr");
+  ASSERT_EQ(runLumina("render scenes/fig1-flat-sphere.json -q -o " + out).exitCode, 0);
+  const auto size = fs::file_size(out);
+  const auto mtime = fs::last_write_time(out);
+  const auto r = runLumina("render '" + write("bad.json", "{") + "' -o " + out);
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_EQ(fs::file_size(out), size);
+  EXPECT_EQ(fs::last_write_time(out), mtime);
+  EXPECT_EQ(entries(), 2u);  // good.exr and bad.json: no temporary left behind
+}
+
+TEST_F(Cli, BadOutputPathsAreRefusedBeforeRendering) {
+  for (const std::string& out : {file("x.tiff"), file("no/such/dir/x.exr"), dir.string()}) {
+    const auto r = runLumina("render scenes/fig1-flat-sphere.json -o '" + out + "'");
+    EXPECT_NE(r.exitCode, 0) << out;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  const auto aovPng = runLumina("render scenes/fig1-flat-sphere.json --aov depth -o " + file("x.png"));
+  EXPECT_NE(aovPng.exitCode, 0);
+  EXPECT_NE(aovPng.err.find("AOVs need an .exr"), std::string::npos);
+  const auto badAov = runLumina("render scenes/fig1-flat-sphere.json --aov colour -o " + file("x.exr"));
+  EXPECT_NE(badAov.exitCode, 0);
+  EXPECT_NE(badAov.err.find("unknown AOV"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lumina

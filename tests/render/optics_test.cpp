@@ -1,0 +1,69 @@
+#include "render/optics.h"
+
+#include <gtest/gtest.h>
+
+#include "render/blinn_phong.h"
+
+namespace lumina {
+namespace {
+
+TEST(Reflect, MirrorsAboutTheNormal) {
+  // 45 degrees onto the floor: (1,-1,0) -> (1,1,0), exactly.
+  EXPECT_EQ(reflect(Vec3f(1, -1, 0), Vec3f(0, 1, 0)), Vec3f(1, 1, 0));
+  // Head-on comes straight back.
+  EXPECT_EQ(reflect(Vec3f(0, 0, -1), Vec3f(0, 0, 1)), Vec3f(0, 0, 1));
+}
+
+TEST(Refract, ObeysSnellsLaw) {
+  const float etaFrom = 1.f, etaTo = 1.5f;
+  for (float degrees : {0.f, 10.f, 30.f, 45.f, 60.f, 80.f, 89.f}) {
+    const float th = degrees * float(M_PI) / 180.f;
+    const Vec3f d(std::sin(th), -std::cos(th), 0);
+    const Refraction r = refract(d, {0, 1, 0}, etaFrom, etaTo);
+    ASSERT_FALSE(r.total);
+    const float sinT = r.dir.x;  // the transmitted ray's sine against the normal
+    // n1 sin(i) = n2 sin(t), to float rounding of a handful of operations
+    EXPECT_NEAR(etaFrom * std::sin(th), etaTo * sinT, 2e-6f) << degrees;
+    EXPECT_LT(r.dir.y, 0.f);  // it continues through the surface
+    EXPECT_NEAR(length(r.dir), 1.f, 1e-6f);
+  }
+}
+
+TEST(Refract, HeadOnPassesStraightThrough) {
+  const Refraction r = refract({0, -1, 0}, {0, 1, 0}, 1.f, 1.5f);
+  ASSERT_FALSE(r.total);
+  EXPECT_EQ(r.dir, Vec3f(0, -1, 0));
+}
+
+TEST(Refract, TotalInternalReflectionBeyondTheCriticalAngle) {
+  // Glass to air: critical angle asin(1/1.5) = 41.81 degrees.
+  const float critical = std::asin(1.f / 1.5f);
+  auto at = [](float th) { return Vec3f(std::sin(th), -std::cos(th), 0); };
+  EXPECT_FALSE(refract(at(critical - 0.01f), {0, 1, 0}, 1.5f, 1.f).total);
+  EXPECT_TRUE(refract(at(critical + 0.01f), {0, 1, 0}, 1.5f, 1.f).total);
+  // Entering the denser medium never reflects totally, even at grazing incidence.
+  EXPECT_FALSE(refract(at(1.5607f), {0, 1, 0}, 1.f, 1.5f).total);
+}
+
+TEST(BlinnPhong, MatchesTheFormulaForAKnownConfiguration) {
+  Material m;
+  m.diffuse = {0.5f, 0.25f, 1.f};
+  m.specular = {1.f, 1.f, 1.f};
+  m.shininess = 2.f;
+  // Light straight above, viewer at 90 degrees to it: n.l = 1, h = (l+v)/|l+v| at 45
+  // degrees to n, so n.h = 1/sqrt2 and (n.h)^2 = 1/2.
+  const Vec3f n(0, 1, 0), l(0, 1, 0), v(1, 0, 0);
+  const Color c = blinnPhong(m, n, l, v, Color(2.f));
+  EXPECT_NEAR(c.x, 2.f * (0.5f + 0.5f), 1e-6f);
+  EXPECT_NEAR(c.y, 2.f * (0.25f + 0.5f), 1e-6f);
+  EXPECT_NEAR(c.z, 2.f * (1.f + 0.5f), 1e-6f);
+}
+
+TEST(BlinnPhong, NothingFromLightsBelowTheSurface) {
+  Material m;
+  m.specular = Color(1.f);
+  EXPECT_EQ(blinnPhong(m, {0, 1, 0}, {0, -1, 0}, {0, 1, 0}, Color(1.f)), Color(0.f));
+}
+
+}  // namespace
+}  // namespace lumina

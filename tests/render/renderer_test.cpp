@@ -1,0 +1,114 @@
+// The tile scheduler and what it renders: determinism, coverage, AOVs, stages skipped.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "scene/load_scene.h"
+#include "support/test_scenes.h"
+
+namespace lumina {
+namespace {
+
+using namespace test;
+
+Scene showcase() {
+  Warnings w;
+  Scene s = loadScene(sourcePath("scenes/showcase.json"), w);
+  s.camera.width = 160;
+  s.camera.height = 120;
+  return s;
+}
+
+bool sameBits(const Film& a, const Film& b) {
+  return a.color.size() == b.color.size() &&
+         std::memcmp(a.color.data(), b.color.data(), a.color.size() * sizeof(Color)) == 0 &&
+         std::memcmp(a.alpha.data(), b.alpha.data(), a.alpha.size() * sizeof(float)) == 0;
+}
+
+TEST(Renderer, ImageIsBitIdenticalForAnyThreadCountAndTileSize) {
+  Scene s = showcase();
+  s.render.spp = 3;  // non-square: the Latin hypercube path
+  RenderOptions o;
+  o.threads = 1;
+  o.tileSize = 16;
+  const RenderResult one = render(s, o);
+  o.threads = 2;
+  const RenderResult two = render(s, o);
+  o.tileSize = 7;
+  const RenderResult oddTiles = render(s, o);
+  EXPECT_TRUE(sameBits(one.film, two.film));
+  EXPECT_TRUE(sameBits(one.film, oddTiles.film));
+  EXPECT_EQ(one.rays.total(), two.rays.total());
+}
+
+TEST(Renderer, AlphaIsAntialiasedCoverage) {
+  // A vertical edge through the centre of pixel column 4 of an 8x8 image: with 16
+  // samples in a 4x4 grid, exactly the two right-hand columns of cells are covered.
+  Scene s = emptyScene(8, 8);
+  s.render.spp = 16;
+  const float halfWidth = 5.f * std::tan(0.5f * s.camera.fovDegrees * float(M_PI) / 180.f);
+  const float edgeX = halfWidth / 8.f;  // centre of column 4: 0.5 of a pixel right of the axis
+  addTriangle(s, {edgeX, -100, 0}, {100, -100, 0}, {edgeX, 100, 0});
+  const Film f = renderScene(s).film;
+  EXPECT_EQ(f.alpha[f.index(0, 4)], 0.f);
+  EXPECT_EQ(f.alpha[f.index(6, 4)], 1.f);
+  EXPECT_EQ(f.alpha[f.index(4, 4)], 0.5f);
+}
+
+TEST(Renderer, CountsRaysByKindAndSkipsStagesASceneDoesNotUse) {
+  Scene s = showcase();
+  const RenderResult full = renderScene(s, 2);
+  EXPECT_EQ(full.rays[RayKind::Primary], uint64_t(160 * 120 * s.render.spp));
+  EXPECT_GT(full.rays[RayKind::Shadow], 0u);
+  EXPECT_GT(full.rays[RayKind::Reflection], 0u);
+  EXPECT_GT(full.rays[RayKind::Refraction], 0u);
+  EXPECT_TRUE(full.features.refraction);
+
+  for (Material& m : s.materials) m.transmit = 0.f;
+  const RenderResult opaque = renderScene(s, 2);
+  EXPECT_FALSE(opaque.features.refraction);
+  EXPECT_EQ(opaque.rays[RayKind::Refraction], 0u);
+
+  for (Material& m : s.materials) m.reflect = 0.f;
+  for (Light& l : s.lights) l.intensity = 0.f;  // lights that cannot contribute
+  const RenderResult flat = renderScene(s, 2);
+  EXPECT_EQ(flat.rays[RayKind::Reflection], 0u);
+  EXPECT_EQ(flat.rays[RayKind::Shadow], 0u);
+  EXPECT_EQ(flat.rays.total(), flat.rays[RayKind::Primary]);
+}
+
+TEST(Renderer, AovBuffersExistOnlyWhenAsked) {
+  Scene s = emptyScene(5, 5);
+  addSphere(s, {0, 0, 0}, 1.f);
+  const RenderResult plain = renderScene(s);
+  EXPECT_TRUE(plain.film.depth.empty());
+  EXPECT_TRUE(plain.film.normal.empty());
+  EXPECT_TRUE(plain.film.albedo.empty());
+  EXPECT_TRUE(plain.film.objectId.empty());
+  AovSet all;
+  all.depth = all.normal = all.albedo = all.object = true;
+  const Film f = renderScene(s, 1, all).film;
+  ASSERT_EQ(f.depth.size(), 25u);
+  // The centre pixel's ray runs down the axis and meets the sphere's front at t = 4.
+  const size_t c = f.index(2, 2);
+  EXPECT_EQ(f.depth[c], 4.f);
+  EXPECT_EQ(f.normal[c], Vec3f(0, 0, 1));
+  EXPECT_EQ(f.albedo[c], defaultMaterial().diffuse);
+  EXPECT_EQ(f.objectId[c], 1.f);
+  // A corner pixel sees only background.
+  EXPECT_EQ(f.depth[0], kBackgroundDepth);
+  EXPECT_EQ(f.objectId[0], 0.f);
+}
+
+TEST(Renderer, CancelStopsBeforeTheRemainingTiles) {
+  Scene s = showcase();
+  std::atomic<bool> cancel{true};
+  RenderOptions o;
+  o.cancel = &cancel;
+  const RenderResult r = render(s, o);
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_EQ(r.rays.total(), 0u);
+}
+
+}  // namespace
+}  // namespace lumina
