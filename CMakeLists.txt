@@ -40,6 +40,7 @@ add_library(lumina_core STATIC
   src/util/error.cpp
   src/util/progress.cpp
   src/util/stats.cpp
+  src/util/interrupt.cpp
   src/math/transform.cpp
   src/scene/scene.cpp
   src/scene/scene_json.cpp

@@ -10,6 +10,7 @@
 #include "scene/load_scene.h"
 #include "scene/scene_json.h"
 #include "util/error.h"
+#include "util/interrupt.h"
 #include "util/progress.h"
 #include "util/stats.h"
 
@@ -161,7 +162,14 @@ Command addRenderCommand(CLI::App& app) {
     options.tileSize = a->tileSize;
     options.aovs = aovs;
     options.progress = !a->quiet && ProgressBar::stderrIsTerminal();
+    options.cancel = &InterruptFlag::install();
     const RenderResult result = render(scene, options);
+    if (result.cancelled || options.cancel->load()) {
+      // Nothing is written: an existing output stays as it was.
+      const int sig = InterruptFlag::signal();
+      std::fprintf(stderr, "lumina: interrupted by signal %d; no output written\n", sig);
+      return 128 + sig;
+    }
 
     Stopwatch writeClock;
     WriteOptions wo;

@@ -2,6 +2,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -128,6 +129,24 @@ TEST_F(Cli, BadOutputPathsAreRefusedBeforeRendering) {
   const auto badAov = runLumina("render scenes/fig1-flat-sphere.json --aov colour -o " + file("x.exr"));
   EXPECT_NE(badAov.exitCode, 0);
   EXPECT_NE(badAov.err.find("unknown AOV"), std::string::npos);
+}
+
+TEST_F(Cli, InterruptStopsTheRenderAndWritesNothing) {
+  for (const char* sig : {"INT", "TERM"}) {
+    const std::string out = file("slow.exr");
+    // A render that takes far longer than the one second we wait.
+    const std::string cmd = std::string("cd '") + LUMINA_SOURCE_DIR + "' && ('" + LUMINA_BINARY +
+                            "' render scenes/showcase.json --spp 1024 -q -o '" + out + "' 2>'" + file("err") +
+                            "' & pid=$!; sleep 1; kill -" + sig + " $pid; wait $pid; echo $? >'" + file("rc") + "')";
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const int rc = std::stoi(test::slurp(file("rc")));
+    EXPECT_EQ(rc, std::string(sig) == "INT" ? 130 : 143);
+    EXPECT_LT(seconds, 5.0);  // stopped within a tile or two of the signal, not at the end
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_NE(test::slurp(file("err")).find("interrupted"), std::string::npos);
+  }
 }
 
 }  // namespace
