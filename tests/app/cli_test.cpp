@@ -149,5 +149,20 @@ TEST_F(Cli, InterruptStopsTheRenderAndWritesNothing) {
   }
 }
 
+TEST_F(Cli, ProgressBarOnlyOnATerminal) {
+  // A render of about two seconds; `script` gives it a pseudo-terminal as stderr.
+  const std::string args = "render scenes/showcase.json --spp 12 --threads 1 -o " + file("p.exr");
+  const std::string cmd = std::string("cd '") + LUMINA_SOURCE_DIR + "' && script -qec \"'" + LUMINA_BINARY + "' " +
+                          args + "\" /dev/null >'" + file("tty") + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string tty = test::slurp(file("tty"));
+  EXPECT_NE(tty.find("render ["), std::string::npos) << tty;
+  EXPECT_NE(tty.find("ETA"), std::string::npos);
+  EXPECT_NE(tty.find("475/475 100.0%"), std::string::npos);
+  const auto piped = runLumina(args);
+  ASSERT_EQ(piped.exitCode, 0);
+  EXPECT_EQ(piped.err.find("ETA"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace lumina
