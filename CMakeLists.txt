@@ -47,7 +47,9 @@ add_library(lumina_core STATIC
   src/scene/obj_mesh.cpp
   src/scene/bare_obj.cpp
   src/scene/load_scene.cpp
+  src/accel/intersector.cpp
   src/accel/embree_accel.cpp
+  src/accel/reference_accel.cpp
   src/render/features.cpp
   src/render/renderer.cpp
   src/output/film.cpp

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "accel/sphere_math.h"
 #include "util/error.h"
 
 namespace lumina {
@@ -13,26 +14,9 @@ void recordDeviceError(void* userPtr, RTCError code, const char* message) {
   if (error->empty()) error->assign(message ? message : "unknown Embree error");
 }
 
-// Ray/sphere in double: the ray data and centre are floats, so every product below is
-// exact or nearly so; the stable quadratic root avoids cancellation when b^2 >> ac.
-// Returns the nearest root in [tnear, tfar], or NaN.
+// The sphere's float data promoted to double: every product below is exact or nearly so.
 double sphereHitT(const Sphere& s, const Vec3d& o, const Vec3d& d, double tnear, double tfar) {
-  const Vec3d oc = o - Vec3d(s.center);
-  const double a = dot(d, d);
-  const double b = dot(oc, d);
-  // r^2 - |oc - (b/a) d|^2 is the discriminant over a, computed without subtracting two
-  // large nearly equal terms (Ray Tracing Gems, ch. 7).
-  const Vec3d perp = oc - d * (b / a);
-  const double r = double(s.radius);
-  const double disc = a * (r * r - dot(perp, perp));
-  if (disc < 0) return NAN;
-  const double c = dot(oc, oc) - r * r;
-  const double q = -b - std::copysign(std::sqrt(disc), b);
-  double t0 = q / a, t1 = (q != 0) ? c / q : t0;
-  if (t0 > t1) std::swap(t0, t1);
-  if (t0 >= tnear && t0 <= tfar) return t0;
-  if (t1 >= tnear && t1 <= tfar) return t1;
-  return NAN;
+  return lumina::sphereHitT(Vec3d(s.center), double(s.radius), o, d, tnear, tfar);
 }
 
 void sphereBounds(const RTCBoundsFunctionArguments* args) {

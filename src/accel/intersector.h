@@ -29,12 +29,19 @@ struct Hit {
   uint32_t primId = UINT32_MAX;
 };
 
-enum class IntersectorKind { Embree, Reference };
+// Which intersector traces the rays: Embree (the default), or the reference in double
+// or float precision.
+enum class IntersectorKind { Embree, Reference, ReferenceFloat };
+
+// "embree", "reference", "reference-float"; throws std::invalid_argument otherwise.
+IntersectorKind parseIntersectorKind(const std::string& name);
+const char* intersectorName(IntersectorKind kind);
 
 struct AccelOptions {
   enum class Quality { Low, Medium, High };
   Quality quality = Quality::Medium;
-  bool robust = false;  // RTC_SCENE_FLAG_ROBUST: watertight traversal, slightly slower
+  bool robust = false;      // RTC_SCENE_FLAG_ROBUST: watertight traversal, slightly slower
+  bool bruteForce = false;  // reference only: no BVH, every primitive for every ray
 };
 
 }  // namespace lumina

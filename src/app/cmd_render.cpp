@@ -28,6 +28,9 @@ struct RenderArgs {
   std::string aovs;
   int width = 0, height = 0, spp = 0, maxDepth = -1, threads = 0, tileSize = 0;
   bool fullFloat = false, quiet = false;
+  std::string intersector = "embree";
+  std::string quality = "medium";
+  bool robust = false, bruteForce = false;
 };
 
 void applyOverrides(const RenderArgs& a, Scene& scene) {
@@ -138,6 +141,16 @@ Command addRenderCommand(CLI::App& app) {
   cmd->add_option("--tile-size", a->tileSize, "Tile edge in pixels (overrides the scene; default 32)")->check(CLI::Range(1, 4096));
   cmd->add_option("--aov", a->aovs, "Extra EXR channels, comma-separated: depth (Z), normal (N.X/N.Y/N.Z), "
                                     "albedo (albedo.R/G/B), object (object id), all");
+  cmd->add_option("--intersector", a->intersector,
+                  "embree (default), reference (Cramer's rule + analytic spheres in double over a plain BVH), "
+                  "or reference-float")
+      ->check(CLI::IsMember({"embree", "reference", "reference-double", "reference-float"}))
+      ->capture_default_str();
+  cmd->add_option("--bvh-quality", a->quality, "Embree BVH build quality: low, medium, high")
+      ->check(CLI::IsMember({"low", "medium", "high"}))
+      ->capture_default_str();
+  cmd->add_flag("--robust", a->robust, "Embree: RTC_SCENE_FLAG_ROBUST (watertight traversal)");
+  cmd->add_flag("--brute-force", a->bruteForce, "Reference: test every primitive for every ray (no BVH)");
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
   return [a]() {
@@ -161,6 +174,12 @@ Command addRenderCommand(CLI::App& app) {
     options.threads = a->threads;
     options.tileSize = a->tileSize;
     options.aovs = aovs;
+    options.intersector = parseIntersectorKind(a->intersector);
+    options.accel.quality = a->quality == "low"    ? AccelOptions::Quality::Low
+                            : a->quality == "high" ? AccelOptions::Quality::High
+                                                   : AccelOptions::Quality::Medium;
+    options.accel.robust = a->robust;
+    options.accel.bruteForce = a->bruteForce;
     options.progress = !a->quiet && ProgressBar::stderrIsTerminal();
     options.cancel = &InterruptFlag::install();
     const RenderResult result = render(scene, options);

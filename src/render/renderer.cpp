@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "accel/embree_accel.h"
+#include "accel/reference_accel.h"
 #include "render/camera.h"
 #include "render/integrator.h"
 #include "render/sampler.h"
@@ -133,12 +134,29 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   tbb::task_arena arena(threads);
   arena.execute([&] {
-    if (options.intersector != IntersectorKind::Embree)
-      throw std::runtime_error("the reference intersector is not built into this version");
     Stopwatch build;
-    const EmbreeAccel accel(scene, options.accel);
-    result.buildSeconds = build.seconds();
-    renderTiles(scene, accel, options, result);
+    ReferenceOptions ref;
+    ref.bruteForce = options.accel.bruteForce;
+    switch (options.intersector) {
+      case IntersectorKind::Embree: {
+        const EmbreeAccel accel(scene, options.accel);
+        result.buildSeconds = build.seconds();
+        renderTiles(scene, accel, options, result);
+        break;
+      }
+      case IntersectorKind::Reference: {
+        const ReferenceAccel<double> accel(scene, ref);
+        result.buildSeconds = build.seconds();
+        renderTiles(scene, accel, options, result);
+        break;
+      }
+      case IntersectorKind::ReferenceFloat: {
+        const ReferenceAccel<float> accel(scene, ref);
+        result.buildSeconds = build.seconds();
+        renderTiles(scene, accel, options, result);
+        break;
+      }
+    }
   });
   return result;
 }
