@@ -52,6 +52,8 @@ add_library(lumina_core STATIC
   src/accel/reference_accel.cpp
   src/render/features.cpp
   src/render/renderer.cpp
+  src/check/cross_check.cpp
+  src/check/image_compare.cpp
   src/output/film.cpp
   src/output/image_writer.cpp
 )
@@ -64,6 +66,7 @@ add_executable(lumina
   src/app/main.cpp
   src/app/cmd_render.cpp
   src/app/cmd_info.cpp
+  src/app/cmd_check.cpp
   src/app/common.cpp
 )
 target_link_libraries(lumina PRIVATE lumina_core CLI11::CLI11)

@@ -10,6 +10,7 @@ using Command = std::function<int()>;
 
 Command addRenderCommand(CLI::App& app);
 Command addInfoCommand(CLI::App& app);
+Command addCheckCommand(CLI::App& app);
 
 // Runs `body`, turning every error into one line on stderr and a non-zero exit code.
 int runReportingErrors(const std::function<int()>& body);

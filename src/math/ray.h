@@ -13,6 +13,7 @@ struct Ray {
   Vec3f dir;  // need not be normalized; t is measured in units of |dir|
   float tnear = 0.f;
   float tfar = INFINITY;
+  RayKind kind = RayKind::Primary;  // bookkeeping only: intersectors ignore it
 };
 
 }  // namespace lumina

@@ -43,9 +43,8 @@ class WhittedIntegrator {
       : scene_(scene), accel_(accel), features_(features), sphereGeom_(uint32_t(scene.meshes.size())) {}
 
   // Radiance along `ray`; fills `first` for primary rays when non-null.
-  Color trace(const Ray& ray, RayKind kind, int depth, float weight, RayCounts& counts,
-              FirstHit* first = nullptr) const {
-    counts.add(kind);
+  Color trace(const Ray& ray, int depth, float weight, RayCounts& counts, FirstHit* first = nullptr) const {
+    counts.add(ray.kind);
     Hit hit;
     if (!accel_.intersect(ray, hit)) return scene_.render.background;
     const SurfacePoint sp = resolve(ray, hit);
@@ -69,7 +68,7 @@ class WhittedIntegrator {
     if (depth >= scene_.render.maxDepth) return result;
     if (features_.reflection && m.reflect > 0.f && weight * m.reflect >= kMinBranchWeight) {
       const Vec3f r = normalize(reflect(d, nFacing));
-      result += trace(spawn(sp, r), RayKind::Reflection, depth + 1, weight * m.reflect, counts) * m.reflect;
+      result += trace(spawn(sp, r, RayKind::Reflection), depth + 1, weight * m.reflect, counts) * m.reflect;
     }
     if (features_.refraction && m.transmit > 0.f && weight * m.transmit >= kMinBranchWeight) {
       // Entering goes from air into the material; leaving swaps the indices. The normal
@@ -78,7 +77,7 @@ class WhittedIntegrator {
       const float etaTo = entering ? m.ior : 1.f;
       const Refraction tr = refract(d, nFacing, etaFrom, etaTo);
       const Vec3f dir = tr.total ? normalize(reflect(d, nFacing)) : tr.dir;
-      result += trace(spawn(sp, dir), RayKind::Refraction, depth + 1, weight * m.transmit, counts) * m.transmit;
+      result += trace(spawn(sp, dir, RayKind::Refraction), depth + 1, weight * m.transmit, counts) * m.transmit;
     }
     return result;
   }
@@ -114,10 +113,11 @@ class WhittedIntegrator {
     return sp;
   }
 
-  Ray spawn(const SurfacePoint& sp, const Vec3f& dir) const {
+  Ray spawn(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) const {
     Ray r;
     r.org = offsetRayOrigin(sp.p, sp.ng, dir, sp.errorScale);
     r.dir = dir;
+    r.kind = kind;
     return r;
   }
 
@@ -146,10 +146,10 @@ class WhittedIntegrator {
       if (dot(ngFacing, l) <= 0.f) continue;
       const Color contribution = blinnPhong(m, n, l, v, radiance);
       if (contribution.x <= 0.f && contribution.y <= 0.f && contribution.z <= 0.f) continue;
-      Ray shadow = spawn(sp, l);
+      Ray shadow = spawn(sp, l, RayKind::Shadow);
       // The shadow ray ends at the light itself (lights are not geometry).
       shadow.tfar = distance;
-      counts.add(RayKind::Shadow);
+      counts.add(shadow.kind);
       if (!accel_.occluded(shadow)) sum += contribution;
     }
     return sum;
