@@ -3,6 +3,8 @@ add_executable(lumina_tests
   math/transform_test.cpp
   math/spawn_test.cpp
   accel/embree_accel_test.cpp
+  accel/reference_accel_test.cpp
+  check/cross_check_test.cpp
   render/optics_test.cpp
   render/integrator_test.cpp
   render/renderer_test.cpp

@@ -67,11 +67,14 @@ inline Classification classify(const Geometry& g, const Ray& r, const Hit* ha, c
   for (const Hit* h : {hb, ha}) {  // the reference's hit first when there is one
     if (!h) continue;
     const double mag = g.magnitude(r, *h);
+    const double sine = g.sineToSurface(r, *h);
+    if (sine <= tol.grazingSine) return {Cause::Grazing, 0};
     if (h->geomId != g.sphereGeom) {
+      // An error e across the plane moves the hit e / sin(angle) within it, so oblique
+      // rays earn a proportionally wider band around the edges.
       const auto [d, units] = g.edgeDistance(r, *h);
-      if (d <= tol.edge * mag) return {Cause::Edge, units};
+      if (d <= tol.edge * mag / sine) return {Cause::Edge, units};
     }
-    if (g.sineToSurface(r, *h) <= tol.grazingSine) return {Cause::Grazing, 0};
     const double dirLen = length(Vec3d(r.dir));
     const double slack = tol.endpoint * mag / dirLen;
     if (std::abs(double(h->t) - double(r.tnear)) <= slack ||

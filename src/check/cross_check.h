@@ -20,8 +20,9 @@ enum class Cause : uint8_t { Edge, Grazing, Endpoint, Coincident, Unexplained, C
 const char* causeName(Cause c);
 
 struct CheckTolerances {
-  // A hit this close to a triangle edge (world distance / magnitude) can fall on either
-  // side of it in float: about 128 float ulps.
+  // A hit this close to a triangle edge (world distance / magnitude, times the sine of
+  // the ray's angle to the plane) can fall on either side of it in float: about 128
+  // float ulps.
   double edge = 1.0 / (1 << 16);
   // Rays this close to parallel with the surface (sine of the angle) lose precision in t
   // as 1/sin: 2^-10 rad, about 0.06 degrees.
