@@ -54,6 +54,7 @@ add_library(lumina_core STATIC
   src/render/renderer.cpp
   src/check/cross_check.cpp
   src/check/image_compare.cpp
+  src/check/stability.cpp
   src/output/film.cpp
   src/output/image_writer.cpp
 )
@@ -75,3 +76,6 @@ if(LUMINA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+add_executable(stability-report tools/stability_report.cpp)
+target_link_libraries(stability-report PRIVATE lumina_core)

@@ -5,6 +5,7 @@ add_executable(lumina_tests
   accel/embree_accel_test.cpp
   accel/reference_accel_test.cpp
   check/cross_check_test.cpp
+  check/stability_test.cpp
   render/optics_test.cpp
   render/integrator_test.cpp
   render/renderer_test.cpp

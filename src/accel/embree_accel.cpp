@@ -69,6 +69,33 @@ void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   }
 }
 
+// The context carries the output list to the filter, which records each hit and
+// rejects it so that traversal goes on to the next.
+struct CollectContext {
+  RTCIntersectContext base;  // first member: Embree passes &base back to the filter
+  std::vector<Hit>* hits;
+};
+
+void collectFilter(const RTCFilterFunctionNArguments* args) {
+  auto* ctx = reinterpret_cast<const CollectContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    Hit h;
+    h.t = RTCRayN_tfar(args->ray, args->N, i);
+    h.ng = {RTCHitN_Ng_x(args->hit, args->N, i), RTCHitN_Ng_y(args->hit, args->N, i),
+            RTCHitN_Ng_z(args->hit, args->N, i)};
+    h.u = RTCHitN_u(args->hit, args->N, i);
+    h.v = RTCHitN_v(args->hit, args->N, i);
+    h.geomId = RTCHitN_geomID(args->hit, args->N, i);
+    h.primId = RTCHitN_primID(args->hit, args->N, i);
+    // A primitive referenced from several BVH leaves can be reported more than once.
+    bool seen = false;
+    for (const Hit& o : *ctx->hits) seen = seen || (o.geomId == h.geomId && o.primId == h.primId);
+    if (!seen) ctx->hits->push_back(h);
+    args->valid[i] = 0;
+  }
+}
+
 RTCRay toRtc(const Ray& r) {
   RTCRay out;
   out.org_x = r.org.x;
@@ -93,7 +120,10 @@ EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scen
   if (!device_) throw std::runtime_error("Embree: cannot create device");
   rtcSetDeviceErrorFunction(device_, recordDeviceError, &deviceError_);
   rtcScene_ = rtcNewScene(device_);
-  rtcSetSceneFlags(rtcScene_, options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  allHitsEnabled_ = options.allHits;
+  int flags = options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE;
+  if (options.allHits) flags |= RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
+  rtcSetSceneFlags(rtcScene_, RTCSceneFlags(flags));
   const RTCBuildQuality quality = options.quality == AccelOptions::Quality::Low    ? RTC_BUILD_QUALITY_LOW
                                   : options.quality == AccelOptions::Quality::High ? RTC_BUILD_QUALITY_HIGH
                                                                                    : RTC_BUILD_QUALITY_MEDIUM;
@@ -166,6 +196,21 @@ bool EmbreeAccel::occluded(const Ray& ray) const {
   RTCRay r = toRtc(ray);
   rtcOccluded1(rtcScene_, &context, &r);
   return r.tfar < 0.f;
+}
+
+void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
+  hits.clear();
+  if (!allHitsEnabled_) throw std::logic_error("EmbreeAccel::allHits needs AccelOptions::allHits");
+  CollectContext ctx;
+  rtcInitIntersectContext(&ctx.base);
+  ctx.base.filter = collectFilter;
+  ctx.hits = &hits;
+  RTCRayHit rh;
+  rh.ray = toRtc(ray);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(rtcScene_, &ctx.base, &rh);
 }
 
 void EmbreeAccel::intersect(const Ray* rays, Hit* hits, size_t n) const {

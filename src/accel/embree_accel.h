@@ -24,6 +24,11 @@ class EmbreeAccel {
   void intersect(const Ray* rays, Hit* hits, size_t n) const;
   void occluded(const Ray* rays, bool* blocked, size_t n) const;
 
+  // Every triangle the ray crosses in [tnear, tfar], each once, unsorted (a sphere
+  // reports its nearest root and stops the search beyond it). Needs
+  // AccelOptions::allHits (used by the watertightness checks, not by rendering).
+  void allHits(const Ray& ray, std::vector<Hit>& hits) const;
+
   uint32_t sphereGeomId() const { return sphereGeomId_; }
 
  private:
@@ -33,6 +38,7 @@ class EmbreeAccel {
   uint32_t sphereGeomId_;
   std::vector<std::vector<Vec3f>> paddedVertices_;  // only for meshes lacking SIMD padding
   std::string deviceError_;
+  bool allHitsEnabled_ = false;
 };
 
 }  // namespace lumina

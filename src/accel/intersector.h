@@ -40,8 +40,12 @@ const char* intersectorName(IntersectorKind kind);
 struct AccelOptions {
   enum class Quality { Low, Medium, High };
   Quality quality = Quality::Medium;
-  bool robust = false;      // RTC_SCENE_FLAG_ROBUST: watertight traversal, slightly slower
+  // RTC_SCENE_FLAG_ROBUST: watertight traversal. On by default: without it Embree lets
+  // about 1% of rays aimed at shared edges through closed meshes (docs/stability.md),
+  // for a few percent of speed.
+  bool robust = true;
   bool bruteForce = false;  // reference only: no BVH, every primitive for every ray
+  bool allHits = false;     // Embree only: enable allHits() (a context filter; slower traversal)
 };
 
 }  // namespace lumina

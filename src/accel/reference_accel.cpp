@@ -137,8 +137,8 @@ bool ReferenceAccel<T>::testPrim(const Prim& p, const PreparedRay& r, T& tfar, H
 }
 
 template <typename T>
-template <bool AnyHit>
-bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit) const {
+template <typename ReferenceAccel<T>::Query Q>
+bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit, std::vector<Hit>* all) const {
   PreparedRay r;
   r.org = Vec3<T>(ray.org);
   r.dir = Vec3<T>(ray.dir);
@@ -147,13 +147,24 @@ bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit) const {
   r.tnear = T(ray.tnear);
   T tfar = T(ray.tfar);
   bool found = false;
-  if (options_.bruteForce) {
-    for (const Prim& p : prims_) {
-      if (testPrim(p, r, tfar, hit)) {
+  // Returns true when the search is over.
+  auto visit = [&](const Prim& p) {
+    if (Q == Query::All) {
+      T limit = T(ray.tfar);  // every hit counts, so the interval never narrows
+      Hit h;
+      if (testPrim(p, r, limit, &h)) {
+        all->push_back(h);
         found = true;
-        if (AnyHit) return true;
       }
+      return false;
     }
+    if (!testPrim(p, r, tfar, hit)) return false;
+    found = true;
+    return Q == Query::Any;
+  };
+  if (options_.bruteForce) {
+    for (const Prim& p : prims_)
+      if (visit(p)) return true;
     return found;
   }
   if (nodes_.empty()) return false;
@@ -164,12 +175,8 @@ bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit) const {
     const Node& node = nodes_[stack[--top]];
     if (!slabsOverlap(node.bounds, r.orgD, r.invDirD, double(ray.tnear), double(tfar))) continue;
     if (node.count > 0) {
-      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        if (testPrim(prims_[i], r, tfar, hit)) {
-          found = true;
-          if (AnyHit) return true;
-        }
-      }
+      for (uint32_t i = node.first; i < node.first + node.count; ++i)
+        if (visit(prims_[i])) return true;
       continue;
     }
     const uint32_t firstChild = uint32_t(&node - nodes_.data()) + 1;
@@ -187,12 +194,12 @@ bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit) const {
 
 template <typename T>
 bool ReferenceAccel<T>::intersect(const Ray& ray, Hit& hit) const {
-  return traverse<false>(ray, &hit);
+  return traverse<Query::Closest>(ray, &hit);
 }
 
 template <typename T>
 bool ReferenceAccel<T>::occluded(const Ray& ray) const {
-  return traverse<true>(ray, nullptr);
+  return traverse<Query::Any>(ray, nullptr);
 }
 
 template <typename T>
@@ -209,15 +216,7 @@ void ReferenceAccel<T>::occluded(const Ray* rays, bool* blocked, size_t n) const
 template <typename T>
 void ReferenceAccel<T>::allHits(const Ray& ray, std::vector<Hit>& hits) const {
   hits.clear();
-  PreparedRay r;
-  r.org = Vec3<T>(ray.org);
-  r.dir = Vec3<T>(ray.dir);
-  r.tnear = T(ray.tnear);
-  for (const Prim& p : prims_) {
-    T tfar = T(ray.tfar);
-    Hit h;
-    if (testPrim(p, r, tfar, &h)) hits.push_back(h);
-  }
+  traverse<Query::All>(ray, nullptr, &hits);
 }
 
 template class ReferenceAccel<float>;

@@ -47,8 +47,9 @@ class ReferenceAccel {
                  uint32_t end);
   // Tests one primitive; on a hit with t < *tfar, narrows *tfar and fills hit.
   bool testPrim(const Prim& p, const PreparedRay& r, T& tfar, Hit* hit) const;
-  template <bool AnyHit>
-  bool traverse(const Ray& ray, Hit* hit) const;
+  enum class Query { Closest, Any, All };
+  template <Query Q>
+  bool traverse(const Ray& ray, Hit* hit, std::vector<Hit>* all = nullptr) const;
 
   const Scene& scene_;
   ReferenceOptions options_;

@@ -16,7 +16,7 @@ struct CheckArgs {
   size_t rays = 1000000;
   int width = 0, height = 0, threads = 0;
   double threshold = 1.0 / 255.0;
-  bool robust = false, noImages = false;
+  bool fast = false, noImages = false;
 };
 }  // namespace
 
@@ -33,7 +33,7 @@ Command addCheckCommand(CLI::App& app) {
   cmd->add_option("--width", a->width, "Image width (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--height", a->height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)");
-  cmd->add_flag("--robust", a->robust, "Check Embree with RTC_SCENE_FLAG_ROBUST");
+  cmd->add_flag("--no-robust", a->fast, "Check Embree without RTC_SCENE_FLAG_ROBUST (render's --no-robust)");
   cmd->add_flag("--no-images", a->noImages, "Skip the full-render image comparison");
   return [a]() {
     Warnings warnings;
@@ -51,7 +51,7 @@ Command addCheckCommand(CLI::App& app) {
     CheckOptions o;
     o.randomRays = a->rays;
     o.threads = a->threads;
-    o.robust = a->robust;
+    o.robust = !a->fast;
     o.compareImages = !a->noImages;
     o.imageThreshold = a->threshold;
     o.diffPng = a->diff;

@@ -32,7 +32,10 @@ Command addInfoCommand(CLI::App& app) {
     std::printf("spheres             %zu\n", scene.spheres.size());
     std::printf("materials           %zu\n", scene.materials.size());
     std::printf("lights              %zu\n", scene.lights.size());
-    std::printf("bounds              [%g %g %g] - [%g %g %g]\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+    const Vec3d lo = Vec3d(b.lo) + scene.origin, hi = Vec3d(b.hi) + scene.origin;
+    std::printf("bounds              [%.9g %.9g %.9g] - [%.9g %.9g %.9g]\n", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+    std::printf("render space        camera-relative (world = render + [%.9g %.9g %.9g])\n", scene.origin.x,
+                scene.origin.y, scene.origin.z);
     std::printf("image               %dx%d, %d spp, max depth %d\n", scene.camera.width, scene.camera.height,
                 scene.render.spp, scene.render.maxDepth);
     std::printf("stages:\n");

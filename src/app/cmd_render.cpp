@@ -30,7 +30,7 @@ struct RenderArgs {
   bool fullFloat = false, quiet = false;
   std::string intersector = "embree";
   std::string quality = "medium";
-  bool robust = false, bruteForce = false;
+  bool fast = false, bruteForce = false;
 };
 
 void applyOverrides(const RenderArgs& a, Scene& scene) {
@@ -149,7 +149,8 @@ Command addRenderCommand(CLI::App& app) {
   cmd->add_option("--bvh-quality", a->quality, "Embree BVH build quality: low, medium, high")
       ->check(CLI::IsMember({"low", "medium", "high"}))
       ->capture_default_str();
-  cmd->add_flag("--robust", a->robust, "Embree: RTC_SCENE_FLAG_ROBUST (watertight traversal)");
+  cmd->add_flag("--no-robust", a->fast,
+                "Embree without RTC_SCENE_FLAG_ROBUST: a few percent faster, but rays can slip through shared edges");
   cmd->add_flag("--brute-force", a->bruteForce, "Reference: test every primitive for every ray (no BVH)");
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
@@ -178,7 +179,7 @@ Command addRenderCommand(CLI::App& app) {
     options.accel.quality = a->quality == "low"    ? AccelOptions::Quality::Low
                             : a->quality == "high" ? AccelOptions::Quality::High
                                                    : AccelOptions::Quality::Medium;
-    options.accel.robust = a->robust;
+    options.accel.robust = !a->fast;
     options.accel.bruteForce = a->bruteForce;
     options.progress = !a->quiet && ProgressBar::stderrIsTerminal();
     options.cancel = &InterruptFlag::install();

@@ -62,7 +62,7 @@ struct CheckOptions {
   size_t randomRays = 1000000;
   uint32_t seed = 1;
   int threads = 0;
-  bool robust = false;       // Embree side with RTC_SCENE_FLAG_ROBUST
+  bool robust = true;        // Embree side with RTC_SCENE_FLAG_ROBUST, as Lumina renders by default
   bool compareImages = true; // render both and compare the images
   double imageThreshold = 1.0 / 255.0;
   std::string diffPng;       // write the false-colour difference here when set

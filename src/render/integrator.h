@@ -32,6 +32,46 @@ struct SurfacePoint {
   uint32_t objectId;
 };
 
+// Resolves a hit into what shading needs. Spheres are geomId == scene.meshes.size().
+inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit& hit) {
+  SurfacePoint sp;
+  sp.p = ray.org + ray.dir * hit.t;
+  sp.errorScale = hitPointErrorScale(sp.p, ray.org, hit.t * length(ray.dir));
+  if (hit.geomId == uint32_t(scene.meshes.size())) {
+    const Sphere& s = scene.spheres[hit.primId];
+    sp.ng = sp.n = normalize(sp.p - s.center);
+    sp.material = &scene.materials[s.material];
+    sp.objectId = s.objectId;
+    return sp;
+  }
+  const Mesh& mesh = scene.meshes[hit.geomId];
+  const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
+  const Vec3f& a = mesh.positions[idx[0]];
+  const Vec3f& b = mesh.positions[idx[1]];
+  const Vec3f& c = mesh.positions[idx[2]];
+  sp.ng = normalize(cross(b - a, c - a));
+  sp.n = sp.ng;
+  if (!mesh.normals.empty()) {
+    const Vec3f ns = mesh.normals[idx[0]] * (1.f - hit.u - hit.v) + mesh.normals[idx[1]] * hit.u +
+                     mesh.normals[idx[2]] * hit.v;
+    const float len = length(ns);
+    // Degenerate or zero normals in the file fall back to the geometric normal.
+    if (len > 0.f && std::isfinite(len)) sp.n = dot(ns, sp.ng) >= 0.f ? ns / len : -ns / len;
+  }
+  sp.material = &scene.materials[mesh.materialOf(hit.primId)];
+  sp.objectId = mesh.objectId;
+  return sp;
+}
+
+// A secondary ray leaving sp in direction dir, offset by the one rule in math/spawn.h.
+inline Ray spawnRay(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) {
+  Ray r;
+  r.org = offsetRayOrigin(sp.p, sp.ng, dir, sp.errorScale);
+  r.dir = dir;
+  r.kind = kind;
+  return r;
+}
+
 // A branch whose accumulated weight falls below this cannot change the image visibly
 // (under 1e-4 of the primary ray's contribution), so it is not traced.
 constexpr float kMinBranchWeight = 1e-4f;
@@ -40,7 +80,7 @@ template <class Accel>
 class WhittedIntegrator {
  public:
   WhittedIntegrator(const Scene& scene, const Accel& accel, const Features& features)
-      : scene_(scene), accel_(accel), features_(features), sphereGeom_(uint32_t(scene.meshes.size())) {}
+      : scene_(scene), accel_(accel), features_(features) {}
 
   // Radiance along `ray`; fills `first` for primary rays when non-null.
   Color trace(const Ray& ray, int depth, float weight, RayCounts& counts, FirstHit* first = nullptr) const {
@@ -83,43 +123,8 @@ class WhittedIntegrator {
   }
 
  private:
-  SurfacePoint resolve(const Ray& ray, const Hit& hit) const {
-    SurfacePoint sp;
-    sp.p = ray.org + ray.dir * hit.t;
-    sp.errorScale = hitPointErrorScale(sp.p, ray.org, hit.t * length(ray.dir));
-    if (hit.geomId == sphereGeom_) {
-      const Sphere& s = scene_.spheres[hit.primId];
-      sp.ng = sp.n = normalize(sp.p - s.center);
-      sp.material = &scene_.materials[s.material];
-      sp.objectId = s.objectId;
-      return sp;
-    }
-    const Mesh& mesh = scene_.meshes[hit.geomId];
-    const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
-    const Vec3f& a = mesh.positions[idx[0]];
-    const Vec3f& b = mesh.positions[idx[1]];
-    const Vec3f& c = mesh.positions[idx[2]];
-    sp.ng = normalize(cross(b - a, c - a));
-    sp.n = sp.ng;
-    if (!mesh.normals.empty()) {
-      const Vec3f ns = mesh.normals[idx[0]] * (1.f - hit.u - hit.v) + mesh.normals[idx[1]] * hit.u +
-                       mesh.normals[idx[2]] * hit.v;
-      const float len = length(ns);
-      // Degenerate or zero normals in the file fall back to the geometric normal.
-      if (len > 0.f && std::isfinite(len)) sp.n = dot(ns, sp.ng) >= 0.f ? ns / len : -ns / len;
-    }
-    sp.material = &scene_.materials[mesh.materialOf(hit.primId)];
-    sp.objectId = mesh.objectId;
-    return sp;
-  }
-
-  Ray spawn(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) const {
-    Ray r;
-    r.org = offsetRayOrigin(sp.p, sp.ng, dir, sp.errorScale);
-    r.dir = dir;
-    r.kind = kind;
-    return r;
-  }
+  SurfacePoint resolve(const Ray& ray, const Hit& hit) const { return resolveSurface(scene_, ray, hit); }
+  Ray spawn(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) const { return spawnRay(sp, dir, kind); }
 
   Color direct(const SurfacePoint& sp, const Material& m, const Vec3f& ngFacing, const Vec3f& n, const Vec3f& v,
                RayCounts& counts) const {
@@ -158,7 +163,6 @@ class WhittedIntegrator {
   const Scene& scene_;
   const Accel& accel_;
   const Features& features_;
-  uint32_t sphereGeom_;
 };
 
 }  // namespace lumina

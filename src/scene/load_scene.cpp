@@ -11,8 +11,9 @@ namespace lumina {
 Scene loadScene(const std::string& path, Warnings& warnings) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".obj") return loadBareObj(path, warnings);
-  return loadSceneJson(path, warnings);
+  Scene scene = ext == ".obj" ? loadBareObj(path, warnings) : loadSceneJson(path, warnings);
+  rebaseNearCamera(scene);
+  return scene;
 }
 
 }  // namespace lumina

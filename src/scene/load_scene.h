@@ -7,6 +7,7 @@
 namespace lumina {
 
 // A .obj file becomes a framed bare-OBJ scene; anything else is read as a JSON scene.
+// Every scene is made camera-relative (see rebaseNearCamera).
 Scene loadScene(const std::string& path, Warnings& warnings);
 
 }  // namespace lumina

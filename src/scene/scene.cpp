@@ -70,4 +70,17 @@ void applyTransform(Mesh& mesh, const Transform& xf) {
     for (size_t t = 0; t < mesh.triangleCount(); ++t) std::swap(mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]);
 }
 
+void rebaseNearCamera(Scene& scene) {
+  const Vec3d shift(scene.camera.position);
+  auto move = [&](Vec3f& p) { p = Vec3f(Vec3d(p) - shift); };
+  for (Mesh& m : scene.meshes)
+    for (Vec3f& p : m.positions) move(p);
+  for (Sphere& s : scene.spheres) move(s.center);
+  for (Light& l : scene.lights)
+    if (l.type == LightType::Point) move(l.position);
+  move(scene.camera.position);
+  move(scene.camera.lookAt);
+  scene.origin = scene.origin + shift;
+}
+
 }  // namespace lumina

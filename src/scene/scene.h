@@ -89,6 +89,8 @@ struct Scene {
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
   SceneStats stats;
+  // World position of the coordinates' origin: non-zero after rebaseNearCamera().
+  Vec3d origin{0, 0, 0};
   bool autoFramed = false;  // camera and lights were derived from the bounds (bare OBJ)
 
   size_t triangleCount() const;
@@ -104,6 +106,13 @@ namespace lumina {
 // Removes zero-area triangles (exactly zero cross product in double precision, which
 // covers collinear and duplicate-vertex triangles); returns how many were removed.
 size_t removeDegenerateTriangles(Mesh& mesh);
+// Camera-relative coordinates (pbrt-v4's "camera-world" rendering space). Float
+// coordinates near 1e6 are 1/16 apart, so hit points, normals and ray offsets computed
+// there lose what a small scene needs; shifting everything by the camera position
+// (subtracted in double) puts the finest precision where the camera looks, whatever
+// the scene's distance from the world origin. Loaders apply it to every scene.
+void rebaseNearCamera(Scene& scene);
+
 // Applies an affine transform to positions and normals, keeping winding consistent.
 void applyTransform(Mesh& mesh, const Transform& xf);
 }  // namespace lumina

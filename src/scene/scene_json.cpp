@@ -214,7 +214,7 @@ class SceneParser {
   Scene parse(const json& root) {
     Node n(root, "", path_, warnings_);
     n.expectObject();
-    n.warnUnknownKeys({"camera", "render", "ambient", "lights", "materials", "objects"});
+    n.warnUnknownKeys({"comment", "camera", "render", "ambient", "lights", "materials", "objects"});
     Scene scene;
     scene.materials.push_back(defaultMaterial());
     ifHas(n, "camera", [&](const Node& v) { parseCamera(v, scene.camera); });

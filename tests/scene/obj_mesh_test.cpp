@@ -121,7 +121,9 @@ TEST(BareObj, FramesTheModelAndLightsIt) {
   EXPECT_TRUE(s.autoFramed);
   EXPECT_EQ(s.lights.size(), 2u);
   EXPECT_GT(s.lights[0].intensity, s.lights[1].intensity);  // key brighter than fill
-  EXPECT_EQ(s.camera.lookAt, Vec3f(1, 1, 1));                 // the box centre
+  // The box centre, in world coordinates (the loader made the scene camera-relative).
+  EXPECT_EQ(Vec3d(s.camera.lookAt) + s.origin, Vec3d(1, 1, 1));
+  EXPECT_EQ(s.camera.position, Vec3f(0, 0, 0));
   // The camera sits outside the bounding sphere (radius sqrt3 around the centre).
   EXPECT_GT(length(s.camera.position - s.camera.lookAt), std::sqrt(3.f));
   // Every corner of the box projects inside the image.
@@ -129,7 +131,7 @@ TEST(BareObj, FramesTheModelAndLightsIt) {
   const float halfV = std::tan(0.5f * s.camera.fovDegrees * float(M_PI) / 180.f);
   const Vec3f right = normalize(cross(fwd, s.camera.up)), up = cross(right, fwd);
   for (int i = 0; i < 8; ++i) {
-    const Vec3f corner(float(i & 1) * 2, float((i >> 1) & 1) * 2, float((i >> 2) & 1) * 2);
+    const Vec3f corner = Vec3f(Vec3d(float(i & 1) * 2, float((i >> 1) & 1) * 2, float((i >> 2) & 1) * 2) - s.origin);
     const Vec3f d = corner - s.camera.position;
     const float z = dot(d, fwd);
     EXPECT_LT(std::abs(dot(d, up) / z), halfV);
