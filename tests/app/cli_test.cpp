@@ -164,5 +164,31 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
   EXPECT_EQ(piped.err.find("ETA"), std::string::npos);
 }
 
+TEST_F(Cli, CheckReportsAgreementAsTableAndJson) {
+  const auto r = runLumina("check scenes/fig5-reflection.json --rays 5000 --width 80 --height 60 --json " +
+                           file("c.json") + " --diff " + file("d.png"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* word : {"hit agreement", "prim agreement", "unexplained", "PSNR", "99.9th pct"})
+    EXPECT_NE(r.out.find(word), std::string::npos) << word;
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(file("c.json")));
+  EXPECT_EQ(j["unexplained"].get<int>(), 0);
+  EXPECT_GE(j["hit_agreement"].get<double>(), 0.9999);
+  EXPECT_GT(j["rays"].get<int>(), 5000);  // random rays plus the render's own
+  EXPECT_TRUE(j["by_kind"].contains("reflection"));
+  auto png = OIIO::ImageInput::open(file("d.png"));
+  ASSERT_TRUE(png);
+  EXPECT_EQ(png->spec().width, 80);
+}
+
+TEST_F(Cli, RendersThroughEveryIntersector) {
+  for (const char* name : {"embree", "reference", "reference-float"}) {
+    const auto r = runLumina(std::string("render scenes/fig4-shadows.json -q --width 40 --height 30 --intersector ") +
+                             name + " -o " + file(std::string(name) + ".exr"));
+    EXPECT_EQ(r.exitCode, 0) << name << r.err;
+  }
+  const auto bad = runLumina("render scenes/fig4-shadows.json --intersector optix -o " + file("x.exr"));
+  EXPECT_NE(bad.exitCode, 0);
+}
+
 }  // namespace
 }  // namespace lumina
