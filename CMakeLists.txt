@@ -45,6 +45,7 @@ add_library(lumina_core STATIC
   src/scene/scene.cpp
   src/scene/scene_json.cpp
   src/scene/obj_mesh.cpp
+  src/scene/fast_obj.cpp
   src/scene/bare_obj.cpp
   src/scene/load_scene.cpp
   src/accel/intersector.cpp
@@ -79,3 +80,6 @@ endif()
 
 add_executable(stability-report tools/stability_report.cpp)
 target_link_libraries(stability-report PRIVATE lumina_core)
+
+add_executable(make-large-scene tools/make_large_scene.cpp)
+target_link_libraries(make-large-scene PRIVATE lumina_core)

@@ -41,7 +41,7 @@ struct AccelOptions {
   enum class Quality { Low, Medium, High };
   Quality quality = Quality::Medium;
   // RTC_SCENE_FLAG_ROBUST: watertight traversal. On by default: without it Embree lets
-  // about 1% of rays aimed at shared edges through closed meshes (docs/stability.md),
+  // 1-4% of rays aimed exactly at shared edges through meshes (docs/stability.md),
   // for a few percent of speed.
   bool robust = true;
   bool bruteForce = false;  // reference only: no BVH, every primitive for every ray

@@ -31,6 +31,7 @@ struct RenderArgs {
   std::string intersector = "embree";
   std::string quality = "medium";
   bool fast = false, bruteForce = false;
+  std::string objParser = "fast";
 };
 
 void applyOverrides(const RenderArgs& a, Scene& scene) {
@@ -152,6 +153,10 @@ Command addRenderCommand(CLI::App& app) {
   cmd->add_flag("--no-robust", a->fast,
                 "Embree without RTC_SCENE_FLAG_ROBUST: a few percent faster, but rays can slip through shared edges");
   cmd->add_flag("--brute-force", a->bruteForce, "Reference: test every primitive for every ray (no BVH)");
+  cmd->add_option("--obj-parser", a->objParser,
+                  "fast (Lumina's parallel parser, default) or tinyobj (tinyobjloader, single-threaded)")
+      ->check(CLI::IsMember({"fast", "tinyobj"}))
+      ->capture_default_str();
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
   return [a]() {
@@ -166,7 +171,10 @@ Command addRenderCommand(CLI::App& app) {
 
     Stopwatch loadClock;
     Warnings warnings;
-    Scene scene = loadScene(a->scene, warnings);
+    LoadOptions lo;
+    lo.objParser = a->objParser == "tinyobj" ? LoadOptions::ObjParser::Tinyobj : LoadOptions::ObjParser::Fast;
+    lo.progress = !a->quiet && ProgressBar::stderrIsTerminal();
+    Scene scene = loadScene(a->scene, warnings, lo);
     for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
     applyOverrides(*a, scene);
     const double loadSeconds = loadClock.seconds();

@@ -106,7 +106,8 @@ Vec3d uniformSphere(float u1, float u2) {
 
 struct Target {
   Vec3f point;
-  Vec3f outside;  // average normal of the faces that share the point
+  Vec3f outside;               // average normal of the faces that share the point
+  std::vector<Vec3f> normals;  // of each face that shares it
 };
 
 // Points exactly on edges shared by two triangles (at 1/4, 1/2, 3/4) and on vertices
@@ -129,6 +130,7 @@ std::vector<Target> sharedTargets(const Mesh& m) {
   std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> edges;
   std::vector<Vec3f> vertexNormal(unique.size(), Vec3f(0.f));
   std::vector<int> vertexFaces(unique.size(), 0);
+  std::vector<std::vector<uint32_t>> facesOf(unique.size());
   std::vector<Vec3f> faceNormal(m.triangleCount());
   for (uint32_t t = 0; t < m.triangleCount(); ++t) {
     const uint32_t v[3] = {vid[m.indices[3 * t]], vid[m.indices[3 * t + 1]], vid[m.indices[3 * t + 2]]};
@@ -138,6 +140,7 @@ std::vector<Target> sharedTargets(const Mesh& m) {
       edges[{std::min(a, b), std::max(a, b)}].push_back(t);
       vertexNormal[a] += faceNormal[t];
       ++vertexFaces[a];
+      facesOf[a].push_back(t);
     }
   }
   std::vector<Target> targets;
@@ -146,7 +149,8 @@ std::vector<Target> sharedTargets(const Mesh& m) {
     const Vec3f n = faceNormal[faces[0]] + faceNormal[faces[1]];
     if (dot(n, n) < 1e-12f) continue;  // a knife edge: no outside to come from
     for (float f : {0.25f, 0.5f, 0.75f})
-      targets.push_back({unique[e.first] + (unique[e.second] - unique[e.first]) * f, normalize(n)});
+      targets.push_back({unique[e.first] + (unique[e.second] - unique[e.first]) * f, normalize(n),
+                         {faceNormal[faces[0]], faceNormal[faces[1]]}});
   }
   // Only interior vertices: on an open boundary a ray an ulp off the vertex may pass
   // through the hole beside it, which is no leak.
@@ -154,8 +158,11 @@ std::vector<Target> sharedTargets(const Mesh& m) {
   for (const auto& [e, faces] : edges)
     if (faces.size() != 2) onBoundary[e.first] = onBoundary[e.second] = 1;
   for (size_t v = 0; v < unique.size(); ++v)
-    if (!onBoundary[v] && vertexFaces[v] >= 3 && dot(vertexNormal[v], vertexNormal[v]) > 1e-12f)
-      targets.push_back({unique[v], normalize(vertexNormal[v])});
+    if (!onBoundary[v] && vertexFaces[v] >= 3 && dot(vertexNormal[v], vertexNormal[v]) > 1e-12f) {
+      Target t{unique[v], normalize(vertexNormal[v]), {}};
+      for (uint32_t f : facesOf[v]) t.normals.push_back(faceNormal[f]);
+      targets.push_back(std::move(t));
+    }
   return targets;
 }
 
@@ -172,15 +179,25 @@ StabilityCase watertightCase(const std::string& name, const Mesh& mesh, const St
   }
   const Bounds3f b = scene.bounds();
   const float delta = 0.01f * length(b.diagonal());
-  std::vector<Ray> rays(targets.size());
+  std::vector<Ray> rays;
   Pcg32 rng(11, 2);
-  for (size_t i = 0; i < targets.size(); ++i) {
-    // From outside: a random direction within ~60 degrees of the outward normal.
-    const Vec3f w = normalize(targets[i].outside + Vec3f(uniformSphere(rng.uniform(), rng.uniform())) * 0.8f);
-    Ray& r = rays[i];
-    r.org = targets[i].point + w * delta;
-    r.dir = normalize(targets[i].point - r.org);
-    r.tfar = 2.f * delta;
+  for (const Target& target : targets) {
+    // From outside, against every face that meets at the point (cos > 0.2 with each
+    // outward normal): such a ray enters the solid there, so an ulp of rounding in its
+    // origin cannot carry it past the surface, and a miss is a true leak. Points where
+    // no such direction turns up (sharp folds) are skipped.
+    for (int attempt = 0; attempt < 32; ++attempt) {
+      const Vec3f w = normalize(target.outside + Vec3f(uniformSphere(rng.uniform(), rng.uniform())) * 0.8f);
+      bool againstAll = true;
+      for (const Vec3f& n : target.normals) againstAll = againstAll && dot(w, n) > 0.2f;
+      if (!againstAll) continue;
+      Ray r;
+      r.org = target.point + w * delta;
+      r.dir = normalize(target.point - r.org);
+      r.tfar = 2.f * delta;
+      rays.push_back(r);
+      break;
+    }
   }
   forEachIntersector(scene, true, [&](const char* name, const auto& accel, const auto& all) {
     c.rows.push_back(tallyRows(c.name, name, rays.size(), [&](size_t i, Tally& t, std::vector<Hit>& hits) {
@@ -198,7 +215,8 @@ StabilityCase watertightCase(const std::string& name, const Mesh& mesh, const St
       t.doubleHits += atTarget >= 2;
     }));
   });
-  c.rows.back().note = std::to_string(targets.size()) + " targets on shared edges and vertices";
+  c.rows.back().note = std::to_string(rays.size()) + " of " + std::to_string(targets.size()) +
+                       " points on shared edges and interior vertices (the rest lie on folds too sharp to enter)";
   const EmbreeAccel e(scene);
   const ReferenceAccel<double> d(scene);
   c.hasCrossCheck = true;
@@ -768,11 +786,11 @@ std::string stabilityMarkdown(const std::vector<StabilityCase>& cases, const std
       s << buf;
     }
   s << "\n## The cases\n\n"
-    << "1. **Watertight**: rays from outside, at up to ~60 degrees from the surface normal, aimed exactly at points "
-       "on edges shared by two triangles (1/4, 1/2, 3/4 along) and at interior vertices, stopping just beyond. A "
-       "miss is a leak. The cube's 90-degree creases let a ray aimed an ulp off the edge pass by legitimately "
-       "except in a watertight mode; suzanne is open and folded (eye sockets, ears), so its counts are reported, "
-       "not bounded.\n"
+    << "1. **Watertight**: rays from outside aimed exactly at points on edges shared by two triangles (1/4, 1/2, "
+       "3/4 along) and at interior vertices, from a direction against every face that meets there (so the ray "
+       "enters the surface at that point and no rounding of its origin can carry it past), stopping just beyond. "
+       "A miss is a leak. Double hits count rays that found two or more triangles at that point: a watertight "
+       "intersector reports both sides of an edge it hits exactly.\n"
     << "2. **Grazing**: rays at 1e-1 down to 1e-7 rad to a tilted triangle, aimed at its centroid; the exact "
        "distance is solved in long double from the same float ray and vertices. Float distance error grows as "
        "1/sin(angle): no float intersector can be accurate at 1e-7 rad, and the rows show how each degrades.\n"
@@ -792,7 +810,7 @@ std::string stabilityMarkdown(const std::vector<StabilityCase>& cases, const std
     << "6. **Refraction**: rays starting inside a sphere (exact far root in long double), the critical angle "
        "+-5e-5 rad, and a render of nested and touching glass spheres.\n\n"
     << "Bounds held by the tests: no NaN anywhere; zero leaks for Lumina's default (embree-robust) on the "
-       "icosphere, cube, bunny and teapot; zero acne at every scale for every intersector; camera-relative "
+       "icosphere, cube and the three real meshes; zero acne at every scale for every intersector; camera-relative "
        "images at least 100 dB from the untransformed one (moved copies identical); Embree against the double "
        "reference with no unexplained disagreement on any case, and at least 99.99% agreement with p99.9 "
        "relative distance error under 1e-5 on the cases whose rays have one right answer (not those aimed "

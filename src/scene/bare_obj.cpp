@@ -50,10 +50,10 @@ std::vector<Light> defaultLightRig(const Camera& camera) {
   return {key, fill};
 }
 
-Scene loadBareObj(const std::string& path, Warnings& warnings) {
+Scene loadBareObj(const std::string& path, Warnings& warnings, const LoadOptions& options) {
   Scene scene;
   scene.materials.push_back(defaultMaterial());
-  addObjToScene(loadObj(path, warnings), path, std::nullopt, Transform(), 1, scene, warnings);
+  addObjToScene(readObj(path, warnings, options), path, std::nullopt, Transform(), 1, scene, warnings);
   frameBounds(scene.bounds(), scene.camera);
   scene.autoFramed = true;
   scene.lights = defaultLightRig(scene.camera);

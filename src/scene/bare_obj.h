@@ -3,12 +3,13 @@
 // light and a dim fill light, and its MTL materials (or the default grey).
 #include <string>
 
+#include "scene/obj_mesh.h"
 #include "scene/scene.h"
 #include "util/error.h"
 
 namespace lumina {
 
-Scene loadBareObj(const std::string& path, Warnings& warnings);
+Scene loadBareObj(const std::string& path, Warnings& warnings, const LoadOptions& options = {});
 
 // Places the camera to frame `bounds` (already in camera.width/height aspect) and
 // returns a key + fill light rig for it. Used for bare OBJs and JSON scenes without lights.

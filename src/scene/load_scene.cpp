@@ -8,10 +8,10 @@
 
 namespace lumina {
 
-Scene loadScene(const std::string& path, Warnings& warnings) {
+Scene loadScene(const std::string& path, Warnings& warnings, const LoadOptions& options) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  Scene scene = ext == ".obj" ? loadBareObj(path, warnings) : loadSceneJson(path, warnings);
+  Scene scene = ext == ".obj" ? loadBareObj(path, warnings, options) : loadSceneJson(path, warnings, options);
   rebaseNearCamera(scene);
   return scene;
 }

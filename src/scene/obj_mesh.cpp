@@ -1,5 +1,7 @@
 #include "scene/obj_mesh.h"
 
+#include "scene/fast_obj.h"
+
 #include <tiny_obj_loader.h>
 
 #include <cmath>
@@ -252,6 +254,13 @@ void addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t
   // Spare capacity lets Embree share the vertex buffer (it reads 4 bytes past the end).
   mesh.positions.reserve(mesh.positions.size() + 1);
   scene.meshes.push_back(std::move(mesh));
+}
+
+ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& options) {
+  if (options.objParser == LoadOptions::ObjParser::Tinyobj) return loadObj(path, warnings);
+  FastObjOptions fast;
+  fast.progress = options.progress;
+  return parseObjFast(path, warnings, fast);
 }
 
 }  // namespace lumina

@@ -19,7 +19,18 @@ struct ObjData {
 };
 
 // Throws InputError naming the file and line for anything unusable.
+// This is the tinyobjloader path; readObj below picks the parser.
 ObjData loadObj(const std::string& path, Warnings& warnings);
+
+// How scene files and OBJs are read.
+struct LoadOptions {
+  enum class ObjParser { Fast, Tinyobj };
+  // Lumina's parallel parser by default; tinyobjloader on request (--obj-parser tinyobj).
+  ObjParser objParser = ObjParser::Fast;
+  bool progress = false;  // progress bars on stderr while parsing
+};
+
+ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& options);
 
 // Adds a loaded OBJ to the scene as one mesh: transformed, its MTL materials appended
 // (unless `material` overrides them all), zero-area triangles removed and counted.

@@ -207,7 +207,8 @@ Transform parseMeshTransform(const Node& n) {
 
 class SceneParser {
  public:
-  SceneParser(const std::string& path, Warnings& warnings) : path_(path), warnings_(warnings) {
+  SceneParser(const std::string& path, Warnings& warnings, const LoadOptions& options)
+      : path_(path), warnings_(warnings), options_(options) {
     baseDir_ = fs::path(path).parent_path();
   }
 
@@ -313,7 +314,7 @@ class SceneParser {
       const Transform xf = parseMeshTransform(obj);
       const std::optional<uint32_t> material =
           obj.has("material") ? std::optional<uint32_t>(materialRef(obj)) : std::nullopt;
-      addObjToScene(loadObj(file.string(), warnings_), file.string(), material, xf, objectId, scene, warnings_);
+      addObjToScene(readObj(file.string(), warnings_, options_), file.string(), material, xf, objectId, scene, warnings_);
     } else {
       obj["type"].fail("unknown object type \"" + type + "\" (sphere, triangle, quad, mesh)");
     }
@@ -322,6 +323,7 @@ class SceneParser {
   std::string path_;
   fs::path baseDir_;
   Warnings& warnings_;
+  LoadOptions options_;
   std::map<std::string, uint32_t> namedMaterials_;
 };
 
@@ -346,7 +348,8 @@ void validateResolution(long long width, long long height, const std::string& wh
                                 " per side and " + std::to_string(SceneLimits::kMaxPixels) + " pixels)");
 }
 
-Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings) {
+Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings,
+                     const LoadOptions& options) {
   json root;
   try {
     root = json::parse(text);
@@ -363,11 +366,11 @@ Scene parseSceneJson(const std::string& text, const std::string& path, Warnings&
     const size_t bracket = what.find("] ");
     throw InputError(path, "malformed JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2)));
   }
-  return SceneParser(path, warnings).parse(root);
+  return SceneParser(path, warnings, options).parse(root);
 }
 
-Scene loadSceneJson(const std::string& path, Warnings& warnings) {
-  return parseSceneJson(readFile(path), path, warnings);
+Scene loadSceneJson(const std::string& path, Warnings& warnings, const LoadOptions& options) {
+  return parseSceneJson(readFile(path), path, warnings, options);
 }
 
 }  // namespace lumina

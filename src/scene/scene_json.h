@@ -2,6 +2,7 @@
 // The JSON scene format (documented key by key in docs/scene-format.md).
 #include <string>
 
+#include "scene/obj_mesh.h"
 #include "scene/scene.h"
 #include "util/error.h"
 
@@ -16,8 +17,9 @@ struct SceneLimits {
 };
 
 // Parses a scene from JSON text; `path` names it in messages and anchors relative paths.
-Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings);
-Scene loadSceneJson(const std::string& path, Warnings& warnings);
+Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings,
+                     const LoadOptions& options = {});
+Scene loadSceneJson(const std::string& path, Warnings& warnings, const LoadOptions& options = {});
 
 // Checks width/height against SceneLimits; `where` prefixes the message.
 void validateResolution(long long width, long long height, const std::string& where);

@@ -46,11 +46,10 @@ TEST(Stability, NoNanOrInfAnywhere) {
 }
 
 TEST(Stability, LuminasDefaultModeNeverLeaksThroughSharedEdges) {
-  // Lumina renders with Embree's robust mode; on the closed meshes and the two real
-  // meshes whose shared edges are clean, not one edge- or vertex-aimed ray gets through.
+  // Lumina renders with Embree's robust mode: on the icosphere, the cube and the three
+  // real meshes, not one ray aimed at a shared edge or vertex gets through.
   forRows([](const StabilityRow& r) {
     if (r.intersector != "embree-robust" || !startsWith(r.caseName, "watertight")) return;
-    if (r.caseName.find("suzanne") != std::string::npos) return;  // reported, see docs/stability.md
     EXPECT_GT(r.rays, 50u);
     EXPECT_EQ(r.leaks, 0u);
   });

@@ -1,0 +1,454 @@
+#include "scene/fast_obj.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <tbb/parallel_for.h>
+#include <tiny_obj_loader.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <unordered_map>
+
+#include "util/progress.h"
+
+namespace lumina {
+
+namespace {
+
+// An index as written in a face: absolute (0-based) or relative to the chunk's start
+// (negative OBJ indices), resolved once every chunk's vertex count is known.
+constexpr uint32_t kRelative = 0x80000000u;
+constexpr uint32_t kNone = 0xffffffffu;
+
+struct ChunkError {
+  size_t line = 0;  // within the chunk, 1-based
+  std::string message;
+};
+
+struct Chunk {
+  size_t begin = 0, end = 0;  // byte range
+  size_t lines = 0;
+  std::vector<float> positions, normals;  // xyz triples
+  std::vector<uint32_t> v, vn;           // per triangle corner; vn empty or parallel
+  bool anyCornerWithoutNormal = false, anyCornerWithNormal = false;
+  std::vector<std::pair<size_t, std::string>> usemtl;  // (first triangle in chunk, name)
+  std::vector<std::string> mtllibs;
+  std::vector<ChunkError> warnings;
+  ChunkError error;  // first error, if any
+  bool failed = false;
+};
+
+inline const char* skipSpace(const char* p, const char* end) {
+  while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+  return p;
+}
+inline const char* tokenEnd(const char* p, const char* end) {
+  while (p < end && *p != ' ' && *p != '\t' && *p != '\r') ++p;
+  return p;
+}
+
+class ChunkParser {
+ public:
+  ChunkParser(Chunk& c) : c_(c) {}
+
+  void parse(const char* text, size_t size) {
+    const char* p = text;
+    const char* end = text + size;
+    while (p < end && !c_.failed) {
+      const char* eol = static_cast<const char*>(std::memchr(p, '\n', size_t(end - p)));
+      if (!eol) eol = end;
+      ++c_.lines;
+      line(p, eol);
+      p = eol + 1;
+    }
+  }
+
+ private:
+  void fail(const std::string& message) {
+    if (c_.failed) return;
+    c_.failed = true;
+    c_.error = {c_.lines, message};
+  }
+
+  bool number(const char*& p, const char* end, float& out, const char* key) {
+    p = skipSpace(p, end);
+    const char* te = tokenEnd(p, end);
+    if (p == te) {
+      fail(std::string("'") + key + "' line has too few coordinates");
+      return false;
+    }
+    const auto r = std::from_chars(p, te, out);
+    if (r.ec == std::errc::result_out_of_range) {
+      fail(std::string("'") + key + "' coordinate \"" + std::string(p, te) + "\" is not a finite number");
+      return false;
+    }
+    if (r.ec != std::errc() || r.ptr != te || !std::isfinite(out)) {
+      const std::string token(p, te);
+      fail(std::string("'") + key + "' coordinate \"" + token + "\" is not a finite number");
+      return false;
+    }
+    p = te;
+    return true;
+  }
+
+  void vec3(const char* p, const char* end, std::vector<float>& out, const char* key) {
+    float x, y, z;
+    if (number(p, end, x, key) && number(p, end, y, key) && number(p, end, z, key)) out.insert(out.end(), {x, y, z});
+  }
+
+  // One index field of a corner; count is the number of elements seen so far in this chunk.
+  bool index(const char*& p, const char* end, size_t count, uint32_t& out) {
+    long long v = 0;
+    const auto r = std::from_chars(p, end, v);
+    if (r.ec != std::errc()) {
+      fail("face has a malformed index");
+      return false;
+    }
+    p = r.ptr;
+    if (v == 0) {
+      fail("face index 0 is not allowed (OBJ indices start at 1)");
+      return false;
+    }
+    if (v > 0) {
+      if (v > (long long)(kRelative - 1)) {
+        fail("face index too large");
+        return false;
+      }
+      out = uint32_t(v - 1);
+    } else {
+      const long long local = (long long)count + v;  // relative to this chunk's start
+      if (local < -(long long)(kRelative - 1)) {
+        fail("face index too large");
+        return false;
+      }
+      // Stored as an offset from the chunk's start; negative locals reach into earlier chunks.
+      out = kRelative | (uint32_t(int32_t(local)) & ~kRelative);
+    }
+    return true;
+  }
+
+  void face(const char* p, const char* end) {
+    uint32_t cv[256], cn[256];
+    int n = 0;
+    while (true) {
+      p = skipSpace(p, end);
+      if (p >= end) break;
+      if (n == 256) {
+        fail("face has more than 256 vertices");
+        return;
+      }
+      uint32_t vi, ni = kNone;
+      if (!index(p, end, c_.positions.size() / 3, vi)) return;
+      if (p < end && *p == '/') {
+        ++p;
+        if (p < end && *p != '/') {  // texture coordinate: read and ignored
+          uint32_t ignored;
+          if (!index(p, end, 0, ignored)) return;
+        }
+        if (p < end && *p == '/') {
+          ++p;
+          if (!index(p, end, c_.normals.size() / 3, ni)) return;
+        }
+      }
+      if (p < end && *p != ' ' && *p != '\t' && *p != '\r') {
+        fail("face has a malformed index");
+        return;
+      }
+      cv[n] = vi;
+      cn[n] = ni;
+      ++n;
+    }
+    if (n < 3) {
+      c_.warnings.push_back({c_.lines, "face with " + std::to_string(n) + " vertices skipped"});
+      return;
+    }
+    for (int k = 0; k < n; ++k) (cn[k] == kNone ? c_.anyCornerWithoutNormal : c_.anyCornerWithNormal) = true;
+    for (int k = 1; k + 1 < n; ++k) {  // fan triangulation, as the tinyobjloader path does
+      c_.v.insert(c_.v.end(), {cv[0], cv[k], cv[k + 1]});
+      c_.vn.insert(c_.vn.end(), {cn[0], cn[k], cn[k + 1]});
+    }
+  }
+
+  void line(const char* p, const char* end) {
+    p = skipSpace(p, end);
+    if (p >= end || *p == '#') return;
+    const char* ke = tokenEnd(p, end);
+    const size_t len = size_t(ke - p);
+    if (len == 1 && *p == 'v') return vec3(ke, end, c_.positions, "v");
+    if (len == 1 && *p == 'f') return face(ke, end);
+    if (len == 2 && p[0] == 'v' && p[1] == 'n') return vec3(ke, end, c_.normals, "vn");
+    if (len == 6 && std::memcmp(p, "usemtl", 6) == 0) {
+      const char* a = skipSpace(ke, end);
+      c_.usemtl.emplace_back(c_.v.size() / 3, std::string(a, tokenEnd(a, end)));
+      return;
+    }
+    if (len == 6 && std::memcmp(p, "mtllib", 6) == 0) {
+      const char* a = skipSpace(ke, end);
+      while (a < end) {
+        const char* e = tokenEnd(a, end);
+        c_.mtllibs.emplace_back(a, e);
+        a = skipSpace(e, end);
+      }
+    }
+    // vt, o, g, s, l, p and anything else: not needed for rendering.
+  }
+
+  Chunk& c_;
+};
+
+class File {
+ public:
+  explicit File(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY)) {}
+  ~File() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool ok() const { return fd_ >= 0; }
+  size_t size() const {
+    struct stat st {};
+    return fstat(fd_, &st) == 0 ? size_t(st.st_size) : 0;
+  }
+  bool read(size_t offset, size_t n, char* out) const {
+    size_t done = 0;
+    while (done < n) {
+      const ssize_t r = ::pread(fd_, out + done, n - done, off_t(offset + done));
+      if (r <= 0) return false;
+      done += size_t(r);
+    }
+    return true;
+  }
+
+ private:
+  int fd_;
+};
+
+// Chunk boundaries just after a newline near every multiple of chunkBytes.
+std::vector<Chunk> splitChunks(const File& f, size_t size, size_t chunkBytes) {
+  std::vector<size_t> starts = {0};
+  std::vector<char> probe(1 << 16);
+  for (size_t nominal = chunkBytes; nominal < size; nominal += chunkBytes) {
+    size_t at = std::max(nominal, starts.back() + 1);
+    size_t found = size;
+    while (at < size) {
+      const size_t n = std::min(probe.size(), size - at);
+      if (!f.read(at, n, probe.data())) break;
+      const void* nl = std::memchr(probe.data(), '\n', n);
+      if (nl) {
+        found = at + size_t(static_cast<const char*>(nl) - probe.data()) + 1;
+        break;
+      }
+      at += n;
+    }
+    if (found >= size) break;
+    if (found > starts.back()) starts.push_back(found);
+    nominal = std::max(nominal, found);
+  }
+  std::vector<Chunk> chunks(starts.size());
+  for (size_t i = 0; i < starts.size(); ++i) {
+    chunks[i].begin = starts[i];
+    chunks[i].end = i + 1 < starts.size() ? starts[i + 1] : size;
+  }
+  return chunks;
+}
+
+bool looksBinary(const File& f, size_t size) {
+  char buf[4096];
+  const size_t n = std::min(sizeof buf, size);
+  if (!f.read(0, n, buf)) return true;
+  return std::memchr(buf, '\0', n) != nullptr;
+}
+
+}  // namespace
+
+ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not an OBJ file");
+  const File file(path);
+  if (!file.ok()) throw InputError(path, "cannot open file");
+  const size_t size = file.size();
+  if (size > 0 && looksBinary(file, size)) throw InputError(path, "not a text OBJ file (binary data)");
+
+  std::vector<Chunk> chunks = splitChunks(file, size, options.chunkBytes);
+  ProgressBar progress("parse ", chunks.size(), options.progress);
+  std::atomic<bool> readFailed{false};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, chunks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    std::vector<char> text;
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      Chunk& c = chunks[i];
+      text.resize(c.end - c.begin);
+      if (!file.read(c.begin, text.size(), text.data())) {
+        readFailed = true;
+        return;
+      }
+      ChunkParser(c).parse(text.data(), text.size());
+      progress.advance();
+    }
+  });
+  progress.finish();
+  if (readFailed) throw InputError(path, "read error");
+
+  // Line numbers, vertex offsets and the first error, in file order.
+  size_t lineBase = 0, vBase = 0, nBase = 0, triangles = 0;
+  std::vector<size_t> vOffset(chunks.size()), nOffset(chunks.size()), tOffset(chunks.size());
+  bool anyWithout = false, anyWith = false;
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    const Chunk& c = chunks[i];
+    for (const ChunkError& w : c.warnings) warnings.add(path + ":" + std::to_string(lineBase + w.line), w.message);
+    if (c.failed) throw InputError(path + ":" + std::to_string(lineBase + c.error.line), c.error.message);
+    vOffset[i] = vBase;
+    nOffset[i] = nBase;
+    tOffset[i] = triangles;
+    lineBase += c.lines;
+    vBase += c.positions.size() / 3;
+    nBase += c.normals.size() / 3;
+    triangles += c.v.size() / 3;
+    anyWithout = anyWithout || c.anyCornerWithoutNormal;
+    anyWith = anyWith || c.anyCornerWithNormal;
+  }
+
+  ObjData out;
+  // Materials: every mtllib, read by tinyobjloader, relative to the OBJ's folder.
+  std::map<std::string, int> materialIds;
+  std::vector<tinyobj::material_t> mtl;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  for (const Chunk& c : chunks)
+    for (const std::string& lib : c.mtllibs) {
+      std::ifstream in(dir / lib);
+      if (!in) {
+        warnings.add(path, "material file \"" + lib + "\" not found");
+        continue;
+      }
+      std::string warn, err;
+      tinyobj::LoadMtl(&materialIds, &mtl, &in, &warn, &err);
+      if (!err.empty()) warnings.add((dir / lib).string(), err.substr(0, err.find('\n')));
+    }
+  for (const tinyobj::material_t& mt : mtl) {
+    MtlValues v{{mt.ambient[0], mt.ambient[1], mt.ambient[2]},
+                {mt.diffuse[0], mt.diffuse[1], mt.diffuse[2]},
+                {mt.specular[0], mt.specular[1], mt.specular[2]},
+                mt.shininess, mt.ior, mt.dissolve, mt.illum};
+    out.materials.push_back(materialFromMtl(mt.name, v));
+  }
+
+  // Resolve indices (relative ones against their chunk's start) and check their range.
+  const size_t vertexCount = vBase, normalCount = nBase;
+  const bool smooth = anyWith && !anyWithout;  // as the tinyobjloader path: all corners or none
+  std::vector<uint32_t> v(triangles * 3), vn(smooth ? triangles * 3 : 0);
+  std::atomic<bool> bad{false};
+  tbb::parallel_for(size_t(0), chunks.size(), [&](size_t i) {
+    const Chunk& c = chunks[i];
+    auto resolve = [&](uint32_t raw, size_t base) -> int64_t {
+      if (raw & kRelative) return int64_t(base) + int64_t(int32_t(raw << 1) >> 1);
+      return int64_t(raw);
+    };
+    for (size_t k = 0; k < c.v.size(); ++k) {
+      const int64_t a = resolve(c.v[k], vOffset[i]);
+      if (a < 0 || size_t(a) >= vertexCount) bad = true;
+      v[3 * tOffset[i] + k] = uint32_t(a);
+      if (smooth) {
+        const int64_t b = resolve(c.vn[k], nOffset[i]);
+        if (b < 0 || size_t(b) >= normalCount) bad = true;
+        vn[3 * tOffset[i] + k] = uint32_t(b);
+      }
+    }
+  });
+  if (bad) {  // find the first offending face for the message (rare path, serial)
+    std::ifstream in(path);
+    std::string text;
+    size_t lineNo = 0, seenV = 0, seenN = 0;
+    while (std::getline(in, text)) {
+      ++lineNo;
+      const char* p = skipSpace(text.data(), text.data() + text.size());
+      const char* e = text.data() + text.size();
+      const char* ke = tokenEnd(p, e);
+      const std::string key(p, ke);
+      if (key == "v") ++seenV;
+      if (key == "vn") ++seenN;
+      if (key != "f") continue;
+      for (const char* q = skipSpace(ke, e); q < e; q = skipSpace(tokenEnd(q, e), e)) {
+        long long a = 0, b = 0;
+        auto r = std::from_chars(q, e, a);
+        const long long va = a < 0 ? (long long)seenV + a : a - 1;
+        if (r.ec == std::errc() && (va < 0 || va >= (long long)vertexCount))
+          throw InputError(path + ":" + std::to_string(lineNo),
+                           "face refers to vertex out of range (file has " + std::to_string(vertexCount) + " vertices)");
+        const char* s = std::find(q, tokenEnd(q, e), '/');
+        if (smooth && s < e && s + 1 < e) {
+          const char* s2 = std::find(s + 1, tokenEnd(q, e), '/');
+          if (s2 < tokenEnd(q, e) && std::from_chars(s2 + 1, e, b).ec == std::errc()) {
+            const long long nb = b < 0 ? (long long)seenN + b : b - 1;
+            if (nb < 0 || nb >= (long long)normalCount)
+              throw InputError(path + ":" + std::to_string(lineNo), "face refers to normal out of range (file has " +
+                                                                     std::to_string(normalCount) + " normals)");
+          }
+        }
+      }
+    }
+    throw InputError(path, "face refers to a vertex out of range");
+  }
+
+  Mesh& mesh = out.mesh;
+  if (!smooth) {
+    // The file's vertex buffer is the mesh's: no per-corner work at all.
+    mesh.positions.reserve(vertexCount + 1);
+    for (const Chunk& c : chunks)
+      for (size_t k = 0; k < c.positions.size(); k += 3)
+        mesh.positions.emplace_back(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
+    mesh.indices = std::move(v);
+  } else {
+    // One vertex per distinct (position, normal) pair, in first-use order.
+    std::vector<float> allPos, allNrm;
+    allPos.reserve(vertexCount * 3);
+    allNrm.reserve(normalCount * 3);
+    for (const Chunk& c : chunks) {
+      allPos.insert(allPos.end(), c.positions.begin(), c.positions.end());
+      allNrm.insert(allNrm.end(), c.normals.begin(), c.normals.end());
+    }
+    std::unordered_map<uint64_t, uint32_t> ids;
+    ids.reserve(vertexCount);
+    mesh.indices.resize(v.size());
+    for (size_t k = 0; k < v.size(); ++k) {
+      const uint64_t key = (uint64_t(v[k]) << 32) | vn[k];
+      auto [it, inserted] = ids.emplace(key, uint32_t(mesh.positions.size()));
+      if (inserted) {
+        mesh.positions.emplace_back(allPos[3 * v[k]], allPos[3 * v[k] + 1], allPos[3 * v[k] + 2]);
+        mesh.normals.emplace_back(allNrm[3 * vn[k]], allNrm[3 * vn[k] + 1], allNrm[3 * vn[k] + 2]);
+      }
+      mesh.indices[k] = it->second;
+    }
+  }
+
+  // Per-triangle materials from the usemtl runs (the last one seen carries across chunks).
+  bool anyMaterial = false;
+  for (const Chunk& c : chunks) anyMaterial = anyMaterial || !c.usemtl.empty();
+  if (anyMaterial) {
+    mesh.triangleMaterials.assign(triangles, UINT32_MAX);
+    uint32_t current = UINT32_MAX;
+    std::map<std::string, bool> warned;
+    for (size_t i = 0; i < chunks.size(); ++i) {
+      const Chunk& c = chunks[i];
+      size_t t = 0;
+      const size_t n = c.v.size() / 3;
+      for (const auto& [first, name] : c.usemtl) {
+        for (; t < first; ++t) mesh.triangleMaterials[tOffset[i] + t] = current;
+        const auto it = materialIds.find(name);
+        current = it == materialIds.end() ? UINT32_MAX : uint32_t(it->second);
+        if (it == materialIds.end() && !warned[name]) {
+          warned[name] = true;
+          warnings.add(path, "material [ '" + name + "' ] not found in .mtl");
+        }
+      }
+      for (; t < n; ++t) mesh.triangleMaterials[tOffset[i] + t] = current;
+    }
+    bool anyAssigned = false;
+    for (uint32_t m : mesh.triangleMaterials) anyAssigned = anyAssigned || m != UINT32_MAX;
+    if (!anyAssigned) mesh.triangleMaterials.clear();
+  }
+  return out;
+}
+
+}  // namespace lumina
