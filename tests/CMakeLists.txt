@@ -12,6 +12,7 @@ add_executable(lumina_tests
   render/sampler_test.cpp
   scene/scene_json_test.cpp
   scene/obj_mesh_test.cpp
+  scene/fast_obj_test.cpp
   output/image_writer_test.cpp
   app/cli_test.cpp
   scenes/figures_test.cpp

@@ -123,6 +123,7 @@ EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scen
   allHitsEnabled_ = options.allHits;
   int flags = options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE;
   if (options.allHits) flags |= RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
+  if (options.compact || scene.triangleCount() >= AccelOptions::kCompactTriangles) flags |= RTC_SCENE_FLAG_COMPACT;
   rtcSetSceneFlags(rtcScene_, RTCSceneFlags(flags));
   const RTCBuildQuality quality = options.quality == AccelOptions::Quality::Low    ? RTC_BUILD_QUALITY_LOW
                                   : options.quality == AccelOptions::Quality::High ? RTC_BUILD_QUALITY_HIGH

@@ -46,6 +46,11 @@ struct AccelOptions {
   bool robust = true;
   bool bruteForce = false;  // reference only: no BVH, every primitive for every ray
   bool allHits = false;     // Embree only: enable allHits() (a context filter; slower traversal)
+  // Embree only: RTC_SCENE_FLAG_COMPACT (leaves index the shared vertex buffer instead
+  // of copying triangles). On automatically from kCompactTriangles triangles, where
+  // memory matters more than the few percent of speed it costs.
+  bool compact = false;
+  static constexpr size_t kCompactTriangles = 2000000;
 };
 
 }  // namespace lumina

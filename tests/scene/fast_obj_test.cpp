@@ -1,0 +1,108 @@
+// Lumina's parallel OBJ parser against tinyobjloader on every OBJ in the repository:
+// the same triangles (corner positions and normals, in order), the same materials, and
+// the same errors (message and line).
+#include "scene/fast_obj.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "support/test_scenes.h"
+
+namespace lumina {
+namespace {
+
+std::vector<std::string> repositoryObjs() {
+  std::vector<std::string> files;
+  for (const char* dir : {"scenes", "tests/data"})
+    for (const auto& e : std::filesystem::recursive_directory_iterator(test::sourcePath(dir)))
+      if (e.path().extension() == ".obj") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+void expectSameMesh(const ObjData& a, const ObjData& b) {
+  ASSERT_EQ(a.mesh.triangleCount(), b.mesh.triangleCount());
+  ASSERT_EQ(a.mesh.normals.empty(), b.mesh.normals.empty());
+  ASSERT_EQ(a.mesh.triangleMaterials.size(), b.mesh.triangleMaterials.size());
+  for (size_t t = 0; t < a.mesh.triangleCount(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t ia = a.mesh.indices[3 * t + k], ib = b.mesh.indices[3 * t + k];
+      ASSERT_EQ(a.mesh.positions[ia], b.mesh.positions[ib]) << "triangle " << t;
+      if (!a.mesh.normals.empty()) ASSERT_EQ(a.mesh.normals[ia], b.mesh.normals[ib]) << "triangle " << t;
+    }
+    if (!a.mesh.triangleMaterials.empty()) ASSERT_EQ(a.mesh.triangleMaterials[t], b.mesh.triangleMaterials[t]);
+  }
+  ASSERT_EQ(a.materials.size(), b.materials.size());
+  for (size_t m = 0; m < a.materials.size(); ++m) {
+    EXPECT_EQ(a.materials[m].name, b.materials[m].name);
+    EXPECT_EQ(a.materials[m].diffuse, b.materials[m].diffuse);
+    EXPECT_EQ(a.materials[m].reflect, b.materials[m].reflect);
+    EXPECT_EQ(a.materials[m].transmit, b.materials[m].transmit);
+  }
+}
+
+TEST(FastObj, MatchesTinyobjloaderOnEveryObjInTheRepository) {
+  size_t loaded = 0, refused = 0;
+  for (const std::string& file : repositoryObjs()) {
+    SCOPED_TRACE(file);
+    Warnings wa, wb;
+    std::string errA, errB;
+    ObjData a, b;
+    try {
+      a = loadObj(file, wa);
+    } catch (const InputError& e) {
+      errA = e.what();
+    }
+    // Tiny chunks, so that every file is split across many and the joins are exercised.
+    FastObjOptions tiny;
+    tiny.chunkBytes = 97;
+    try {
+      b = parseObjFast(file, wb, tiny);
+    } catch (const InputError& e) {
+      errB = e.what();
+    }
+    if (!errA.empty() || !errB.empty()) {
+      // The same file and line; the wording of messages from tinyobjloader may differ.
+      EXPECT_FALSE(errA.empty()) << "only the fast parser refused: " << errB;
+      EXPECT_FALSE(errB.empty()) << "only tinyobjloader refused: " << errA;
+      EXPECT_EQ(errA.substr(0, errA.find(": ")), errB.substr(0, errB.find(": ")));
+      ++refused;
+      continue;
+    }
+    expectSameMesh(a, b);
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 10u);
+  EXPECT_GE(refused, 3u);
+}
+
+TEST(FastObj, ChunkSizeDoesNotChangeTheResult) {
+  const std::string file = test::sourcePath("scenes/models/bunny.obj");
+  Warnings w;
+  FastObjOptions big, small;
+  small.chunkBytes = 4096;
+  const ObjData a = parseObjFast(file, w, big), b = parseObjFast(file, w, small);
+  EXPECT_EQ(a.mesh.indices, b.mesh.indices);
+  EXPECT_EQ(a.mesh.positions.size(), b.mesh.positions.size());
+  EXPECT_EQ(a.mesh.triangleCount(), 69451u);
+}
+
+TEST(FastObj, NegativeIndicesReachAcrossChunks) {
+  const std::string path = (std::filesystem::temp_directory_path() / "lumina-relative.obj").string();
+  {
+    std::ofstream out(path);
+    for (int i = 0; i < 50; ++i) out << "v " << i << " 0 0\nv " << i << " 1 0\nv " << i << " 0 1\nf -3 -2 -1\n";
+  }
+  Warnings w;
+  FastObjOptions tiny;
+  tiny.chunkBytes = 13;
+  const ObjData fast = parseObjFast(path, w, tiny), ref = loadObj(path, w);
+  expectSameMesh(fast, ref);
+  EXPECT_EQ(fast.mesh.triangleCount(), 50u);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace lumina
