@@ -83,3 +83,6 @@ target_link_libraries(stability-report PRIVATE lumina_core)
 
 add_executable(make-large-scene tools/make_large_scene.cpp)
 target_link_libraries(make-large-scene PRIVATE lumina_core)
+
+add_executable(bench tools/bench.cpp)
+target_link_libraries(bench PRIVATE lumina_core)

@@ -214,13 +214,80 @@ void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
   rtcIntersect1(rtcScene_, &ctx.base, &rh);
 }
 
+// Batches go through rtcIntersect16/rtcOccluded16 as coherent packets: callers pass
+// rays that travel together (the camera's 4x4 pixel blocks), for which Embree's packet
+// traversal is much faster than sixteen single rays.
 void EmbreeAccel::intersect(const Ray* rays, Hit* hits, size_t n) const {
-  for (size_t i = 0; i < n; ++i)
-    if (!intersect(rays[i], hits[i])) hits[i] = Hit{};
+  for (size_t base = 0; base < n; base += 16) {
+    const size_t m = std::min<size_t>(16, n - base);
+    alignas(64) int valid[16];
+    alignas(64) RTCRayHit16 rh;
+    for (size_t i = 0; i < 16; ++i) {
+      valid[i] = i < m ? -1 : 0;
+      const Ray& r = rays[base + std::min(i, m - 1)];
+      rh.ray.org_x[i] = r.org.x;
+      rh.ray.org_y[i] = r.org.y;
+      rh.ray.org_z[i] = r.org.z;
+      rh.ray.dir_x[i] = r.dir.x;
+      rh.ray.dir_y[i] = r.dir.y;
+      rh.ray.dir_z[i] = r.dir.z;
+      rh.ray.tnear[i] = r.tnear;
+      rh.ray.tfar[i] = r.tfar;
+      rh.ray.time[i] = 0.f;
+      rh.ray.mask[i] = UINT32_MAX;
+      rh.ray.id[i] = unsigned(i);
+      rh.ray.flags[i] = 0;
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, rtcScene_, &context, &rh);
+    for (size_t i = 0; i < m; ++i) {
+      Hit& h = hits[base + i];
+      if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+        h = Hit{};
+        continue;
+      }
+      h.t = rh.ray.tfar[i];
+      h.ng = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
+      h.u = rh.hit.u[i];
+      h.v = rh.hit.v[i];
+      h.geomId = rh.hit.geomID[i];
+      h.primId = rh.hit.primID[i];
+    }
+  }
 }
 
 void EmbreeAccel::occluded(const Ray* rays, bool* blocked, size_t n) const {
-  for (size_t i = 0; i < n; ++i) blocked[i] = occluded(rays[i]);
+  for (size_t base = 0; base < n; base += 16) {
+    const size_t m = std::min<size_t>(16, n - base);
+    alignas(64) int valid[16];
+    alignas(64) RTCRay16 ray;
+    for (size_t i = 0; i < 16; ++i) {
+      valid[i] = i < m ? -1 : 0;
+      const Ray& r = rays[base + std::min(i, m - 1)];
+      ray.org_x[i] = r.org.x;
+      ray.org_y[i] = r.org.y;
+      ray.org_z[i] = r.org.z;
+      ray.dir_x[i] = r.dir.x;
+      ray.dir_y[i] = r.dir.y;
+      ray.dir_z[i] = r.dir.z;
+      ray.tnear[i] = r.tnear;
+      ray.tfar[i] = r.tfar;
+      ray.time[i] = 0.f;
+      ray.mask[i] = UINT32_MAX;
+      ray.id[i] = unsigned(i);
+      ray.flags[i] = 0;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcOccluded16(valid, rtcScene_, &context, &ray);
+    for (size_t i = 0; i < m; ++i) blocked[base + i] = ray.tfar[i] < 0.f;
+  }
 }
 
 }  // namespace lumina

@@ -1,6 +1,7 @@
 #include "check/cross_check.h"
 
 #include "check/compare_rays.h"
+#include "check/recording_accel.h"
 
 #include <tbb/combinable.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -34,35 +35,6 @@ const char* causeName(Cause c) {
 }
 
 namespace {
-
-// Forwards to an intersector and keeps a copy of every ray asked of it, per thread.
-template <class Inner>
-class RecordingAccel {
- public:
-  explicit RecordingAccel(const Inner& inner) : inner_(inner) {}
-  bool intersect(const Ray& r, Hit& h) const {
-    rays_.local().push_back(r);
-    return inner_.intersect(r, h);
-  }
-  bool occluded(const Ray& r) const {
-    rays_.local().push_back(r);
-    return inner_.occluded(r);
-  }
-  std::vector<Ray> takeRays() const {
-    std::vector<Ray> all;
-    for (auto& v : rays_) all.insert(all.end(), v.begin(), v.end());
-    // Thread interleaving differs run to run; a canonical order keeps reports stable.
-    std::sort(all.begin(), all.end(), [](const Ray& a, const Ray& b) {
-      return std::tie(a.kind, a.org.x, a.org.y, a.org.z, a.dir.x, a.dir.y, a.dir.z, a.tfar) <
-             std::tie(b.kind, b.org.x, b.org.y, b.org.z, b.dir.x, b.dir.y, b.dir.z, b.tfar);
-    });
-    return all;
-  }
-
- private:
-  const Inner& inner_;
-  mutable tbb::enumerable_thread_specific<std::vector<Ray>> rays_;
-};
 
 std::vector<Ray> randomRays(const Scene& scene, size_t n, uint32_t seed) {
   Bounds3f b = scene.bounds();

@@ -76,6 +76,21 @@ inline Ray spawnRay(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) {
 // (under 1e-4 of the primary ray's contribution), so it is not traced.
 constexpr float kMinBranchWeight = 1e-4f;
 
+// A hit seen from the side the ray arrived on: what shading needs besides the material.
+struct LocalFrame {
+  SurfacePoint sp;
+  Vec3f d;         // unit ray direction
+  Vec3f ngFacing;  // geometric normal, facing the ray's origin side
+  Vec3f nFacing;   // shading normal, same side
+  bool entering;   // the ray met the surface's front (outside)
+};
+
+// One light's possible contribution at a point and the shadow ray that decides it.
+struct ShadowTest {
+  Ray ray;
+  Color contribution;
+};
+
 template <class Accel>
 class WhittedIntegrator {
  public:
@@ -87,75 +102,90 @@ class WhittedIntegrator {
     counts.add(ray.kind);
     Hit hit;
     if (!accel_.intersect(ray, hit)) return scene_.render.background;
-    const SurfacePoint sp = resolve(ray, hit);
-    const Vec3f d = normalize(ray.dir);
-    const bool entering = dot(d, sp.ng) < 0.f;
+    const LocalFrame f = frame(ray, hit);
+    return shade(f, hit, depth, weight, counts, first, direct(f, counts));
+  }
+
+  LocalFrame frame(const Ray& ray, const Hit& hit) const {
+    LocalFrame f;
+    f.sp = resolveSurface(scene_, ray, hit);
+    f.d = normalize(ray.dir);
+    f.entering = dot(f.d, f.sp.ng) < 0.f;
     // Shade the side the ray arrived from.
-    const Vec3f ngFacing = entering ? sp.ng : -sp.ng;
-    const Vec3f nFacing = entering ? sp.n : -sp.n;
-    const Material& m = *sp.material;
+    f.ngFacing = f.entering ? f.sp.ng : -f.sp.ng;
+    f.nFacing = f.entering ? f.sp.n : -f.sp.n;
+    return f;
+  }
+
+  // Everything but the direct light, which the caller traced (singly, or for the
+  // camera's hits in packets): ambient, then reflection and refraction.
+  Color shade(const LocalFrame& f, const Hit& hit, int depth, float weight, RayCounts& counts, FirstHit* first,
+              const Color& directLight) const {
+    const Material& m = *f.sp.material;
     if (first) {
       first->hit = true;
       first->t = hit.t;
-      first->normal = nFacing;
+      first->normal = f.nFacing;
       first->albedo = m.diffuse;
-      first->objectId = sp.objectId;
+      first->objectId = f.sp.objectId;
     }
-
-    Color result = m.ambient * scene_.ambient;
-    result += direct(sp, m, ngFacing, nFacing, -d, counts);
-
+    Color result = m.ambient * scene_.ambient + directLight;
     if (depth >= scene_.render.maxDepth) return result;
     if (features_.reflection && m.reflect > 0.f && weight * m.reflect >= kMinBranchWeight) {
-      const Vec3f r = normalize(reflect(d, nFacing));
-      result += trace(spawn(sp, r, RayKind::Reflection), depth + 1, weight * m.reflect, counts) * m.reflect;
+      const Vec3f r = normalize(reflect(f.d, f.nFacing));
+      result += trace(spawnRay(f.sp, r, RayKind::Reflection), depth + 1, weight * m.reflect, counts) * m.reflect;
     }
     if (features_.refraction && m.transmit > 0.f && weight * m.transmit >= kMinBranchWeight) {
       // Entering goes from air into the material; leaving swaps the indices. The normal
       // passed to refract faces against the ray in both cases.
-      const float etaFrom = entering ? 1.f : m.ior;
-      const float etaTo = entering ? m.ior : 1.f;
-      const Refraction tr = refract(d, nFacing, etaFrom, etaTo);
-      const Vec3f dir = tr.total ? normalize(reflect(d, nFacing)) : tr.dir;
-      result += trace(spawn(sp, dir, RayKind::Refraction), depth + 1, weight * m.transmit, counts) * m.transmit;
+      const float etaFrom = f.entering ? 1.f : m.ior;
+      const float etaTo = f.entering ? m.ior : 1.f;
+      const Refraction tr = refract(f.d, f.nFacing, etaFrom, etaTo);
+      const Vec3f dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
+      result += trace(spawnRay(f.sp, dir, RayKind::Refraction), depth + 1, weight * m.transmit, counts) * m.transmit;
     }
     return result;
   }
 
- private:
-  SurfacePoint resolve(const Ray& ray, const Hit& hit) const { return resolveSurface(scene_, ray, hit); }
-  Ray spawn(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) const { return spawnRay(sp, dir, kind); }
+  // Light `i`'s Blinn-Phong term at the frame's point and the shadow ray that decides
+  // it; false when the light cannot contribute there (inactive, below the geometric
+  // surface, or a zero shading term), so that no shadow ray is spent on it.
+  bool shadowTest(const LocalFrame& f, size_t i, ShadowTest& out) const {
+    if (!features_.lightActive[i]) return false;
+    const Light& light = scene_.lights[i];
+    Vec3f l;
+    float distance;
+    Color radiance = light.radiance();
+    if (light.type == LightType::Directional) {
+      l = -light.direction;
+      distance = INFINITY;
+    } else {
+      const Vec3f toLight = light.position - f.sp.p;
+      distance = length(toLight);
+      if (!(distance > 0.f)) return false;
+      l = toLight / distance;
+      const Vec3f& k = light.falloff;
+      radiance = radiance * (1.f / (k.x + k.y * distance + k.z * distance * distance));
+    }
+    if (dot(f.ngFacing, l) <= 0.f) return false;
+    out.contribution = blinnPhong(*f.sp.material, f.nFacing, l, -f.d, radiance);
+    if (out.contribution.x <= 0.f && out.contribution.y <= 0.f && out.contribution.z <= 0.f) return false;
+    out.ray = spawnRay(f.sp, l, RayKind::Shadow);
+    out.ray.tfar = distance;  // the shadow ray ends at the light itself (lights are not geometry)
+    return true;
+  }
 
-  Color direct(const SurfacePoint& sp, const Material& m, const Vec3f& ngFacing, const Vec3f& n, const Vec3f& v,
-               RayCounts& counts) const {
+  const Accel& accel() const { return accel_; }
+  const Scene& scene() const { return scene_; }
+
+ private:
+  Color direct(const LocalFrame& f, RayCounts& counts) const {
     Color sum(0.f);
+    ShadowTest test;
     for (size_t i = 0; i < scene_.lights.size(); ++i) {
-      if (!features_.lightActive[i]) continue;
-      const Light& light = scene_.lights[i];
-      Vec3f l;
-      float distance;
-      Color radiance = light.radiance();
-      if (light.type == LightType::Directional) {
-        l = -light.direction;
-        distance = INFINITY;
-      } else {
-        const Vec3f toLight = light.position - sp.p;
-        distance = length(toLight);
-        if (!(distance > 0.f)) continue;
-        l = toLight / distance;
-        const Vec3f& f = light.falloff;
-        radiance = radiance * (1.f / (f.x + f.y * distance + f.z * distance * distance));
-      }
-      // A light below the geometric surface, or one that adds nothing through the
-      // shading term, needs no shadow ray.
-      if (dot(ngFacing, l) <= 0.f) continue;
-      const Color contribution = blinnPhong(m, n, l, v, radiance);
-      if (contribution.x <= 0.f && contribution.y <= 0.f && contribution.z <= 0.f) continue;
-      Ray shadow = spawn(sp, l, RayKind::Shadow);
-      // The shadow ray ends at the light itself (lights are not geometry).
-      shadow.tfar = distance;
-      counts.add(shadow.kind);
-      if (!accel_.occluded(shadow)) sum += contribution;
+      if (!shadowTest(f, i, test)) continue;
+      counts.add(RayKind::Shadow);
+      if (!accel_.occluded(test.ray)) sum += test.contribution;
     }
     return sum;
   }

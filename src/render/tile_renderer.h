@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
+#include <optional>
 
 #include "render/camera.h"
 #include "render/integrator.h"
@@ -66,19 +67,70 @@ struct PixelAccumulator {
 template <class Accel>
 void renderTile(const TileRect& tile, const Scene& scene, const PinholeCamera& camera,
                 const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts) {
+  // Camera rays go to the intersector 4x4 pixels at a time (one sample index across the
+  // block): coherent packets, which Embree traverses together. Each pixel still sees
+  // only its own samples, so the image does not depend on how pixels are grouped.
+  constexpr int kBlock = 4, kLanes = kBlock * kBlock;
   const int spp = scene.render.spp;
-  for (int y = tile.y0; y < tile.y1; ++y) {
-    for (int x = tile.x0; x < tile.x1; ++x) {
-      PixelSampler sampler(x, y, spp);
-      PixelAccumulator acc;
+  for (int by = tile.y0; by < tile.y1; by += kBlock) {
+    for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
+      int xs[kLanes], ys[kLanes], n = 0;
+      for (int y = by; y < std::min(by + kBlock, tile.y1); ++y)
+        for (int x = bx; x < std::min(bx + kBlock, tile.x1); ++x, ++n) {
+          xs[n] = x;
+          ys[n] = y;
+        }
+      // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
+      std::optional<PixelSampler> samplers[kLanes];
+      PixelAccumulator acc[kLanes];
+      for (int i = 0; i < n; ++i) samplers[i].emplace(xs[i], ys[i], spp);
       for (int s = 0; s < spp; ++s) {
-        const PixelSample ps = sampler.sample(s);
-        const Ray ray = camera.generate(float(x) + ps.dx, float(y) + ps.dy);
-        FirstHit first;
-        const Color c = integrator.trace(ray, 0, 1.f, counts, &first);
-        acc.add(c, first, first.hit ? first.t * dot(ray.dir, camera.forward()) : 0.f, ps);
+        Ray rays[kLanes];
+        Hit hits[kLanes];
+        PixelSample ps[kLanes];
+        for (int i = 0; i < n; ++i) {
+          ps[i] = samplers[i]->sample(s);
+          rays[i] = camera.generate(float(xs[i]) + ps[i].dx, float(ys[i]) + ps[i].dy);
+          counts.add(RayKind::Primary);
+        }
+        integrator.accel().intersect(rays, hits, size_t(n));
+        // The block's shadow rays, light by light, also go as packets.
+        LocalFrame frames[kLanes];
+        Color direct[kLanes];
+        int hitLanes[kLanes], nh = 0;
+        for (int i = 0; i < n; ++i) {
+          if (hits[i].geomId == UINT32_MAX) continue;
+          frames[i] = integrator.frame(rays[i], hits[i]);
+          direct[i] = Color(0.f);
+          hitLanes[nh++] = i;
+        }
+        for (size_t l = 0; l < scene.lights.size() && nh > 0; ++l) {
+          ShadowTest tests[kLanes];
+          Ray shadowRays[kLanes];
+          bool blocked[kLanes];
+          int lane[kLanes], ns = 0;
+          for (int k = 0; k < nh; ++k) {
+            const int i = hitLanes[k];
+            if (!integrator.shadowTest(frames[i], l, tests[ns])) continue;
+            shadowRays[ns] = tests[ns].ray;
+            lane[ns++] = i;
+          }
+          if (ns == 0) continue;
+          integrator.accel().occluded(shadowRays, blocked, size_t(ns));
+          for (int k = 0; k < ns; ++k) {
+            counts.add(RayKind::Shadow);
+            if (!blocked[k]) direct[lane[k]] += tests[k].contribution;
+          }
+        }
+        for (int i = 0; i < n; ++i) {
+          FirstHit first;
+          const Color c = hits[i].geomId == UINT32_MAX
+                              ? scene.render.background
+                              : integrator.shade(frames[i], hits[i], 0, 1.f, counts, &first, direct[i]);
+          acc[i].add(c, first, first.hit ? first.t * dot(rays[i].dir, camera.forward()) : 0.f, ps[i]);
+        }
       }
-      acc.store(film, film.index(x, y), spp);
+      for (int i = 0; i < n; ++i) acc[i].store(film, film.index(xs[i], ys[i]), spp);
     }
   }
 }

@@ -1,0 +1,449 @@
+// tools/bench: Lumina's speed, side by side with the raw limit of the machine and with
+// Embree's own viewer. Prints a table, writes docs/benchmarks.md (date, machine, commit,
+// previous headline figures beside the new ones) and, with --json, the headline figures.
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "accel/embree_accel.h"
+#include "check/recording_accel.h"
+#include "render/tile_renderer.h"
+#include "scene/bare_obj.h"
+#include "scene/load_scene.h"
+#include "util/stats.h"
+
+using namespace lumina;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Args {
+  std::string json, out = "docs/benchmarks.md", large = "out/large.obj", lumina = "build/lumina";
+  bool quick = false, viewer = true;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+std::string sh(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    pclose(p);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+struct ProcessResult {
+  int status = -1;
+  double seconds = 0;
+  uint64_t peakRss = 0;
+  std::string output;
+};
+
+// Runs argv as a child process; wall time and the child's own peak RSS (wait4).
+ProcessResult runProcess(const std::vector<std::string>& argv) {
+  const std::string log = (fs::temp_directory_path() / ("lumina-bench-" + std::to_string(getpid()) + ".log")).string();
+  std::vector<char*> cargv;
+  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+  cargv.push_back(nullptr);
+  const Stopwatch clock;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execvp(cargv[0], cargv.data());
+    _exit(127);
+  }
+  ProcessResult r;
+  int status = 0;
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
+  r.seconds = clock.seconds();
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.peakRss = uint64_t(ru.ru_maxrss) * 1024u;
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.output = s.str();
+  fs::remove(log);
+  return r;
+}
+
+uint64_t sceneFileBytes(const std::string& path) {
+  uint64_t bytes = fs::file_size(path);
+  if (fs::path(path).extension() == ".json") {
+    // Count the meshes the scene names, which is what parsing is about.
+    std::ifstream in(path);
+    try {
+      const json j = json::parse(in);
+      for (const auto& o : j.value("objects", json::array()))
+        if (o.value("type", "") == "mesh") bytes += fs::file_size(fs::path(path).parent_path() / o["file"].get<std::string>());
+    } catch (...) {
+    }
+  }
+  return bytes;
+}
+
+struct SceneSpec {
+  std::string name, path;
+  int width = 0, height = 0;  // 0: the scene's own
+};
+
+struct SceneFigures {
+  std::string name;
+  size_t triangles = 0, spheres = 0;
+  int width = 0, height = 0, spp = 0;
+  double parseSeconds = 0, parseMBps = 0, buildSeconds = 0, buildMtris = 0;
+  double renderSeconds = 0, mrays = 0, rawMrays = 0, rawFraction = 0;
+  RayCounts rays;
+  uint64_t peakRss = 0;
+  double bytesPerTriangle = 0, wholeSeconds = 0;
+  std::vector<std::pair<int, double>> scaling;  // threads -> Mrays/s
+  double efficiencyN = 0;
+  std::string stages;
+  double aovCostSeconds = 0;
+};
+
+template <class Accel>
+double renderSeconds(const Scene& s, const Accel& accel, int frames, RayCounts* rays = nullptr, AovSet aovs = {}) {
+  std::vector<double> t;
+  for (int f = 0; f < frames + 1; ++f) {  // the first frame warms caches and threads
+    RenderOptions ro;
+    ro.aovs = aovs;
+    RenderResult r{Film(s.camera.width, s.camera.height, aovs), {}, analyzeFeatures(s, aovs)};
+    renderTiles(s, accel, ro, r);
+    if (f > 0) t.push_back(r.renderSeconds);
+    if (rays) *rays = r.rays;
+  }
+  return median(t);
+}
+
+// The same rays the render traced, through the same Embree calls (packets where the
+// render used packets, single rays elsewhere), in the order each thread traced them:
+// no camera, shading, film or tile scheduling, only a parallel loop over the threads'
+// call logs.
+double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& logs, int repeats) {
+  std::vector<double> t;
+  for (int k = 0; k < repeats; ++k) {
+    const Stopwatch clock;
+    tbb::parallel_for(size_t(0), logs.size(), [&](size_t li) {
+      const RecordedRays& log = logs[li];
+      // Split each thread's log in slices, so that more threads than logs stay busy.
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, log.calls.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+        size_t sink = 0;
+        Hit hits[16];
+        bool blocked[16];
+        for (size_t c = r.begin(); c != r.end(); ++c) {
+          const RecordedCall& call = log.calls[c];
+          const Ray* rays = &log.rays[call.first];
+          if (call.batch && call.occlusion) {
+            accel.occluded(rays, blocked, call.count);
+            sink += blocked[0];
+          } else if (call.batch) {
+            accel.intersect(rays, hits, call.count);
+            sink += hits[0].primId;
+          } else if (call.occlusion) {
+            sink += accel.occluded(rays[0]);
+          } else {
+            sink += accel.intersect(rays[0], hits[0]);
+          }
+        }
+        if (sink == size_t(-1)) std::abort();  // keeps the loop from being optimized away
+      });
+    });
+    t.push_back(clock.seconds());
+  }
+  return median(t);
+}
+
+SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
+  SceneFigures f;
+  f.name = spec.name;
+  // Whole process, as a user runs it: parse, build, render, write.
+  std::vector<std::string> cmd = {args.lumina, "render", spec.path, "-q", "-o",
+                                  (fs::temp_directory_path() / "lumina-bench.exr").string(), "--stats-json",
+                                  (fs::temp_directory_path() / "lumina-bench.json").string()};
+  if (spec.width) cmd.insert(cmd.end(), {"--width", std::to_string(spec.width), "--height", std::to_string(spec.height)});
+  const ProcessResult whole = runProcess(cmd);
+  if (whole.status != 0) throw std::runtime_error(spec.name + ": lumina failed: " + whole.output);
+  std::ifstream statsIn(fs::temp_directory_path() / "lumina-bench.json");
+  const json stats = json::parse(statsIn);
+  f.wholeSeconds = whole.seconds;
+  f.peakRss = stats["peak_rss_bytes"].get<uint64_t>();
+  f.parseSeconds = stats["load_seconds"].get<double>();
+  f.parseMBps = double(sceneFileBytes(spec.path)) / 1e6 / f.parseSeconds;
+
+  Warnings w;
+  Scene s = loadScene(spec.path, w);
+  if (spec.width) {
+    s.camera.width = spec.width;
+    s.camera.height = spec.height;
+    if (s.autoFramed) {
+      frameBounds(s.bounds(), s.camera);
+      s.lights = defaultLightRig(s.camera);
+    }
+  }
+  f.triangles = s.triangleCount();
+  f.spheres = s.spheres.size();
+  f.width = s.camera.width;
+  f.height = s.camera.height;
+  f.spp = s.render.spp;
+  f.bytesPerTriangle = f.triangles ? double(f.peakRss) / double(f.triangles) : 0;
+  const bool large = f.triangles > 1000000;
+  const int frames = args.quick || large ? 2 : 7;
+
+  std::vector<double> builds;
+  for (int k = 0; k < (large ? 1 : 3); ++k) {
+    const Stopwatch clock;
+    const EmbreeAccel probe(s);
+    builds.push_back(clock.seconds());
+  }
+  f.buildSeconds = median(builds);
+  f.buildMtris = double(f.triangles) / 1e6 / f.buildSeconds;
+  const EmbreeAccel accel(s);
+
+  const Features feats = analyzeFeatures(s, {});
+  f.stages = std::string("primary") + (feats.shadows() ? ", shadow" : "") + (feats.reflection ? ", reflection" : "") +
+             (feats.refraction ? ", refraction" : "");
+
+  // Thread scaling, 1 .. all cores; the all-core figure is the headline.
+  for (int t = 1; t <= maxThreads; t = (t == maxThreads ? t + 1 : std::min(maxThreads, t * 2))) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(t));
+    RayCounts rays;
+    const double sec = renderSeconds(s, accel, frames, &rays);
+    f.scaling.emplace_back(t, double(rays.total()) / sec / 1e6);
+    if (t == maxThreads) {
+      f.renderSeconds = sec;
+      f.rays = rays;
+      f.mrays = double(rays.total()) / sec / 1e6;
+    }
+  }
+  const double one = f.scaling.front().second;
+  f.efficiencyN = f.mrays / (one * maxThreads);
+
+  // The raw limit: the render's own rays, recorded, then traced bare.
+  {
+    const RecordingAccel<EmbreeAccel> recorder(accel);
+    RenderOptions ro;
+    RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, feats};
+    renderTiles(s, recorder, ro, r);
+    const std::vector<RecordedRays> logs = recorder.takeCalls();
+    size_t count = 0;
+    for (const RecordedRays& l : logs) count += l.rays.size();
+    const double raw = rawSeconds(accel, logs, large ? 2 : 5);
+    f.rawMrays = double(count) / raw / 1e6;
+    f.rawFraction = f.mrays / f.rawMrays;
+  }
+  if (!large) {
+    AovSet all;
+    all.depth = all.normal = all.albedo = all.object = true;
+    f.aovCostSeconds = renderSeconds(s, accel, frames, nullptr, all) - f.renderSeconds;
+  }
+  return f;
+}
+
+std::string fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+std::string machine() {
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(info, line))
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+// Embree's viewer on the same OBJ, camera and resolution, when it is installed.
+double viewerMrays(const Scene& s, const std::string& obj, int width, int height) {
+  if (sh("command -v viewer").empty()) return 0;
+  const Vec3d p = Vec3d(s.camera.position) + s.origin, l = Vec3d(s.camera.lookAt) + s.origin;
+  auto v3 = [](const Vec3d& v) { return std::vector<std::string>{fmt("%.9g", v.x), fmt("%.9g", v.y), fmt("%.9g", v.z)}; };
+  std::vector<std::string> cmd = {"viewer", "-i", obj, "--size", std::to_string(width), std::to_string(height), "--vp"};
+  for (auto& x : v3(p)) cmd.push_back(x);
+  cmd.push_back("--vi");
+  for (auto& x : v3(l)) cmd.push_back(x);
+  cmd.push_back("--vu");
+  for (auto& x : v3(Vec3d(s.camera.up))) cmd.push_back(x);
+  cmd.insert(cmd.end(), {"--fov", fmt("%.9g", s.camera.fovDegrees), "--benchmark", "5", "20"});
+  const ProcessResult r = runProcess(cmd);
+  const size_t at = r.output.find("BENCHMARK_RENDER_MRAYPS_AVG ");
+  return at == std::string::npos ? 0 : std::stod(r.output.substr(at + 28));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json" && i + 1 < argc) args.json = argv[++i];
+    else if (a == "--out" && i + 1 < argc) args.out = argv[++i];
+    else if (a == "--large" && i + 1 < argc) args.large = argv[++i];
+    else if (a == "--quick") args.quick = true;
+    else if (a == "--no-viewer") args.viewer = false;
+    else {
+      std::fprintf(stderr, "usage: bench [--quick] [--no-viewer] [--json FILE] [--out FILE] [--large OBJ]\n");
+      return 2;
+    }
+  }
+  const int threads = int(std::thread::hardware_concurrency());
+  std::vector<SceneSpec> specs = {{"showcase", "scenes/showcase.json"},
+                                  {"bunny (bare OBJ)", "scenes/models/bunny.obj", 1024, 768}};
+  for (const auto& e : fs::directory_iterator("scenes/stability"))
+    if (e.path().extension() == ".json") specs.push_back({"stability/" + e.path().stem().string(), e.path().string()});
+  std::sort(specs.begin() + 2, specs.end(), [](const SceneSpec& a, const SceneSpec& b) { return a.name < b.name; });
+  const bool haveLarge = fs::exists(args.large);
+  if (haveLarge) specs.push_back({"large (" + fs::path(args.large).filename().string() + ")", args.large, 1920, 1080});
+
+  std::vector<SceneFigures> figs;
+  for (const SceneSpec& spec : specs) {
+    std::fprintf(stderr, "bench: %s\n", spec.name.c_str());
+    figs.push_back(measure(spec, args, threads));
+  }
+
+  json head;
+  head["raw_fraction"] = figs[0].rawFraction;
+  head["thread_efficiency_2"] = figs[0].scaling.size() > 1 ? figs[0].scaling[1].second / (2 * figs[0].scaling[0].second) : 1.0;
+  // Embree's viewer on the bare bunny, same camera and size.
+  double viewer = 0;
+  if (args.viewer) {
+    Warnings w;
+    Scene bunny = loadScene("scenes/models/bunny.obj", w);
+    bunny.camera.width = 1024;
+    bunny.camera.height = 768;
+    frameBounds(bunny.bounds(), bunny.camera);
+    viewer = viewerMrays(bunny, "scenes/models/bunny.obj", 1024, 768);
+  }
+  head["viewer_mrays"] = viewer;
+  head["viewer_ratio"] = viewer > 0 ? figs[1].mrays / viewer : 0.0;
+  // The large OBJ, whole process at 640x360, against the viewer doing the same.
+  double largeLumina = 0, largeViewer = 0, largeBytes = 0;
+  uint64_t largeViewerRss = 0;
+  if (haveLarge) {
+    const ProcessResult l = runProcess({args.lumina, "render", args.large, "--width", "640", "--height", "360", "-q",
+                                        "-o", (fs::temp_directory_path() / "lumina-large.exr").string()});
+    largeLumina = l.seconds;
+    largeBytes = double(l.peakRss) / double(figs.back().triangles);
+    if (args.viewer && !sh("command -v viewer").empty()) {
+      const ProcessResult v = runProcess({"viewer", "-i", args.large, "--size", "640", "360", "-o",
+                                          (fs::temp_directory_path() / "lumina-large-viewer.tga").string()});
+      largeViewer = v.seconds;
+      largeViewerRss = v.peakRss;
+    }
+  }
+  head["large_seconds"] = largeLumina;
+  head["large_viewer_seconds"] = largeViewer;
+  head["large_viewer_ratio"] = largeLumina > 0 && largeViewer > 0 ? largeViewer / largeLumina : 0.0;
+  head["large_bytes_per_triangle"] = largeBytes;
+  head["large_viewer_bytes_per_triangle"] = haveLarge ? double(largeViewerRss) / double(figs.back().triangles) : 0.0;
+
+  // Previous headline figures, for the side-by-side column.
+  json previous;
+  const std::string prevPath = fs::path(args.out).replace_extension(".json").string();
+  if (fs::exists(prevPath)) {
+    std::ifstream in(prevPath);
+    try {
+      previous = json::parse(in);
+    } catch (...) {
+    }
+  }
+  char date[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  const std::string commit = sh("git rev-parse --short HEAD 2>/dev/null");
+
+  std::ostringstream md;
+  md << "# Benchmarks\n\n"
+     << "Measured by `tools/bench` on " << date << ", " << machine() << ", commit " << commit
+     << ". Medians of repeated frames in one process (a warm-up frame first), except *whole* (one run "
+        "of the lumina binary: parse, build, render, write). The machine is shared: compare figures "
+        "measured side by side in one run.\n\n## Headline\n\n| figure | now | previous | target |\n|---|---:|---:|---:|\n";
+  auto row = [&](const char* key, const char* format, const char* target) {
+    const std::string prev = previous.contains("headline") && previous["headline"].contains(key)
+                                 ? fmt(format, previous["headline"][key].get<double>())
+                                 : "-";
+    md << "| `" << key << "` | " << fmt(format, head[key].get<double>()) << " | " << prev << " | " << target << " |\n";
+  };
+  row("raw_fraction", "%.3f", ">= 0.8");
+  row("viewer_ratio", "%.3f", ">= 1.2");
+  row("viewer_mrays", "%.1f", "");
+  row("thread_efficiency_2", "%.3f", ">= 0.9");
+  row("large_seconds", "%.2f", "");
+  row("large_viewer_seconds", "%.2f", "");
+  row("large_viewer_ratio", "%.2f", ">= 2");
+  row("large_bytes_per_triangle", "%.1f", "<= 100");
+  row("large_viewer_bytes_per_triangle", "%.1f", "");
+  md << "\n## Per scene\n\n| scene | triangles | spheres | image | parse s | parse MB/s | build s | build Mtri/s | "
+        "render s | primary | shadow | reflection | refraction | Mrays/s | raw Mrays/s | raw fraction | "
+        "efficiency " << threads << " thr | whole s | peak MB | bytes/tri | stages | AOV cost s |\n"
+     << "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n";
+  json scenes = json::array();
+  for (const SceneFigures& f : figs) {
+    md << "| " << f.name << " | " << f.triangles << " | " << f.spheres << " | " << f.width << "x" << f.height << "x"
+       << f.spp << " | " << fmt("%.3f", f.parseSeconds) << " | " << fmt("%.0f", f.parseMBps) << " | "
+       << fmt("%.3f", f.buildSeconds) << " | " << fmt("%.1f", f.buildMtris) << " | " << fmt("%.3f", f.renderSeconds)
+       << " | " << f.rays[RayKind::Primary] << " | " << f.rays[RayKind::Shadow] << " | " << f.rays[RayKind::Reflection]
+       << " | " << f.rays[RayKind::Refraction] << " | " << fmt("%.1f", f.mrays) << " | " << fmt("%.1f", f.rawMrays)
+       << " | " << fmt("%.3f", f.rawFraction) << " | " << fmt("%.3f", f.efficiencyN) << " | "
+       << fmt("%.2f", f.wholeSeconds) << " | " << fmt("%.0f", double(f.peakRss) / 1e6) << " | "
+       << (f.triangles >= 1000 ? fmt("%.0f", f.bytesPerTriangle) : "-") << " | " << f.stages << " | "
+       << (f.aovCostSeconds != 0 ? fmt("%+.3f", f.aovCostSeconds) : "-") << " |\n";
+    json sc = {{"name", f.name}, {"triangles", f.triangles}, {"mrays_per_second", f.mrays},
+               {"raw_mrays_per_second", f.rawMrays}, {"raw_fraction", f.rawFraction}, {"render_seconds", f.renderSeconds},
+               {"parse_seconds", f.parseSeconds}, {"build_seconds", f.buildSeconds}, {"peak_rss_bytes", f.peakRss},
+               {"whole_seconds", f.wholeSeconds}};
+    json scaling = json::array();
+    for (auto [t, m] : f.scaling) scaling.push_back({{"threads", t}, {"mrays_per_second", m}});
+    sc["scaling"] = scaling;
+    scenes.push_back(sc);
+  }
+  md << "\nColumns: *image* is width x height x spp; *raw Mrays/s* traces the rays the render traced (recorded, "
+        "in the order each thread traced them) straight through Embree with the same calls (rtcIntersect16 / "
+        "rtcOccluded16 packets for camera and their shadow rays, rtcIntersect1 / rtcOccluded1 for the rest) in a "
+        "parallel loop and nothing else: the limit of this machine for that work, and *raw fraction* is the "
+        "render's Mrays/s over it. "
+        "*efficiency* is Mrays/s at all threads over (threads x Mrays/s at one thread). *peak MB* and "
+        "*bytes/tri* are the whole process's peak RSS. *AOV cost* is the extra render time with all four "
+        "AOVs on (the buffers exist only when asked for). *stages* are those the scene needs (lumina info); "
+        "the others were not set up at all.\n\n"
+        "The viewer figures are Embree's `viewer` (embree-tools) on the same OBJ, camera and size, "
+        "`--benchmark 5 20`, which traces primary rays only with its default eyelight shading; Lumina's "
+        "Mrays/s counts all its rays (primary and shadow rays for the two lights of a bare OBJ). The large "
+        "scene is `tools/make-large-scene` (about 10M triangles); *large_seconds* is the whole lumina "
+        "process at 640x360 and *large_viewer_seconds* the viewer rendering the same file to an image with `-o`.\n";
+  json all = {{"date", date}, {"commit", commit}, {"machine", machine()}, {"headline", head}, {"scenes", scenes}};
+  std::printf("%s", md.str().c_str());
+  std::ofstream(args.out) << md.str();
+  std::ofstream(prevPath) << all.dump(2) << "\n";
+  if (!args.json.empty()) std::ofstream(args.json) << head.dump(2) << "\n";
+  return 0;
+}
