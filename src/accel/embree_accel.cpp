@@ -123,7 +123,11 @@ EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scen
   allHitsEnabled_ = options.allHits;
   int flags = options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE;
   if (options.allHits) flags |= RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
-  if (options.compact || scene.triangleCount() >= AccelOptions::kCompactTriangles) flags |= RTC_SCENE_FLAG_COMPACT;
+  const bool compact = options.compact || scene.triangleCount() >= AccelOptions::kCompactTriangles;
+  if (compact) flags |= RTC_SCENE_FLAG_COMPACT;
+  // Seen here with Debian's Embree 3.13.5: rtcIntersect16 on a scene that is both
+  // robust and compact never returns. Such scenes trace their packets one ray at a time.
+  packets_ = !(compact && options.robust);
   rtcSetSceneFlags(rtcScene_, RTCSceneFlags(flags));
   const RTCBuildQuality quality = options.quality == AccelOptions::Quality::Low    ? RTC_BUILD_QUALITY_LOW
                                   : options.quality == AccelOptions::Quality::High ? RTC_BUILD_QUALITY_HIGH
@@ -218,6 +222,11 @@ void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
 // rays that travel together (the camera's 4x4 pixel blocks), for which Embree's packet
 // traversal is much faster than sixteen single rays.
 void EmbreeAccel::intersect(const Ray* rays, Hit* hits, size_t n) const {
+  if (!packets_) {
+    for (size_t i = 0; i < n; ++i)
+      if (!intersect(rays[i], hits[i])) hits[i] = Hit{};
+    return;
+  }
   for (size_t base = 0; base < n; base += 16) {
     const size_t m = std::min<size_t>(16, n - base);
     alignas(64) int valid[16];
@@ -262,6 +271,10 @@ void EmbreeAccel::intersect(const Ray* rays, Hit* hits, size_t n) const {
 }
 
 void EmbreeAccel::occluded(const Ray* rays, bool* blocked, size_t n) const {
+  if (!packets_) {
+    for (size_t i = 0; i < n; ++i) blocked[i] = occluded(rays[i]);
+    return;
+  }
   for (size_t base = 0; base < n; base += 16) {
     const size_t m = std::min<size_t>(16, n - base);
     alignas(64) int valid[16];

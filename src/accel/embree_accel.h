@@ -39,6 +39,7 @@ class EmbreeAccel {
   std::vector<std::vector<Vec3f>> paddedVertices_;  // only for meshes lacking SIMD padding
   std::string deviceError_;
   bool allHitsEnabled_ = false;
+  bool packets_ = true;
 };
 
 }  // namespace lumina

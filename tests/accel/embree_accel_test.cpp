@@ -150,5 +150,36 @@ TEST(EmbreeAccel, ClosestOfSeveralPrimitivesAndBatchesMatchSingleRays) {
   }
 }
 
+TEST(EmbreeAccel, PacketsMatchSingleRaysInEveryMode) {
+  // Packets and single rays must agree whatever the scene flags (robust, compact), or
+  // the image would depend on how pixels are grouped.
+  Scene s = emptyScene();
+  addSphere(s, {0.f, 0.1f, 0.f}, 0.05f);
+  addTriangle(s, {-1, 0, -1}, {1, 0, -1}, {0, 0.2f, 1});
+  for (bool robust : {false, true})
+    for (bool compact : {false, true}) {
+      AccelOptions o;
+      o.robust = robust;
+      o.compact = compact;
+      const EmbreeAccel accel(s, o);
+      std::vector<Ray> rays;
+      for (int i = 0; i < 64; ++i) rays.push_back(ray({0.01f * float(i % 8) - 0.04f, 0.1f, 3}, normalize(Vec3f(0.02f * float(i / 8) - 0.08f, -0.03f, -1))));
+      std::vector<Hit> hits(rays.size());
+      std::unique_ptr<bool[]> blocked(new bool[rays.size()]);
+      accel.intersect(rays.data(), hits.data(), rays.size());
+      accel.occluded(rays.data(), blocked.get(), rays.size());
+      for (size_t i = 0; i < rays.size(); ++i) {
+        Hit single;
+        const bool any = accel.intersect(rays[i], single);
+        ASSERT_EQ(any, hits[i].geomId != UINT32_MAX) << robust << compact << i;
+        ASSERT_EQ(any, blocked[i]);
+        if (any) {
+          EXPECT_EQ(single.t, hits[i].t);
+          EXPECT_EQ(single.primId, hits[i].primId);
+        }
+      }
+    }
+}
+
 }  // namespace
 }  // namespace lumina
