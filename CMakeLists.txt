@@ -86,3 +86,6 @@ target_link_libraries(make-large-scene PRIVATE lumina_core)
 
 add_executable(bench tools/bench.cpp)
 target_link_libraries(bench PRIVATE lumina_core)
+
+add_executable(speed-vs-error tools/speed_vs_error.cpp)
+target_link_libraries(speed-vs-error PRIVATE lumina_core)

@@ -3,7 +3,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <cmath>
+#include <optional>
+
 #include "app/commands.h"
+#include "check/image_compare.h"
 #include "output/image_writer.h"
 #include "render/renderer.h"
 #include "scene/bare_obj.h"
@@ -32,6 +36,7 @@ struct RenderArgs {
   std::string quality = "medium";
   bool fast = false, bruteForce = false;
   std::string objParser = "fast";
+  std::string referenceImage;
 };
 
 void applyOverrides(const RenderArgs& a, Scene& scene) {
@@ -105,6 +110,12 @@ void printSummary(const nlohmann::json& j, const std::vector<std::string>& writt
               millions(rays["total"]).c_str());
   std::printf("speed        %.2f Mrays/s\n", j["mrays_per_second"].get<double>());
   std::printf("peak memory  %.1f MB\n", double(j["peak_rss_bytes"].get<uint64_t>()) / 1e6);
+  if (j.contains("reference_image")) {
+    const auto& r = j["reference_image"];
+    std::printf("vs reference MSE %.3e  PSNR %s dB  max abs %.3e  (%s)\n", r["mse"].get<double>(),
+                r["psnr"].is_string() ? "inf" : std::to_string(r["psnr"].get<double>()).c_str(),
+                r["max_abs"].get<double>(), r["path"].get<std::string>().c_str());
+  }
   for (const std::string& w : written) std::printf("wrote        %s\n", w.c_str());
 }
 
@@ -157,6 +168,8 @@ Command addRenderCommand(CLI::App& app) {
                   "fast (Lumina's parallel parser, default) or tinyobj (tinyobjloader, single-threaded)")
       ->check(CLI::IsMember({"fast", "tinyobj"}))
       ->capture_default_str();
+  cmd->add_option("--reference-image", a->referenceImage,
+                  "Compare the render with this image (same size): prints MSE and PSNR, adds them to --stats-json");
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
   return [a]() {
@@ -178,6 +191,15 @@ Command addRenderCommand(CLI::App& app) {
     for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
     applyOverrides(*a, scene);
     const double loadSeconds = loadClock.seconds();
+    std::optional<Film> reference;
+    if (!a->referenceImage.empty()) {
+      reference = readColorImage(a->referenceImage);
+      if (reference->width() != scene.camera.width || reference->height() != scene.camera.height)
+        throw InputError(a->referenceImage, "is " + std::to_string(reference->width()) + "x" +
+                                                std::to_string(reference->height()) + ", the render " +
+                                                std::to_string(scene.camera.width) + "x" +
+                                                std::to_string(scene.camera.height));
+    }
 
     RenderOptions options;
     options.threads = a->threads;
@@ -211,7 +233,15 @@ Command addRenderCommand(CLI::App& app) {
     }
     const Summary s{loadSeconds, writeClock.seconds(),
                     a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency())};
-    const nlohmann::json j = statsJson(scene, result, s);
+    nlohmann::json j = statsJson(scene, result, s);
+    if (reference) {
+      const ImageDifference d = compareFilms(result.film, *reference);
+      j["reference_image"] = {{"path", a->referenceImage},
+                              {"mse", d.rmse * d.rmse},
+                              {"rmse", d.rmse},
+                              {"psnr", std::isfinite(d.psnr) ? nlohmann::json(d.psnr) : nlohmann::json("inf")},
+                              {"max_abs", d.maxAbs}};
+    }
     if (!a->statsJson.empty()) writeTextAtomically(a->statsJson, j.dump(2) + "\n");
     if (!a->quiet) printSummary(j, written);
     return 0;

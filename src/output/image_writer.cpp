@@ -1,5 +1,7 @@
 #include "output/image_writer.h"
 
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
@@ -148,6 +150,20 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
     fs::remove(tmp, ec);
     throw InputError(path, "cannot write image: " + (error.empty() ? std::string("unknown error") : error));
   }
+}
+
+Film readColorImage(const std::string& path) {
+  OIIO::ImageBuf buf(path);
+  if (!buf.read(0, 0, true, TypeDesc::FLOAT)) throw InputError(path, "cannot read image: " + buf.geterror());
+  const ImageSpec& spec = buf.spec();
+  if (spec.nchannels < 3) throw InputError(path, "image has fewer than three channels");
+  OIIO::ImageBuf linear = buf;
+  if (formatForPath(path) != ImageFormat::Exr) linear = OIIO::ImageBufAlgo::colorconvert(buf, "sRGB", "linear");
+  Film film(spec.width, spec.height, {});
+  std::vector<float> px(size_t(spec.width) * size_t(spec.height) * 3);
+  linear.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, 3), TypeDesc::FLOAT, px.data());
+  for (size_t i = 0; i < film.color.size(); ++i) film.color[i] = {px[3 * i], px[3 * i + 1], px[3 * i + 2]};
+  return film;
 }
 
 }  // namespace lumina

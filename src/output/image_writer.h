@@ -30,3 +30,9 @@ float linearToSrgb(float linear);
 void writeImage(const Film& film, const std::string& path, const WriteOptions& options = {});
 
 }  // namespace lumina
+
+namespace lumina {
+// Reads an image's first three channels as linear colour (EXR as stored; 8-bit formats
+// are decoded from sRGB by OpenImageIO), for --reference-image comparisons.
+Film readColorImage(const std::string& path);
+}  // namespace lumina

@@ -83,7 +83,7 @@ void renderTile(const TileRect& tile, const Scene& scene, const PinholeCamera& c
       // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
       std::optional<PixelSampler> samplers[kLanes];
       PixelAccumulator acc[kLanes];
-      for (int i = 0; i < n; ++i) samplers[i].emplace(xs[i], ys[i], spp);
+      for (int i = 0; i < n; ++i) samplers[i].emplace(xs[i], ys[i], spp, scene.render.sampleSeed);
       for (int s = 0; s < spp; ++s) {
         Ray rays[kLanes];
         Hit hits[kLanes];

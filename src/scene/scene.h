@@ -23,6 +23,7 @@ struct RenderSettings {
   int maxDepth = 5;
   Color background{0, 0, 0};
   int tileSize = 32;
+  uint32_t sampleSeed = 0;  // decorrelates sample positions between renders (speed-vs-error)
 };
 
 enum class LightType { Point, Directional };

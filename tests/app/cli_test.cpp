@@ -190,5 +190,26 @@ TEST_F(Cli, RendersThroughEveryIntersector) {
   EXPECT_NE(bad.exitCode, 0);
 }
 
+TEST_F(Cli, ReferenceImageGivesMseAndPsnr) {
+  const std::string ref = file("ref.exr");
+  // Full float, so that the same render read back is exactly itself; a 1-spp one is not.
+  ASSERT_EQ(runLumina("render scenes/fig3-blinn-phong.json -q --float --spp 16 -o " + ref).exitCode, 0);
+  const auto same = runLumina("render scenes/fig3-blinn-phong.json --spp 16 -o " + file("a.exr") +
+                              " --reference-image " + ref + " --stats-json " + file("a.json"));
+  ASSERT_EQ(same.exitCode, 0) << same.err;
+  EXPECT_NE(same.out.find("PSNR inf dB"), std::string::npos) << same.out;
+  const auto one = runLumina("render scenes/fig3-blinn-phong.json --spp 1 -q -o " + file("b.exr") +
+                             " --reference-image " + ref + " --stats-json " + file("b.json"));
+  ASSERT_EQ(one.exitCode, 0) << one.err;
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(file("b.json")));
+  EXPECT_GT(j["reference_image"]["mse"].get<double>(), 0.0);
+  EXPECT_GT(j["reference_image"]["psnr"].get<double>(), 20.0);
+  EXPECT_LT(j["reference_image"]["psnr"].get<double>(), 80.0);
+  const auto wrongSize = runLumina("render scenes/fig3-blinn-phong.json --width 10 -o " + file("c.exr") +
+                                   " --reference-image " + ref);
+  EXPECT_NE(wrongSize.exitCode, 0);
+  EXPECT_FALSE(fs::exists(file("c.exr")));
+}
+
 }  // namespace
 }  // namespace lumina

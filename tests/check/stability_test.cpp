@@ -83,7 +83,9 @@ TEST(Stability, CameraRelativeImagesMatchTheUntransformedOne) {
   forRows([](const StabilityRow& r) {
     if (!startsWith(r.caseName, "image:") || r.caseName.find("camera-relative") == std::string::npos) return;
     EXPECT_GE(r.psnr, 100.0);
-    if (r.caseName.find("moved") != std::string::npos) EXPECT_GE(r.psnr, 200.0);
+    if (r.caseName.find("moved") != std::string::npos) {
+      EXPECT_GE(r.psnr, 200.0);
+    }
   });
 }
 

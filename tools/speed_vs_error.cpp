@@ -1,0 +1,249 @@
+// tools/speed-vs-error SCENE: what each setting costs against what it gets right.
+// Renders a converged reference (double-precision reference intersector, high spp), then
+// sweeps spp, intersector, Embree build quality and max depth; each row is the median
+// time of three renders and the error against the reference, and intersector rows add
+// the ray-level distance error from the same comparison `lumina check` makes. Writes a
+// CSV, docs/speed-vs-error.md and a log-log plot of error against time with the Pareto
+// front marked (gnuplot, when installed).
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "accel/embree_accel.h"
+#include "accel/reference_accel.h"
+#include "check/compare_rays.h"
+#include "check/image_compare.h"
+#include "check/recording_accel.h"
+#include "render/tile_renderer.h"
+#include "scene/bare_obj.h"
+#include "scene/load_scene.h"
+
+using namespace lumina;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Config {
+  std::string sweep, label;
+  int spp, maxDepth;
+  IntersectorKind kind;
+  bool robust;
+  AccelOptions::Quality quality;
+};
+
+struct Row {
+  Config c;
+  double seconds = 0;
+  ImageDifference err;
+  double rayRelP999 = -1, rayRelMax = -1;
+  bool pareto = false;
+};
+
+template <class Accel>
+Film renderOnce(const Scene& s, const Accel& accel, double& seconds) {
+  RenderOptions ro;
+  RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(s, {})};
+  renderTiles(s, accel, ro, r);
+  seconds = r.renderSeconds;
+  return std::move(r.film);
+}
+
+// Median of three renders, each including the acceleration build (part of the cost of
+// choosing an intersector or a build quality).
+Film timed(const Scene& s, const Config& c, double& median) {
+  std::vector<double> t;
+  Film film(1, 1, {});
+  for (int k = 0; k < 3; ++k) {
+    const Stopwatch clock;
+    double renderSeconds = 0;
+    if (c.kind == IntersectorKind::Embree) {
+      AccelOptions o;
+      o.robust = c.robust;
+      o.quality = c.quality;
+      const EmbreeAccel a(s, o);
+      film = renderOnce(s, a, renderSeconds);
+    } else if (c.kind == IntersectorKind::Reference) {
+      const ReferenceAccel<double> a(s);
+      film = renderOnce(s, a, renderSeconds);
+    } else {
+      const ReferenceAccel<float> a(s);
+      film = renderOnce(s, a, renderSeconds);
+    }
+    t.push_back(clock.seconds());
+  }
+  std::sort(t.begin(), t.end());
+  median = t[1];
+  return film;
+}
+
+// Ray-level distance error of an intersector against the double reference, on the rays
+// of a 1-spp render.
+template <class Accel>
+std::pair<double, double> rayError(const Scene& s, const Accel& accel) {
+  Scene one = s;
+  one.render.spp = 1;
+  const RecordingAccel<Accel> rec(accel);
+  RenderOptions ro;
+  RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(one, {})};
+  renderTiles(one, rec, ro, r);
+  const ReferenceAccel<double> ref(s);
+  const CrossCheckReport rep = compareRays(s, accel, ref, rec.takeRays(), CheckTolerances{});
+  return {rep.distanceRel.p999, rep.distanceRel.max};
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenePath, csv = "docs/speed-vs-error.csv", md = "docs/speed-vs-error.md",
+                         png = "docs/images/speed-vs-error.png";
+  int width = 320, height = 240, refSpp = 576;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--width" && i + 1 < argc) width = std::stoi(argv[++i]);
+    else if (a == "--height" && i + 1 < argc) height = std::stoi(argv[++i]);
+    else if (a == "--reference-spp" && i + 1 < argc) refSpp = std::stoi(argv[++i]);
+    else if (a == "--csv" && i + 1 < argc) csv = argv[++i];
+    else if (a == "--md" && i + 1 < argc) md = argv[++i];
+    else if (a == "--plot" && i + 1 < argc) png = argv[++i];
+    else if (scenePath.empty() && a[0] != '-') scenePath = a;
+    else {
+      std::fprintf(stderr, "usage: speed-vs-error SCENE [--width W --height H] [--reference-spp N] [--csv F] [--md F] [--plot PNG]\n");
+      return 2;
+    }
+  }
+  if (scenePath.empty()) scenePath = "scenes/showcase.json";
+  Warnings w;
+  Scene base = loadScene(scenePath, w);
+  base.camera.width = width;
+  base.camera.height = height;
+  if (base.autoFramed) {
+    frameBounds(base.bounds(), base.camera);
+    base.lights = defaultLightRig(base.camera);
+  }
+  const int defaultDepth = base.render.maxDepth;
+
+  std::fprintf(stderr, "speed-vs-error: reference (double Cramer, %d spp)\n", refSpp);
+  Scene refScene = base;
+  refScene.render.spp = refSpp;
+  refScene.render.sampleSeed = 0x5eed;  // samples independent of every row's, so spp rows show their real error
+  refScene.render.maxDepth = std::max(defaultDepth, 12);
+  double refSeconds = 0;
+  const ReferenceAccel<double> refAccel(refScene);
+  const Film reference = renderOnce(refScene, refAccel, refSeconds);
+
+  using Q = AccelOptions::Quality;
+  const IntersectorKind E = IntersectorKind::Embree;
+  std::vector<Config> configs;
+  for (int spp : {1, 4, 16, 64, 256}) configs.push_back({"spp", std::to_string(spp) + " spp", spp, defaultDepth, E, true, Q::Medium});
+  configs.push_back({"intersector", "embree (robust)", 16, defaultDepth, E, true, Q::Medium});
+  configs.push_back({"intersector", "embree (--no-robust)", 16, defaultDepth, E, false, Q::Medium});
+  configs.push_back({"intersector", "reference-float", 16, defaultDepth, IntersectorKind::ReferenceFloat, true, Q::Medium});
+  configs.push_back({"intersector", "reference (double)", 16, defaultDepth, IntersectorKind::Reference, true, Q::Medium});
+  configs.push_back({"build quality", "low", 16, defaultDepth, E, true, Q::Low});
+  configs.push_back({"build quality", "medium", 16, defaultDepth, E, true, Q::Medium});
+  configs.push_back({"build quality", "high", 16, defaultDepth, E, true, Q::High});
+  for (int d : {0, 1, 2, 3, 5, 8}) configs.push_back({"max depth", "depth " + std::to_string(d), 16, d, E, true, Q::Medium});
+
+  std::vector<Row> rows;
+  for (const Config& c : configs) {
+    std::fprintf(stderr, "speed-vs-error: %s: %s\n", c.sweep.c_str(), c.label.c_str());
+    Scene s = base;
+    s.render.spp = c.spp;
+    s.render.maxDepth = c.maxDepth;
+    Row r;
+    r.c = c;
+    const Film f = timed(s, c, r.seconds);
+    r.err = compareFilms(f, reference);
+    if (c.sweep == "intersector") {
+      std::pair<double, double> e;
+      if (c.kind == E) {
+        AccelOptions o;
+        o.robust = c.robust;
+        e = rayError(s, EmbreeAccel(s, o));
+      } else if (c.kind == IntersectorKind::ReferenceFloat) {
+        e = rayError(s, ReferenceAccel<float>(s));
+      } else {
+        e = {0, 0};  // the reference itself
+      }
+      r.rayRelP999 = e.first;
+      r.rayRelMax = e.second;
+    }
+    rows.push_back(r);
+  }
+  // A row is dominated by one that is faster and no worse; errors within 1% count as
+  // equal (settings that share their samples differ only in the last digits).
+  for (Row& r : rows) {
+    r.pareto = true;
+    for (const Row& o : rows)
+      if (&o != &r && o.seconds < r.seconds && o.err.rmse <= r.err.rmse * 1.01) r.pareto = false;
+  }
+
+  fs::create_directories(fs::path(csv).parent_path());
+  std::ofstream c(csv);
+  c << "sweep,setting,spp,max_depth,seconds,rmse,psnr,max_abs,ray_rel_p999,ray_rel_max,pareto\n";
+  for (const Row& r : rows)
+    c << r.c.sweep << "," << r.c.label << "," << r.c.spp << "," << r.c.maxDepth << "," << r.seconds << ","
+      << r.err.rmse << "," << r.err.psnr << "," << r.err.maxAbs << "," << r.rayRelP999 << "," << r.rayRelMax << ","
+      << (r.pareto ? 1 : 0) << "\n";
+  c.close();
+
+  char date[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+  std::ostringstream m;
+  m << "# Speed against error\n\nMeasured by `tools/speed-vs-error " << scenePath << "` on " << date << ", at "
+    << width << "x" << height << ". The reference is the double-precision reference intersector at " << refSpp
+    << " spp, with its own sample positions, and max depth " << refScene.render.maxDepth << " ("
+    << fmt("%.1f", refSeconds) << " s); its own sampling noise (about 1/24 of the 1-spp error) is the floor "
+       "under every row. Each row is the median of three renders (acceleration build included) and its error against "
+       "the reference: RMSE and PSNR over RGB, the largest channel difference, and for intersector rows the "
+       "relative distance error of the ray-level comparison against the double reference (p99.9 / max). Rows "
+       "marked * are on the Pareto front (no other row is faster and as close, errors within 1% counting as equal). Defaults elsewhere: 16 spp, "
+       "Embree robust, medium build, max depth "
+    << defaultDepth << ".\n\n![speed vs error](images/speed-vs-error.png)\n\n"
+    << "| sweep | setting | seconds | RMSE | PSNR dB | max abs | ray dist err p99.9 / max | Pareto |\n"
+    << "|---|---|---:|---:|---:|---:|---|:-:|\n";
+  for (const Row& r : rows)
+    m << "| " << r.c.sweep << " | " << r.c.label << " | " << fmt("%.3f", r.seconds) << " | " << fmt("%.3e", r.err.rmse)
+      << " | " << fmt("%.2f", r.err.psnr) << " | " << fmt("%.3e", r.err.maxAbs) << " | "
+      << (r.rayRelP999 >= 0 ? fmt("%.2e", r.rayRelP999) + " / " + fmt("%.2e", r.rayRelMax) : "-") << " | "
+      << (r.pareto ? "*" : "") << " |\n";
+  m << "\nReading it: antialiasing (spp) dominates the error of every other setting here; the intersector "
+       "and the build quality change time, not the picture (their image error is the sampling error they "
+       "share); max depth below the scene's needs shows as missing reflections and refractions.\n";
+  std::ofstream(md) << m.str();
+  std::printf("%s", m.str().c_str());
+
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    const std::string data = (fs::temp_directory_path() / "speed-vs-error.dat").string();
+    std::ofstream d(data);
+    for (const Row& r : rows) d << r.seconds << " " << r.err.rmse << " " << (r.pareto ? 1 : 0) << " \"" << r.c.label << "\"\n";
+    d.close();
+    const std::string script = "set terminal pngcairo size 900,600; set output '" + png +
+                               "'; set logscale xy; set xlabel 'seconds (median of 3)'; set ylabel 'RMSE vs reference';"
+                               " set title 'speed against error'; set key top right;"
+                               " plot '" + data + "' using 1:2 with points pt 7 title 'settings',"
+                               " '' using ($3==1?$1:1/0):2 with points pt 6 ps 2.5 title 'Pareto front',"
+                               " '' using 1:2:4 with labels offset 1,0.6 font ',8' notitle";
+    const std::string scriptPath = (fs::temp_directory_path() / "speed-vs-error.gp").string();
+    std::ofstream(scriptPath) << script << "\n";
+    const std::string cmd = "gnuplot '" + scriptPath + "' 2>/dev/null";
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "speed-vs-error: gnuplot failed; no plot\n");
+  }
+  return 0;
+}
