@@ -440,6 +440,25 @@ int main(int argc, char** argv) {
         "Mrays/s counts all its rays (primary and shadow rays for the two lights of a bare OBJ). The large "
         "scene is `tools/make-large-scene` (about 10M triangles); *large_seconds* is the whole lumina "
         "process at 640x360 and *large_viewer_seconds* the viewer rendering the same file to an image with `-o`.\n";
+  // Mrays/s against threads, one line per scene (gnuplot, when installed).
+  if (!sh("command -v gnuplot").empty()) {
+    const std::string dat = (fs::temp_directory_path() / "lumina-threads.dat").string();
+    std::ofstream d(dat);
+    std::string plot = "set terminal pngcairo size 900,600; set output 'docs/images/threads.png'; "
+                       "set xlabel 'threads'; set ylabel 'Mrays/s (all rays)'; set title 'Lumina: Mrays/s against "
+                       "threads'; set key top left; set xtics 1; plot ";
+    for (size_t i = 0; i < figs.size(); ++i) {
+      for (auto [t, m] : figs[i].scaling) d << t << " " << m << "\n";
+      d << "\n\n";
+      plot += std::string(i ? ", " : "") + "'" + dat + "' index " + std::to_string(i) + " with linespoints title '" +
+              figs[i].name + "'";
+    }
+    d.close();
+    const std::string gp = (fs::temp_directory_path() / "lumina-threads.gp").string();
+    std::ofstream(gp) << plot << "\n";
+    if (std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) == 0)
+      md << "\n![Mrays/s against threads](images/threads.png)\n";
+  }
   json all = {{"date", date}, {"commit", commit}, {"machine", machine()}, {"headline", head}, {"scenes", scenes}};
   std::printf("%s", md.str().c_str());
   std::ofstream(args.out) << md.str();
