@@ -270,17 +270,6 @@ std::string fmt(const char* format, double v) {
   return buf;
 }
 
-std::string machine() {
-  std::string cpu = "unknown CPU";
-  std::ifstream info("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(info, line))
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
-}
 
 // Embree's viewer on the same OBJ, camera and resolution, when it is installed.
 double viewerMrays(const Scene& s, const std::string& obj, int width, int height) {
@@ -383,7 +372,7 @@ int main(int argc, char** argv) {
 
   std::ostringstream md;
   md << "# Benchmarks\n\n"
-     << "Measured by `tools/bench` on " << date << ", " << machine() << ", commit " << commit
+     << "Measured by `tools/bench` on " << date << ", " << machineDescription() << ", commit " << commit
      << ". Medians of repeated frames in one process (a warm-up frame first), except *whole* (one run "
         "of the lumina binary: parse, build, render, write). The machine is shared: compare figures "
         "measured side by side in one run.\n\n## Headline\n\n| figure | now | previous | target |\n|---|---:|---:|---:|\n";
@@ -459,7 +448,7 @@ int main(int argc, char** argv) {
     if (std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) == 0)
       md << "\n![Mrays/s against threads](images/threads.png)\n";
   }
-  json all = {{"date", date}, {"commit", commit}, {"machine", machine()}, {"headline", head}, {"scenes", scenes}};
+  json all = {{"date", date}, {"commit", commit}, {"machine", machineDescription()}, {"headline", head}, {"scenes", scenes}};
   std::printf("%s", md.str().c_str());
   std::ofstream(args.out) << md.str();
   std::ofstream(prevPath) << all.dump(2) << "\n";

@@ -1,7 +1,5 @@
 // tools/stability-report: runs the hard-case suite, prints the table and writes it to
 // docs/stability.md with the date and machine.
-#include <sys/utsname.h>
-
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -10,22 +8,8 @@
 #include <thread>
 
 #include "check/stability.h"
+#include "util/stats.h"
 
-namespace {
-std::string machine() {
-  std::string cpu = "unknown CPU";
-  std::ifstream info("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(info, line))
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  utsname u{};
-  uname(&u);
-  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads, " + u.sysname + " " + u.release;
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   lumina::StabilityOptions o;
@@ -46,7 +30,7 @@ int main(int argc, char** argv) {
   char date[64];
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-  const std::string md = lumina::stabilityMarkdown(cases, date, machine());
+  const std::string md = lumina::stabilityMarkdown(cases, date, lumina::machineDescription());
   std::printf("%s", md.c_str());
   std::ofstream(out) << md;
   std::fprintf(stderr, "wrote %s in %.1f s\n", out.c_str(),

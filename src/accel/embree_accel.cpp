@@ -218,6 +218,26 @@ void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
   rtcIntersect1(rtcScene_, &ctx.base, &rh);
 }
 
+// Lanes m..15 repeat the last ray, so invalid lanes hold sane values.
+static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
+  for (size_t i = 0; i < 16; ++i) {
+    valid[i] = i < m ? -1 : 0;
+    const Ray& r = rays[std::min(i, m - 1)];
+    ray.org_x[i] = r.org.x;
+    ray.org_y[i] = r.org.y;
+    ray.org_z[i] = r.org.z;
+    ray.dir_x[i] = r.dir.x;
+    ray.dir_y[i] = r.dir.y;
+    ray.dir_z[i] = r.dir.z;
+    ray.tnear[i] = r.tnear;
+    ray.tfar[i] = r.tfar;
+    ray.time[i] = 0.f;
+    ray.mask[i] = UINT32_MAX;
+    ray.id[i] = unsigned(i);
+    ray.flags[i] = 0;
+  }
+}
+
 // Batches go through rtcIntersect16/rtcOccluded16 as coherent packets: callers pass
 // rays that travel together (the camera's 4x4 pixel blocks), for which Embree's packet
 // traversal is much faster than sixteen single rays.
@@ -231,21 +251,8 @@ void EmbreeAccel::intersect(const Ray* rays, Hit* hits, size_t n) const {
     const size_t m = std::min<size_t>(16, n - base);
     alignas(64) int valid[16];
     alignas(64) RTCRayHit16 rh;
+    fillRay16(rays + base, m, rh.ray, valid);
     for (size_t i = 0; i < 16; ++i) {
-      valid[i] = i < m ? -1 : 0;
-      const Ray& r = rays[base + std::min(i, m - 1)];
-      rh.ray.org_x[i] = r.org.x;
-      rh.ray.org_y[i] = r.org.y;
-      rh.ray.org_z[i] = r.org.z;
-      rh.ray.dir_x[i] = r.dir.x;
-      rh.ray.dir_y[i] = r.dir.y;
-      rh.ray.dir_z[i] = r.dir.z;
-      rh.ray.tnear[i] = r.tnear;
-      rh.ray.tfar[i] = r.tfar;
-      rh.ray.time[i] = 0.f;
-      rh.ray.mask[i] = UINT32_MAX;
-      rh.ray.id[i] = unsigned(i);
-      rh.ray.flags[i] = 0;
       rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
@@ -279,22 +286,7 @@ void EmbreeAccel::occluded(const Ray* rays, bool* blocked, size_t n) const {
     const size_t m = std::min<size_t>(16, n - base);
     alignas(64) int valid[16];
     alignas(64) RTCRay16 ray;
-    for (size_t i = 0; i < 16; ++i) {
-      valid[i] = i < m ? -1 : 0;
-      const Ray& r = rays[base + std::min(i, m - 1)];
-      ray.org_x[i] = r.org.x;
-      ray.org_y[i] = r.org.y;
-      ray.org_z[i] = r.org.z;
-      ray.dir_x[i] = r.dir.x;
-      ray.dir_y[i] = r.dir.y;
-      ray.dir_z[i] = r.dir.z;
-      ray.tnear[i] = r.tnear;
-      ray.tfar[i] = r.tfar;
-      ray.time[i] = 0.f;
-      ray.mask[i] = UINT32_MAX;
-      ray.id[i] = unsigned(i);
-      ray.flags[i] = 0;
-    }
+    fillRay16(rays + base, m, ray, valid);
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;

@@ -102,6 +102,31 @@ Vec3d uniformSphere(float u1, float u2) {
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
+// Embree (as Lumina renders) against the double reference on a case's rays.
+CrossCheckReport embreeAgainstReference(const Scene& scene, const std::vector<Ray>& rays) {
+  const EmbreeAccel e(scene);
+  const ReferenceAccel<double> d(scene);
+  return compareRays(scene, e, d, rays, CheckTolerances{});
+}
+
+// Rays aimed at a point of a surface with a known exact distance: a miss is a leak, a
+// hit's distance error is measured against the truth.
+template <class Accel>
+StabilityRow aimedRays(const std::string& caseName, const char* intersector, const Accel& accel,
+                       const std::vector<Ray>& rays, const std::vector<double>& truth) {
+  return tallyRows(caseName, intersector, rays.size(), [&](size_t i, Tally& t, auto&) {
+    ++t.rays;
+    Hit h;
+    if (!accel.intersect(rays[i], h)) {
+      ++t.leaks;
+      return;
+    }
+    ++t.hits;
+    t.nanHits += !finiteHit(h);
+    t.rel.push_back(std::abs(double(h.t) - truth[i]) / truth[i]);
+  });
+}
+
 // ---------------------------------------------------------------- 1. watertightness
 
 struct Target {
@@ -217,10 +242,8 @@ StabilityCase watertightCase(const std::string& name, const Mesh& mesh, const St
   });
   c.rows.back().note = std::to_string(rays.size()) + " of " + std::to_string(targets.size()) +
                        " points on shared edges and interior vertices (the rest lie on folds too sharp to enter)";
-  const EmbreeAccel e(scene);
-  const ReferenceAccel<double> d(scene);
   c.hasCrossCheck = true;
-  c.crossCheck = compareRays(scene, e, d, rays, CheckTolerances{});
+  c.crossCheck = embreeAgainstReference(scene, rays);
   return c;
 }
 
@@ -272,25 +295,13 @@ StabilityCase grazingCase(const StabilityOptions& opt) {
       }
     }
     forEachIntersector(scene, false, [&](const char* name, const auto& accel, const auto&) {
-      StabilityRow row = tallyRows(c.name + " " + g.label, name, rays.size(), [&](size_t i, Tally& t, auto&) {
-        ++t.rays;
-        Hit h;
-        if (!accel.intersect(rays[i], h)) {
-          ++t.leaks;  // the target is well inside the triangle: a miss is a leak
-          return;
-        }
-        ++t.hits;
-        t.nanHits += !finiteHit(h);
-        t.rel.push_back(std::abs(double(h.t) - truth[i]) / truth[i]);
-      });
+      StabilityRow row = aimedRays(c.name + " " + g.label, name, accel, rays, truth);
       c.rows.push_back(row);
     });
     allRays.insert(allRays.end(), rays.begin(), rays.end());
   }
-  const EmbreeAccel e(scene);
-  const ReferenceAccel<double> d(scene);
   c.hasCrossCheck = true;
-  c.crossCheck = compareRays(scene, e, d, allRays, CheckTolerances{});
+  c.crossCheck = embreeAgainstReference(scene, allRays);
   return c;
 }
 
@@ -357,28 +368,13 @@ StabilityCase degenerateCase(const StabilityOptions& opt) {
     truth.push_back((double(k) - double(r.org.z)) / double(r.dir.z));
   }
   forEachIntersector(sliverScene, false, [&](const char* name, const auto& accel, const auto&) {
-    StabilityRow row = tallyRows("degenerate: slivers 1e2..1e6", name, sr.size(), [&](size_t i, Tally& t, auto&) {
-      ++t.rays;
-      Hit h;
-      if (!accel.intersect(sr[i], h)) {
-        ++t.leaks;
-        return;
-      }
-      ++t.hits;
-      t.nanHits += !finiteHit(h);
-      t.rel.push_back(std::abs(double(h.t) - truth[i]) / truth[i]);
-    });
+    StabilityRow row = aimedRays("degenerate: slivers 1e2..1e6", name, accel, sr, truth);
     row.note = "rays aimed inside slivers of aspect ratio 1e2..1e6; a miss counts as a leak";
     c.rows.push_back(row);
   });
-  std::vector<Ray> all = rays;
-  const EmbreeAccel e(zeroScene);
-  const ReferenceAccel<double> d(zeroScene);
   c.hasCrossCheck = true;
-  c.crossCheck = compareRays(zeroScene, e, d, all, CheckTolerances{});
-  const EmbreeAccel e2(sliverScene);
-  const ReferenceAccel<double> d2(sliverScene);
-  const CrossCheckReport r2 = compareRays(sliverScene, e2, d2, sr, CheckTolerances{});
+  c.crossCheck = embreeAgainstReference(zeroScene, rays);
+  const CrossCheckReport r2 = embreeAgainstReference(sliverScene, sr);
   c.crossCheck.rays += r2.rays;
   c.crossCheck.hitAgree += r2.hitAgree;
   c.crossCheck.primAgree += r2.primAgree;
@@ -557,18 +553,7 @@ StabilityCase refractionCase(const StabilityOptions& opt) {
     truth.push_back(double((-b + std::sqrt(b * b - a * cc)) / a));
   }
   forEachIntersector(s, false, [&](const char* name, const auto& accel, const auto&) {
-    StabilityRow row = tallyRows("refraction: rays starting inside a sphere", name, rays.size(),
-                                 [&](size_t i, Tally& t, auto&) {
-                                   ++t.rays;
-                                   Hit h;
-                                   if (!accel.intersect(rays[i], h)) {
-                                     ++t.leaks;
-                                     return;
-                                   }
-                                   ++t.hits;
-                                   t.nanHits += !finiteHit(h);
-                                   t.rel.push_back(std::abs(double(h.t) - truth[i]) / truth[i]);
-                                 });
+    StabilityRow row = aimedRays("refraction: rays starting inside a sphere", name, accel, rays, truth);
     c.rows.push_back(row);
   });
 
@@ -628,10 +613,8 @@ StabilityCase refractionCase(const StabilityOptions& opt) {
     for (const Color& col : f.color) row.nanHits += !isFinite(col);
     c.rows.push_back(row);
   });
-  const EmbreeAccel e(s);
-  const ReferenceAccel<double> d(s);
   c.hasCrossCheck = true;
-  c.crossCheck = compareRays(s, e, d, rays, CheckTolerances{});
+  c.crossCheck = embreeAgainstReference(s, rays);
   return c;
 }
 

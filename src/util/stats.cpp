@@ -2,7 +2,22 @@
 
 #include <sys/resource.h>
 
+#include <fstream>
+#include <thread>
+
 namespace lumina {
+
+std::string machineDescription() {
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(info, line))
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
 
 uint64_t peakRssBytes() {
   rusage usage{};

@@ -1,8 +1,12 @@
 #pragma once
 #include <chrono>
 #include <cstdint>
+#include <string>
 
 namespace lumina {
+
+// "<CPU model>, <N> hardware threads", for reports.
+std::string machineDescription();
 
 // Peak resident set size of this process so far, in bytes.
 uint64_t peakRssBytes();

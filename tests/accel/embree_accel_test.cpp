@@ -11,14 +11,7 @@ using test::addSphere;
 using test::addTriangle;
 using test::emptyScene;
 
-Ray ray(Vec3f o, Vec3f d, float tnear = 0.f, float tfar = INFINITY) {
-  Ray r;
-  r.org = o;
-  r.dir = d;
-  r.tnear = tnear;
-  r.tfar = tfar;
-  return r;
-}
+using test::ray;
 
 class TriangleHits : public ::testing::Test {
  protected:

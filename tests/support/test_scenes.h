@@ -59,6 +59,15 @@ inline Light pointLight(Vec3f position, float intensity = 1.f) {
   return l;
 }
 
+inline Ray ray(Vec3f o, Vec3f d, float tnear = 0.f, float tfar = INFINITY) {
+  Ray r;
+  r.org = o;
+  r.dir = d;
+  r.tnear = tnear;
+  r.tfar = tfar;
+  return r;
+}
+
 inline RenderResult renderScene(const Scene& s, int threads = 1, AovSet aovs = {}) {
   RenderOptions o;
   o.threads = threads;
