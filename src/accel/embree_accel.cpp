@@ -9,6 +9,12 @@ namespace lumina {
 
 namespace {
 
+// Instance hits: Embree names the instance in instID and the prototype's triangle in
+// primID; Lumina's convention folds that into geomId (Scene::instanceGeom).
+uint32_t hitGeomId(unsigned geomID, unsigned instID) {
+  return instID != RTC_INVALID_GEOMETRY_ID ? instID : geomID;
+}
+
 void recordDeviceError(void* userPtr, RTCError code, const char* message) {
   auto* error = static_cast<std::string*>(userPtr);
   if (error->empty()) error->assign(message ? message : "unknown Embree error");
@@ -86,7 +92,7 @@ void collectFilter(const RTCFilterFunctionNArguments* args) {
             RTCHitN_Ng_z(args->hit, args->N, i)};
     h.u = RTCHitN_u(args->hit, args->N, i);
     h.v = RTCHitN_v(args->hit, args->N, i);
-    h.geomId = RTCHitN_geomID(args->hit, args->N, i);
+    h.geomId = hitGeomId(RTCHitN_geomID(args->hit, args->N, i), RTCHitN_instID(args->hit, args->N, i, 0));
     h.primId = RTCHitN_primID(args->hit, args->N, i);
     // A primitive referenced from several BVH leaves can be reported more than once.
     bool seen = false;
@@ -95,6 +101,16 @@ void collectFilter(const RTCFilterFunctionNArguments* args) {
     args->valid[i] = 0;
   }
 }
+
+}  // namespace
+
+// A NaN or infinite origin or direction is traced as a miss: Embree's robust traversal
+// does not terminate on such rays (seen here with 3.13.5).
+static bool finiteRay(const Ray& r) {
+  return isFinite(r.org) && isFinite(r.dir) && (r.dir.x != 0.f || r.dir.y != 0.f || r.dir.z != 0.f);
+}
+
+namespace {
 
 RTCRay toRtc(const Ray& r) {
   RTCRay out;
@@ -125,36 +141,17 @@ EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scen
   if (options.allHits) flags |= RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
   const bool compact = options.compact || scene.triangleCount() >= AccelOptions::kCompactTriangles;
   if (compact) flags |= RTC_SCENE_FLAG_COMPACT;
-  // Seen here with Debian's Embree 3.13.5: rtcIntersect16 on a scene that is both
-  // robust and compact never returns. Such scenes trace their packets one ray at a time.
-  packets_ = !(compact && options.robust);
+  // Seen here with Debian's Embree 3.13.5: packet queries on a robust scene that is
+  // compact, or that holds instances, can fail to return. Such scenes trace their
+  // packets one ray at a time.
+  packets_ = !(options.robust && (compact || !scene.instances.empty()));
   rtcSetSceneFlags(rtcScene_, RTCSceneFlags(flags));
   const RTCBuildQuality quality = options.quality == AccelOptions::Quality::Low    ? RTC_BUILD_QUALITY_LOW
                                   : options.quality == AccelOptions::Quality::High ? RTC_BUILD_QUALITY_HIGH
                                                                                    : RTC_BUILD_QUALITY_MEDIUM;
   rtcSetSceneBuildQuality(rtcScene_, quality);
 
-  for (size_t m = 0; m < scene.meshes.size(); ++m) {
-    const Mesh& mesh = scene.meshes[m];
-    RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    // Embree reads vertices with 16-byte loads, so the buffer must extend 4 bytes past
-    // the last vertex; loaders leave spare capacity, and only meshes without it are copied.
-    const Vec3f* vertices = mesh.positions.data();
-    if (mesh.positions.capacity() == mesh.positions.size()) {
-      paddedVertices_.emplace_back();
-      paddedVertices_.back().reserve(mesh.positions.size() + 1);
-      paddedVertices_.back().assign(mesh.positions.begin(), mesh.positions.end());
-      vertices = paddedVertices_.back().data();
-    }
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices, 0, sizeof(Vec3f),
-                               mesh.positions.size());
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(), 0,
-                               3 * sizeof(uint32_t), mesh.triangleCount());
-    rtcSetGeometryBuildQuality(geom, quality);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(rtcScene_, geom, unsigned(m));
-    rtcReleaseGeometry(geom);
-  }
+  for (size_t m = 0; m < scene.meshes.size(); ++m) attachMesh(rtcScene_, scene.meshes[m], unsigned(m), quality);
   sphereGeomId_ = uint32_t(scene.meshes.size());
   if (!scene.spheres.empty()) {
     RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
@@ -167,12 +164,62 @@ EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scen
     rtcAttachGeometryByID(rtcScene_, geom, sphereGeomId_);
     rtcReleaseGeometry(geom);
   }
+  // Each prototype is its own BVH, built once; each instance is a transform onto it,
+  // so a thousand copies cost a thousand small records, not a thousand meshes.
+  for (const Mesh& proto : scene.prototypes) {
+    RTCScene ps = rtcNewScene(device_);
+    rtcSetSceneFlags(ps, RTCSceneFlags(flags & ~RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
+    rtcSetSceneBuildQuality(ps, quality);
+    attachMesh(ps, proto, 0, quality);
+    rtcCommitScene(ps);
+    prototypeScenes_.push_back(ps);
+  }
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(geom, prototypeScenes_[inst.prototype]);
+    float xf[12];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) xf[4 * r + c] = float(inst.toWorld.m[r][c]);
+    rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, xf);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(rtcScene_, geom, scene.instanceGeom(i));
+    rtcReleaseGeometry(geom);
+  }
   rtcCommitScene(rtcScene_);
   if (!deviceError_.empty()) throw std::runtime_error("Embree: " + deviceError_);
 }
 
+// Embree reports an instanced triangle's Ng in the prototype's object space.
+void EmbreeAccel::toWorldNormal(Hit& h) const {
+  if (scene_.isInstance(h.geomId) && (h.ng.x != 0.f || h.ng.y != 0.f || h.ng.z != 0.f))
+    h.ng = Vec3f(scene_.instanceOf(h.geomId).toWorld.normal(Vec3d(h.ng)));
+}
+
+void EmbreeAccel::attachMesh(RTCScene target, const Mesh& mesh, unsigned id, RTCBuildQuality quality) {
+  RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // Embree reads vertices with 16-byte loads, so the buffer must extend 4 bytes past
+  // the last vertex; loaders leave spare capacity, and only meshes without it are copied.
+  const Vec3f* vertices = mesh.positions.data();
+  if (mesh.positions.capacity() == mesh.positions.size()) {
+    paddedVertices_.emplace_back();
+    paddedVertices_.back().reserve(mesh.positions.size() + 1);
+    paddedVertices_.back().assign(mesh.positions.begin(), mesh.positions.end());
+    vertices = paddedVertices_.back().data();
+  }
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices, 0, sizeof(Vec3f),
+                             mesh.positions.size());
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(), 0,
+                             3 * sizeof(uint32_t), mesh.triangleCount());
+  rtcSetGeometryBuildQuality(geom, quality);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometryByID(target, geom, id);
+  rtcReleaseGeometry(geom);
+}
+
 EmbreeAccel::~EmbreeAccel() {
   if (rtcScene_) rtcReleaseScene(rtcScene_);
+  for (RTCScene s : prototypeScenes_) rtcReleaseScene(s);
   if (device_) rtcReleaseDevice(device_);
 }
 
@@ -184,20 +231,23 @@ bool EmbreeAccel::intersect(const Ray& ray, Hit& hit) const {
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  if (!finiteRay(ray)) return false;
   rtcIntersect1(rtcScene_, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit.t = rh.ray.tfar;
   hit.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
   hit.u = rh.hit.u;
   hit.v = rh.hit.v;
-  hit.geomId = rh.hit.geomID;
+  hit.geomId = hitGeomId(rh.hit.geomID, rh.hit.instID[0]);
   hit.primId = rh.hit.primID;
+  toWorldNormal(hit);
   return true;
 }
 
 bool EmbreeAccel::occluded(const Ray& ray) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  if (!finiteRay(ray)) return false;
   RTCRay r = toRtc(ray);
   rtcOccluded1(rtcScene_, &context, &r);
   return r.tfar < 0.f;
@@ -221,7 +271,7 @@ void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
 // Lanes m..15 repeat the last ray, so invalid lanes hold sane values.
 static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
   for (size_t i = 0; i < 16; ++i) {
-    valid[i] = i < m ? -1 : 0;
+    valid[i] = i < m && finiteRay(rays[std::min(i, m - 1)]) ? -1 : 0;
     const Ray& r = rays[std::min(i, m - 1)];
     ray.org_x[i] = r.org.x;
     ray.org_y[i] = r.org.y;
@@ -271,8 +321,9 @@ void EmbreeAccel::intersect(const Ray* rays, Hit* hits, size_t n) const {
       h.ng = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
       h.u = rh.hit.u[i];
       h.v = rh.hit.v[i];
-      h.geomId = rh.hit.geomID[i];
+      h.geomId = hitGeomId(rh.hit.geomID[i], rh.hit.instID[0][i]);
       h.primId = rh.hit.primID[i];
+      toWorldNormal(h);
     }
   }
 }

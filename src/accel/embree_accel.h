@@ -32,11 +32,15 @@ class EmbreeAccel {
   uint32_t sphereGeomId() const { return sphereGeomId_; }
 
  private:
+  void attachMesh(RTCScene target, const Mesh& mesh, unsigned id, RTCBuildQuality quality);
+  void toWorldNormal(Hit& h) const;
+
   const Scene& scene_;
   RTCDevice device_ = nullptr;
   RTCScene rtcScene_ = nullptr;
   uint32_t sphereGeomId_;
-  std::vector<std::vector<Vec3f>> paddedVertices_;  // only for meshes lacking SIMD padding
+  std::vector<std::vector<Vec3f>> paddedVertices_;
+  std::vector<RTCScene> prototypeScenes_;  // only for meshes lacking SIMD padding
   std::string deviceError_;
   bool allHitsEnabled_ = false;
   bool packets_ = true;

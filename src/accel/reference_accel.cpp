@@ -42,7 +42,7 @@ bool slabsOverlap(const Bounds3<double>& b, const Vec3d& org, const Vec3d& invDi
 template <typename T>
 struct ReferenceAccel<T>::PreparedRay {
   Vec3<T> org, dir;
-  Vec3d orgD, invDirD;
+  Vec3d orgD, dirD, invDirD;
   T tnear;
 };
 
@@ -64,6 +64,25 @@ ReferenceAccel<T>::ReferenceAccel(const Scene& scene, const ReferenceOptions& op
     b.extend(Vec3d(sp.center) + Vec3d(sp.radius));
     bounds.push_back(b);
   }
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    prims_.push_back({scene.instanceGeom(i), 0});
+    Bounds3<double> local, world;
+    for (const Vec3f& v : scene.prototypes[inst.prototype].positions) local.extend(Vec3d(v));
+    for (int c = 0; c < 8; ++c)
+      world.extend(inst.toWorld.point(
+          {c & 1 ? local.hi.x : local.lo.x, c & 2 ? local.hi.y : local.lo.y, c & 4 ? local.hi.z : local.lo.z}));
+    bounds.push_back(world);
+    toObject_.push_back(inst.toWorld.inverse());
+  }
+  prototypeScenes_.reserve(scene.prototypes.size());
+  for (const Mesh& proto : scene.prototypes) {
+    Scene one;
+    one.materials = {defaultMaterial()};
+    one.meshes = {proto};
+    prototypeScenes_.push_back(std::move(one));
+  }
+  for (const Scene& one : prototypeScenes_) prototypes_.push_back(std::make_unique<ReferenceAccel<T>>(one, options_));
   for (const auto& b : bounds) centroids.push_back(b.center());
   if (!options_.bruteForce && !prims_.empty()) {
     nodes_.reserve(2 * prims_.size() / std::max<size_t>(1, options_.maxLeafSize) + 1);
@@ -114,6 +133,24 @@ uint32_t ReferenceAccel<T>::build(std::vector<Bounds3<double>>& primBounds, std:
 
 template <typename T>
 bool ReferenceAccel<T>::testPrim(const Prim& p, const PreparedRay& r, T& tfar, Hit* hit) const {
+  if (p.geomId > sphereGeom_) {
+    // An instance: the same ray parameter t in object space, since the direction is
+    // transformed (in double) without normalizing.
+    const size_t i = p.geomId - sphereGeom_ - 1;
+    const Transform& inv = toObject_[i];
+    const PreparedRay local = prepare(inv.point(r.orgD), inv.vector(r.dirD), double(r.tnear));
+    Hit h;
+    if (!prototypes_[scene_.instances[i].prototype]->template traversePrepared<Query::Closest>(local, tfar, &h,
+                                                                                               nullptr))
+      return false;
+    tfar = T(h.t);
+    if (hit) {
+      *hit = h;
+      hit->geomId = p.geomId;
+      hit->ng = Vec3f(scene_.instances[i].toWorld.normal(Vec3d(h.ng)));
+    }
+    return true;
+  }
   if (p.geomId == sphereGeom_) {
     const Sphere& s = scene_.spheres[p.primId];
     const Vec3<T> c(s.center);
@@ -137,20 +174,32 @@ bool ReferenceAccel<T>::testPrim(const Prim& p, const PreparedRay& r, T& tfar, H
 }
 
 template <typename T>
+typename ReferenceAccel<T>::PreparedRay ReferenceAccel<T>::prepare(const Vec3d& org, const Vec3d& dir, double tnear) {
+  PreparedRay r;
+  r.org = Vec3<T>(org);
+  r.dir = Vec3<T>(dir);
+  r.orgD = org;
+  r.dirD = dir;
+  r.invDirD = Vec3d(1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z);
+  r.tnear = T(tnear);
+  return r;
+}
+
+template <typename T>
 template <typename ReferenceAccel<T>::Query Q>
 bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit, std::vector<Hit>* all) const {
-  PreparedRay r;
-  r.org = Vec3<T>(ray.org);
-  r.dir = Vec3<T>(ray.dir);
-  r.orgD = Vec3d(ray.org);
-  r.invDirD = Vec3d(1.0 / double(ray.dir.x), 1.0 / double(ray.dir.y), 1.0 / double(ray.dir.z));
-  r.tnear = T(ray.tnear);
-  T tfar = T(ray.tfar);
+  return traversePrepared<Q>(prepare(Vec3d(ray.org), Vec3d(ray.dir), double(ray.tnear)), T(ray.tfar), hit, all);
+}
+
+template <typename T>
+template <typename ReferenceAccel<T>::Query Q>
+bool ReferenceAccel<T>::traversePrepared(const PreparedRay& r, T tfar, Hit* hit, std::vector<Hit>* all) const {
+  const T tfarStart = tfar;
   bool found = false;
   // Returns true when the search is over.
   auto visit = [&](const Prim& p) {
     if (Q == Query::All) {
-      T limit = T(ray.tfar);  // every hit counts, so the interval never narrows
+      T limit = tfarStart;  // every hit counts, so the interval never narrows
       Hit h;
       if (testPrim(p, r, limit, &h)) {
         all->push_back(h);
@@ -173,7 +222,7 @@ bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit, std::vector<Hit>* all
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (!slabsOverlap(node.bounds, r.orgD, r.invDirD, double(ray.tnear), double(tfar))) continue;
+    if (!slabsOverlap(node.bounds, r.orgD, r.invDirD, double(r.tnear), double(tfar))) continue;
     if (node.count > 0) {
       for (uint32_t i = node.first; i < node.first + node.count; ++i)
         if (visit(prims_[i])) return true;
@@ -181,7 +230,7 @@ bool ReferenceAccel<T>::traverse(const Ray& ray, Hit* hit, std::vector<Hit>* all
     }
     const uint32_t firstChild = uint32_t(&node - nodes_.data()) + 1;
     // Push the farther child first so the nearer one is visited next.
-    if (ray.dir[node.axis] < 0) {
+    if (r.dirD[node.axis] < 0) {
       stack[top++] = firstChild;
       stack[top++] = node.first;
     } else {

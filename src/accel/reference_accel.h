@@ -4,6 +4,7 @@
 // in float or double (T), over a plain BVH with double-precision bounds (or none at all
 // in brute-force mode, to check the BVH itself).
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "accel/intersector.h"
@@ -50,10 +51,18 @@ class ReferenceAccel {
   enum class Query { Closest, Any, All };
   template <Query Q>
   bool traverse(const Ray& ray, Hit* hit, std::vector<Hit>* all = nullptr) const;
+  template <Query Q>
+  bool traversePrepared(const PreparedRay& r, T tfar, Hit* hit, std::vector<Hit>* all) const;
+  static PreparedRay prepare(const Vec3d& org, const Vec3d& dir, double tnear);
 
   const Scene& scene_;
   ReferenceOptions options_;
   uint32_t sphereGeom_;
+  // Instances: a reference BVH per prototype (over a one-mesh copy of it), and each
+  // instance's world-to-object transform; rays are carried into object space.
+  std::vector<Scene> prototypeScenes_;
+  std::vector<std::unique_ptr<ReferenceAccel<T>>> prototypes_;
+  std::vector<Transform> toObject_;
   std::vector<Prim> prims_;
   std::vector<Node> nodes_;
 };

@@ -30,6 +30,8 @@ Command addInfoCommand(CLI::App& app) {
     std::printf("triangles           %zu in %zu meshes (%zu zero-area skipped)\n", scene.triangleCount(),
                 scene.meshes.size(), scene.stats.skippedDegenerateTriangles);
     std::printf("spheres             %zu\n", scene.spheres.size());
+    std::printf("instances           %zu (of %zu prototypes, placing %zu triangles)\n", scene.instances.size(),
+                scene.prototypes.size(), scene.instancedTriangleCount());
     std::printf("materials           %zu\n", scene.materials.size());
     std::printf("lights              %zu\n", scene.lights.size());
     const Vec3d lo = Vec3d(b.lo) + scene.origin, hi = Vec3d(b.hi) + scene.origin;

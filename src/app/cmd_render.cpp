@@ -69,6 +69,8 @@ struct Summary {
 nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summary& s) {
   const double mrays = r.renderSeconds > 0 ? double(r.rays.total()) / r.renderSeconds / 1e6 : 0.0;
   return {{"triangles", scene.triangleCount()},
+          {"instances", scene.instances.size()},
+          {"instanced_triangles", scene.instancedTriangleCount()},
           {"spheres", scene.spheres.size()},
           {"lights", scene.lights.size()},
           {"width", scene.camera.width},
@@ -97,8 +99,12 @@ nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summar
 
 void printSummary(const nlohmann::json& j, const std::vector<std::string>& written) {
   const auto& rays = j["rays"];
-  std::printf("geometry     %llu triangles, %llu spheres, %llu lights\n", j["triangles"].get<unsigned long long>(),
+  std::printf("geometry     %llu triangles, %llu spheres, %llu lights", j["triangles"].get<unsigned long long>(),
               j["spheres"].get<unsigned long long>(), j["lights"].get<unsigned long long>());
+  if (j["instances"].get<size_t>() > 0)
+    std::printf(", %llu instances placing %llu triangles", j["instances"].get<unsigned long long>(),
+                j["instanced_triangles"].get<unsigned long long>());
+  std::printf("\n");
   std::printf("load         %.3f s\n", j["load_seconds"].get<double>());
   std::printf("BVH build    %.3f s\n", j["build_seconds"].get<double>());
   std::printf("render       %.3f s  (%dx%d, %d spp, %llu tiles, %d threads)\n", j["render_seconds"].get<double>(),

@@ -27,9 +27,9 @@ struct Geometry {
   // World distance from the hit to the nearest edge of its triangle, and that distance
   // in units of the triangle's longest edge.
   std::pair<double, double> edgeDistance(const Ray& r, const Hit& h) const {
-    const Mesh& m = scene.meshes[h.geomId];
-    const uint32_t* idx = &m.indices[3 * size_t(h.primId)];
-    const Vec3d a(m.positions[idx[0]]), b(m.positions[idx[1]]), c(m.positions[idx[2]]);
+    Vec3f v[3];
+    scene.triangle(h.geomId, h.primId, v);
+    const Vec3d a(v[0]), b(v[1]), c(v[2]);
     const Vec3d p = Vec3d(r.org) + Vec3d(r.dir) * double(h.t);
     auto segmentDistance = [](const Vec3d& p, const Vec3d& s0, const Vec3d& s1) {
       const Vec3d e = s1 - s0;
@@ -48,10 +48,9 @@ struct Geometry {
       const Sphere& s = scene.spheres[h.primId];
       n = Vec3d(r.org) + Vec3d(r.dir) * double(h.t) - Vec3d(s.center);
     } else {
-      const Mesh& m = scene.meshes[h.geomId];
-      const uint32_t* idx = &m.indices[3 * size_t(h.primId)];
-      const Vec3d a(m.positions[idx[0]]), b(m.positions[idx[1]]), c(m.positions[idx[2]]);
-      n = cross(b - a, c - a);
+      Vec3f v[3];
+      scene.triangle(h.geomId, h.primId, v);
+      n = cross(Vec3d(v[1]) - Vec3d(v[0]), Vec3d(v[2]) - Vec3d(v[0]));
     }
     const Vec3d d(r.dir);
     return std::abs(dot(n, d)) / std::max(length(n) * length(d), 1e-300);

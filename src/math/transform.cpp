@@ -77,4 +77,24 @@ double Transform::determinant() const {
          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
+Transform Transform::inverse() const {
+  const double det = determinant();
+  Transform r;
+  // The linear part's inverse is its adjugate over the determinant.
+  r.m[0][0] = (m[1][1] * m[2][2] - m[1][2] * m[2][1]) / det;
+  r.m[0][1] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) / det;
+  r.m[0][2] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) / det;
+  r.m[1][0] = (m[1][2] * m[2][0] - m[1][0] * m[2][2]) / det;
+  r.m[1][1] = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) / det;
+  r.m[1][2] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) / det;
+  r.m[2][0] = (m[1][0] * m[2][1] - m[1][1] * m[2][0]) / det;
+  r.m[2][1] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) / det;
+  r.m[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) / det;
+  const Vec3d t = r.vector({m[0][3], m[1][3], m[2][3]});
+  r.m[0][3] = -t.x;
+  r.m[1][3] = -t.y;
+  r.m[2][3] = -t.z;
+  return r;
+}
+
 }  // namespace lumina

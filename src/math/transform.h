@@ -18,6 +18,7 @@ struct Transform {
   // Normals transform by the inverse transpose of the linear part.
   Vec3d normal(const Vec3d& n) const;
   double determinant() const;
+  Transform inverse() const;
 };
 
 }  // namespace lumina

@@ -16,6 +16,10 @@ Features analyzeFeatures(const Scene& scene, const AovSet& aovs) {
     for (uint32_t id : m.triangleMaterials) used[id] = 1;
   }
   for (const Sphere& s : scene.spheres) used[s.material] = 1;
+  for (const Mesh& m : scene.prototypes) {
+    if (m.triangleMaterials.empty()) used[m.material] = 1;
+    for (uint32_t id : m.triangleMaterials) used[id] = 1;
+  }
 
   bool anyLit = false;  // a light can only contribute to diffuse or specular surfaces
   for (size_t i = 0; i < scene.materials.size(); ++i) {

@@ -37,29 +37,39 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
   SurfacePoint sp;
   sp.p = ray.org + ray.dir * hit.t;
   sp.errorScale = hitPointErrorScale(sp.p, ray.org, hit.t * length(ray.dir));
-  if (hit.geomId == uint32_t(scene.meshes.size())) {
+  if (hit.geomId == scene.sphereGeom()) {
     const Sphere& s = scene.spheres[hit.primId];
     sp.ng = sp.n = normalize(sp.p - s.center);
     sp.material = &scene.materials[s.material];
     sp.objectId = s.objectId;
     return sp;
   }
-  const Mesh& mesh = scene.meshes[hit.geomId];
+  const Mesh& mesh = scene.meshOf(hit.geomId);
   const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
-  const Vec3f& a = mesh.positions[idx[0]];
-  const Vec3f& b = mesh.positions[idx[1]];
-  const Vec3f& c = mesh.positions[idx[2]];
-  sp.ng = normalize(cross(b - a, c - a));
+  Vec3f v[3];
+  scene.triangle(hit.geomId, hit.primId, v);  // in render space, instances placed
+  // In double: a sliver whose float cross product rounds to zero still has a normal.
+  // A triangle with none at all (collinear once placed) takes the intersector's.
+  const Vec3d ngD = cross(Vec3d(v[1]) - Vec3d(v[0]), Vec3d(v[2]) - Vec3d(v[0]));
+  const double ngLen = length(ngD);
+  if (ngLen > 0 && std::isfinite(ngLen)) {
+    sp.ng = Vec3f(ngD / ngLen);
+  } else {
+    const float hl = length(hit.ng);
+    sp.ng = hl > 0.f && std::isfinite(hl) ? hit.ng / hl : -normalize(ray.dir);
+  }
   sp.n = sp.ng;
+  const bool instance = scene.isInstance(hit.geomId);
   if (!mesh.normals.empty()) {
-    const Vec3f ns = mesh.normals[idx[0]] * (1.f - hit.u - hit.v) + mesh.normals[idx[1]] * hit.u +
-                     mesh.normals[idx[2]] * hit.v;
+    Vec3f ns = mesh.normals[idx[0]] * (1.f - hit.u - hit.v) + mesh.normals[idx[1]] * hit.u +
+               mesh.normals[idx[2]] * hit.v;
+    if (instance && dot(ns, ns) > 0.f) ns = Vec3f(scene.instanceOf(hit.geomId).toWorld.normal(Vec3d(ns)));
     const float len = length(ns);
     // Degenerate or zero normals in the file fall back to the geometric normal.
     if (len > 0.f && std::isfinite(len)) sp.n = dot(ns, sp.ng) >= 0.f ? ns / len : -ns / len;
   }
   sp.material = &scene.materials[mesh.materialOf(hit.primId)];
-  sp.objectId = mesh.objectId;
+  sp.objectId = instance ? scene.instanceOf(hit.geomId).objectId : mesh.objectId;
   return sp;
 }
 

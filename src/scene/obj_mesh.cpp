@@ -231,8 +231,8 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
   return out;
 }
 
-void addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
-                   const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings) {
+size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
+                     const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings, bool asPrototype) {
   Mesh& mesh = data.mesh;
   mesh.name = path;
   mesh.objectId = objectId;
@@ -253,7 +253,9 @@ void addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t
     throw InputError(path, "no usable geometry (no face with three or more vertices and non-zero area)");
   // Spare capacity lets Embree share the vertex buffer (it reads 4 bytes past the end).
   mesh.positions.reserve(mesh.positions.size() + 1);
-  scene.meshes.push_back(std::move(mesh));
+  std::vector<Mesh>& list = asPrototype ? scene.prototypes : scene.meshes;
+  list.push_back(std::move(mesh));
+  return list.size() - 1;
 }
 
 ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& options) {

@@ -35,8 +35,11 @@ ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& 
 // Adds a loaded OBJ to the scene as one mesh: transformed, its MTL materials appended
 // (unless `material` overrides them all), zero-area triangles removed and counted.
 // Throws InputError when nothing usable is left.
-void addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
-                   const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings);
+// With asPrototype, the mesh goes to scene.prototypes (for instances); returns its index
+// in the list it went to.
+size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
+                     const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings,
+                     bool asPrototype = false);
 
 // Maps one MTL material onto Lumina's Blinn-Phong + Whitted model (see docs/scene-format.md).
 struct MtlValues {

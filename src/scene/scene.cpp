@@ -19,7 +19,24 @@ Material defaultMaterial() {
 size_t Scene::triangleCount() const {
   size_t n = 0;
   for (const Mesh& m : meshes) n += m.triangleCount();
+  for (const Mesh& m : prototypes) n += m.triangleCount();
   return n;
+}
+
+size_t Scene::instancedTriangleCount() const {
+  size_t n = 0;
+  for (const Instance& i : instances) n += prototypes[i.prototype].triangleCount();
+  return n;
+}
+
+void Scene::triangle(uint32_t geomId, uint32_t primId, Vec3f out[3]) const {
+  const Mesh& m = meshOf(geomId);
+  const uint32_t* idx = &m.indices[3 * size_t(primId)];
+  for (int k = 0; k < 3; ++k) out[k] = m.positions[idx[k]];
+  if (isInstance(geomId)) {
+    const Transform& xf = instanceOf(geomId).toWorld;
+    for (int k = 0; k < 3; ++k) out[k] = Vec3f(xf.point(Vec3d(out[k])));
+  }
 }
 
 Bounds3f Scene::bounds() const {
@@ -29,6 +46,12 @@ Bounds3f Scene::bounds() const {
   for (const Sphere& s : spheres) {
     b.extend(s.center - Vec3f(s.radius));
     b.extend(s.center + Vec3f(s.radius));
+  }
+  for (const Instance& inst : instances) {
+    Bounds3f p;
+    for (const Vec3f& v : prototypes[inst.prototype].positions) p.extend(v);
+    for (int c = 0; c < 8; ++c)  // the prototype box's corners, placed
+      b.extend(Vec3f(inst.toWorld.point(Vec3d(c & 1 ? p.hi.x : p.lo.x, c & 2 ? p.hi.y : p.lo.y, c & 4 ? p.hi.z : p.lo.z))));
   }
   return b;
 }
@@ -76,6 +99,8 @@ void rebaseNearCamera(Scene& scene) {
   for (Mesh& m : scene.meshes)
     for (Vec3f& p : m.positions) move(p);
   for (Sphere& s : scene.spheres) move(s.center);
+  for (Instance& i : scene.instances)
+    for (int r = 0; r < 3; ++r) i.toWorld.m[r][3] -= shift[r];
   for (Light& l : scene.lights)
     if (l.type == LightType::Point) move(l.position);
   move(scene.camera.position);

@@ -77,6 +77,13 @@ struct Mesh {
   }
 };
 
+// One placement of a prototype mesh (kept once, in object space) by a transform.
+struct Instance {
+  uint32_t prototype = 0;
+  Transform toWorld;
+  uint32_t objectId = 0;
+};
+
 struct SceneStats {
   size_t skippedDegenerateTriangles = 0;
 };
@@ -89,13 +96,29 @@ struct Scene {
   std::vector<Material> materials;  // index 0 is always the default grey
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
+  std::vector<Mesh> prototypes;    // meshes placed by instances, in object space
+  std::vector<Instance> instances;
   SceneStats stats;
   // World position of the coordinates' origin: non-zero after rebaseNearCamera().
   Vec3d origin{0, 0, 0};
   bool autoFramed = false;  // camera and lights were derived from the bounds (bare OBJ)
 
-  size_t triangleCount() const;
+  size_t triangleCount() const;           // stored triangles (prototypes once)
+  size_t instancedTriangleCount() const;  // triangles the instances place
   Bounds3f bounds() const;
+
+  // Hit naming (accel/intersector.h): meshes are geomIds [0, M), the spheres M, and
+  // instance i is M + 1 + i (primId: its prototype's triangle).
+  uint32_t sphereGeom() const { return uint32_t(meshes.size()); }
+  uint32_t instanceGeom(size_t i) const { return uint32_t(meshes.size() + 1 + i); }
+  bool isInstance(uint32_t geomId) const { return geomId > meshes.size() && geomId != UINT32_MAX; }
+  const Instance& instanceOf(uint32_t geomId) const { return instances[geomId - meshes.size() - 1]; }
+  // The mesh holding a triangle hit (a prototype for instances), and the triangle's
+  // corners in render space.
+  const Mesh& meshOf(uint32_t geomId) const {
+    return isInstance(geomId) ? prototypes[instanceOf(geomId).prototype] : meshes[geomId];
+  }
+  void triangle(uint32_t geomId, uint32_t primId, Vec3f out[3]) const;
 };
 
 // The neutral grey Blinn-Phong material used when nothing else is given.

@@ -234,7 +234,8 @@ class SceneParser {
     const Node objects = n["objects"];
     objects.expectArray();
     for (size_t i = 0; i < objects.size(); ++i) parseObject(objects[i], uint32_t(i + 1), scene);
-    if (scene.triangleCount() == 0 && scene.spheres.empty()) objects.fail("scene has no usable geometry");
+    if (scene.triangleCount() == 0 && scene.spheres.empty() && scene.instances.empty())
+      objects.fail("scene has no usable geometry");
     if (n.has("lights")) {
       const Node lights = n["lights"];
       lights.expectArray();
@@ -288,7 +289,7 @@ class SceneParser {
 
   void parseObject(const Node& obj, uint32_t objectId, Scene& scene) {
     obj.expectObject();
-    if (!obj.has("type")) obj.fail("missing \"type\" (sphere, triangle, quad, mesh)");
+    if (!obj.has("type")) obj.fail("missing \"type\" (sphere, triangle, quad, mesh, instances)");
     const std::string type = obj["type"].string();
     if (type == "sphere") {
       obj.warnUnknownKeys({"type", "center", "radius", "material"});
@@ -315,8 +316,53 @@ class SceneParser {
       const std::optional<uint32_t> material =
           obj.has("material") ? std::optional<uint32_t>(materialRef(obj)) : std::nullopt;
       addObjToScene(readObj(file.string(), warnings_, options_), file.string(), material, xf, objectId, scene, warnings_);
+    } else if (type == "instances") {
+      obj.warnUnknownKeys({"type", "file", "material", "transforms", "grid"});
+      if (!obj.has("file")) obj.fail("missing \"file\"");
+      const fs::path file = baseDir_ / obj["file"].string();
+      const std::optional<uint32_t> material =
+          obj.has("material") ? std::optional<uint32_t>(materialRef(obj)) : std::nullopt;
+      std::vector<Transform> placements;
+      if (obj.has("transforms")) {
+        const Node list = obj["transforms"];
+        list.expectArray();
+        for (size_t k = 0; k < list.size(); ++k) {
+          list[k].expectObject();
+          list[k].warnUnknownKeys({"translate", "scale", "rotate"});
+          placements.push_back(parseMeshTransform(list[k]));
+        }
+      }
+      if (obj.has("grid")) {
+        const Node g = obj["grid"];
+        g.expectObject();
+        g.warnUnknownKeys({"count", "spacing", "origin", "rotate_step", "scale"});
+        if (!g.has("count")) g.fail("missing \"count\" ([nx, ny, nz])");
+        const Node count = g["count"];
+        if (!count.value().is_array() || count.size() != 3) count.fail("expected [nx, ny, nz]");
+        const long long nx = count[size_t(0)].integer(1, 10000), ny = count[1].integer(1, 10000),
+                        nz = count[2].integer(1, 10000);
+        if (nx * ny * nz > 1000000) count.fail("more than 1,000,000 instances");
+        const Vec3f spacing = g.has("spacing") ? g["spacing"].vec3() : Vec3f(1.f);
+        const Vec3f origin = g.has("origin") ? g["origin"].vec3() : Vec3f(0.f);
+        const double step = g.has("rotate_step") ? g["rotate_step"].number() : 0.0;
+        const double scale = g.has("scale") ? g["scale"].number(1e-30, 1e30) : 1.0;
+        size_t k = 0;
+        for (long long z = 0; z < nz; ++z)
+          for (long long y = 0; y < ny; ++y)
+            for (long long x = 0; x < nx; ++x, ++k) {
+              const Vec3d at = Vec3d(origin) + Vec3d(double(x) * spacing.x, double(y) * spacing.y, double(z) * spacing.z);
+              placements.push_back(Transform::translate(at) * Transform::rotate({0, 1, 0}, step * double(k)) *
+                                   Transform::scale(Vec3d(scale)));
+            }
+      }
+      if (placements.empty()) obj.fail("needs \"transforms\" or \"grid\"");
+      for (const Transform& t : placements)
+        if (t.determinant() == 0) obj.fail("an instance transform is singular (zero scale)");
+      const size_t proto = addObjToScene(readObj(file.string(), warnings_, options_), file.string(), material,
+                                         Transform(), objectId, scene, warnings_, true);
+      for (const Transform& t : placements) scene.instances.push_back({uint32_t(proto), t, objectId});
     } else {
-      obj["type"].fail("unknown object type \"" + type + "\" (sphere, triangle, quad, mesh)");
+      obj["type"].fail("unknown object type \"" + type + "\" (sphere, triangle, quad, mesh, instances)");
     }
   }
 

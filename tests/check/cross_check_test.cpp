@@ -29,8 +29,18 @@ TEST(CrossCheck, EveryShippedSceneAgreesWithinTheBounds) {
     o.randomRays = 100000;
     const CrossCheckReport r = crossCheck(s, o);
     EXPECT_EQ(r.unexplained(), 0u) << formatReportTable(r);
-    EXPECT_GE(r.primAgreement(), 0.9999);
-    EXPECT_LT(r.distanceRel.p999, 1e-5);
+    EXPECT_GE(r.hitAgreement(), 0.9999);
+    if (s.instances.empty()) {
+      EXPECT_GE(r.primAgreement(), 0.9999);
+      EXPECT_LT(r.distanceRel.p999, 1e-5);
+    } else {
+      // Embree carries rays into an instance's object space in float, which puts an
+      // absolute error of a few 1e-7 of the placement's magnitude on every instanced hit
+      // (relative error is unbounded for the short shadow rays between close copies)
+      // and moves a few more hits across edges.
+      EXPECT_GE(r.primAgreement(), 0.999);
+      EXPECT_LT(r.distanceAbs.p999, 1e-5 * double(length(s.bounds().diagonal())));
+    }
     EXPECT_EQ(r.occlusionAgree, r.occlusionRays);
     ASSERT_TRUE(r.hasImages);
     EXPECT_GE(r.image.psnr, 50.0);

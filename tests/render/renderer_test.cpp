@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "scene/load_scene.h"
+#include "scene/scene_json.h"
 #include "support/test_scenes.h"
 
 namespace lumina {
@@ -108,6 +109,33 @@ TEST(Renderer, CancelStopsBeforeTheRemainingTiles) {
   const RenderResult r = render(s, o);
   EXPECT_TRUE(r.cancelled);
   EXPECT_EQ(r.rays.total(), 0u);
+}
+
+TEST(Renderer, InstancesRenderLikeTheSameCopiesFlattened) {
+  // Three placed copies of suzanne against the same three copies as ordinary meshes:
+  // the instance path (object-space rays in Embree, world-space shading) must give the
+  // same picture, up to float rounding of the two ways of placing the vertices.
+  Warnings w;
+  const std::string json = R"({"camera":{"position":[0,1,7],"width":96,"height":72},
+      "objects":[{"type":"instances","file":"models/suzanne.obj","transforms":[
+        {"translate":[-2.2,0,0]},{"rotate":[0,1,0,40]},{"scale":0.8,"translate":[2.2,0.3,0]}]}]})";
+  const Scene inst = parseSceneJson(json, sourcePath("scenes/x.json"), w);
+  Scene flat = inst;
+  flat.instances.clear();
+  flat.prototypes.clear();
+  for (const Instance& i : inst.instances) {
+    Mesh m = inst.prototypes[i.prototype];
+    applyTransform(m, i.toWorld);
+    m.positions.reserve(m.positions.size() + 1);
+    flat.meshes.push_back(std::move(m));
+  }
+  const Film a = renderScene(inst, 2).film, b = renderScene(flat, 2).film;
+  size_t covered = 0;
+  for (size_t p = 0; p < a.color.size(); ++p) covered += a.alpha[p] > 0.f;
+  EXPECT_GT(covered, 1000u);
+  size_t differing = 0;
+  for (size_t p = 0; p < a.color.size(); ++p) differing += maxComponent(vabs(a.color[p] - b.color[p])) > 1e-3f;
+  EXPECT_LT(differing, a.color.size() / 200);  // a few silhouette pixels at most
 }
 
 }  // namespace

@@ -181,5 +181,20 @@ TEST(SceneJson, MissingFileAndFolderAreClearErrors) {
   }
 }
 
+TEST(SceneJson, InstancesPlaceOnePrototypeManyTimes) {
+  const Scene s = parse(R"({"objects":[{"type":"instances","file":"obj-edge-cases/cube.obj",
+      "transforms":[{"translate":[10,0,0]},{"scale":2,"rotate":[0,1,0,90]}],
+      "grid":{"count":[2,3,1],"spacing":[5,5,5]}}]})");
+  EXPECT_TRUE(s.meshes.empty());
+  ASSERT_EQ(s.prototypes.size(), 1u);
+  EXPECT_EQ(s.instances.size(), 2u + 6u);
+  EXPECT_EQ(s.triangleCount(), 12u);             // stored once
+  EXPECT_EQ(s.instancedTriangleCount(), 96u);    // placed eight times
+  EXPECT_EQ(s.instances[0].toWorld.point({0, 0, 0}), Vec3d(10, 0, 0));
+  EXPECT_EQ(s.instances[7].toWorld.point({0, 0, 0}), Vec3d(5, 10, 0));  // grid (1, 2, 0)
+  expectError(R"({"objects":[{"type":"instances","file":"obj-edge-cases/cube.obj"}]})", "/objects/0",
+              "needs \"transforms\" or \"grid\"");
+}
+
 }  // namespace
 }  // namespace lumina
