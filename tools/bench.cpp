@@ -306,10 +306,11 @@ int main(int argc, char** argv) {
   }
   const int threads = int(std::thread::hardware_concurrency());
   std::vector<SceneSpec> specs = {{"showcase", "scenes/showcase.json"},
-                                  {"bunny (bare OBJ)", "scenes/models/bunny.obj", 1024, 768}};
+                                  {"bunny (bare OBJ)", "scenes/models/bunny.obj", 1024, 768},
+                                  {"instances (1000 bunnies)", "scenes/instances.json"}};
   for (const auto& e : fs::directory_iterator("scenes/stability"))
     if (e.path().extension() == ".json") specs.push_back({"stability/" + e.path().stem().string(), e.path().string()});
-  std::sort(specs.begin() + 2, specs.end(), [](const SceneSpec& a, const SceneSpec& b) { return a.name < b.name; });
+  std::sort(specs.begin() + 3, specs.end(), [](const SceneSpec& a, const SceneSpec& b) { return a.name < b.name; });
   const bool haveLarge = fs::exists(args.large);
   if (haveLarge) specs.push_back({"large (" + fs::path(args.large).filename().string() + ")", args.large, 1920, 1080});
 
