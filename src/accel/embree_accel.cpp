@@ -4,6 +4,7 @@
 
 #include "accel/sphere_math.h"
 #include "util/error.h"
+#include "util/progress.h"
 
 namespace lumina {
 
@@ -186,7 +187,18 @@ EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scen
     rtcAttachGeometryByID(rtcScene_, geom, scene.instanceGeom(i));
     rtcReleaseGeometry(geom);
   }
+  // Embree reports the build's progress as a fraction; the bar shows it in thousandths.
+  ProgressBar bar("build ", 1000, options.progress);
+  if (options.progress)
+    rtcSetSceneProgressMonitorFunction(
+        rtcScene_,
+        [](void* ptr, double done) {
+          static_cast<ProgressBar*>(ptr)->raiseTo(size_t(done * 1000.0));
+          return true;
+        },
+        &bar);
   rtcCommitScene(rtcScene_);
+  bar.finish();
   if (!deviceError_.empty()) throw std::runtime_error("Embree: " + deviceError_);
 }
 

@@ -51,6 +51,7 @@ struct AccelOptions {
   // memory matters more than the few percent of speed it costs.
   bool compact = false;
   static constexpr size_t kCompactTriangles = 2000000;
+  bool progress = false;  // Embree only: a progress bar on stderr while the BVH builds
 };
 
 }  // namespace lumina

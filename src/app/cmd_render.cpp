@@ -218,6 +218,7 @@ Command addRenderCommand(CLI::App& app) {
     options.accel.robust = !a->fast;
     options.accel.bruteForce = a->bruteForce;
     options.progress = !a->quiet && ProgressBar::stderrIsTerminal();
+    options.accel.progress = options.progress;
     options.cancel = &InterruptFlag::install();
     const RenderResult result = render(scene, options);
     if (result.cancelled || options.cancel->load()) {

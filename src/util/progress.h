@@ -19,6 +19,12 @@ class ProgressBar {
   ProgressBar& operator=(const ProgressBar&) = delete;
 
   void advance(size_t n = 1) { done_.fetch_add(n, std::memory_order_relaxed); }
+  // Raises the count to n (never lowers it): for reporters that give a fraction done.
+  void raiseTo(size_t n) {
+    size_t cur = done_.load(std::memory_order_relaxed);
+    while (cur < n && !done_.compare_exchange_weak(cur, n, std::memory_order_relaxed)) {
+    }
+  }
   void finish();
 
   // True when stderr is an interactive terminal.
