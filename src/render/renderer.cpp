@@ -1,19 +1,13 @@
 #include "render/renderer.h"
 
-#include <tbb/combinable.h>
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include <memory>
-#include <optional>
 
 #include "accel/embree_accel.h"
 #include "accel/reference_accel.h"
 #include "render/tile_renderer.h"
 #include "scene/scene_json.h"
-#include "util/error.h"
-#include "util/progress.h"
 #include "util/stats.h"
 
 namespace lumina {

@@ -115,6 +115,24 @@ TEST_F(SphereHits, MissesBehindAndBeyondTfar) {
   EXPECT_FALSE(accel.occluded(ray({0, 0, 5}, {0, 0, -1}, 0.f, 3.9f)));
 }
 
+// The batch (packet) queries give exactly what single-ray queries give, ray by ray.
+void expectBatchesMatchSingleRays(const EmbreeAccel& accel, const std::vector<Ray>& rays) {
+  std::vector<Hit> hits(rays.size());
+  std::unique_ptr<bool[]> blocked(new bool[rays.size()]);
+  accel.intersect(rays.data(), hits.data(), rays.size());
+  accel.occluded(rays.data(), blocked.get(), rays.size());
+  for (size_t i = 0; i < rays.size(); ++i) {
+    Hit single;
+    const bool any = accel.intersect(rays[i], single);
+    EXPECT_EQ(any, hits[i].geomId != UINT32_MAX) << i;
+    EXPECT_EQ(any, blocked[i]) << i;
+    if (any) {
+      EXPECT_EQ(single.t, hits[i].t) << i;
+      EXPECT_EQ(single.primId, hits[i].primId) << i;
+    }
+  }
+}
+
 TEST(EmbreeAccel, ClosestOfSeveralPrimitivesAndBatchesMatchSingleRays) {
   Scene scene = emptyScene();
   addSphere(scene, {0, 0, 0}, 1.f);
@@ -127,20 +145,7 @@ TEST(EmbreeAccel, ClosestOfSeveralPrimitivesAndBatchesMatchSingleRays) {
 
   std::vector<Ray> rays;
   for (int i = 0; i < 50; ++i) rays.push_back(ray({-2.5f + 0.1f * float(i), 0.1f, 5}, {0, 0, -1}));
-  std::vector<Hit> hits(rays.size());
-  std::unique_ptr<bool[]> blocked(new bool[rays.size()]);
-  accel.intersect(rays.data(), hits.data(), rays.size());
-  accel.occluded(rays.data(), blocked.get(), rays.size());
-  for (size_t i = 0; i < rays.size(); ++i) {
-    Hit single;
-    const bool any = accel.intersect(rays[i], single);
-    EXPECT_EQ(any, hits[i].geomId != UINT32_MAX) << i;
-    EXPECT_EQ(any, blocked[i]) << i;
-    if (any) {
-      EXPECT_EQ(single.t, hits[i].t);
-      EXPECT_EQ(single.primId, hits[i].primId);
-    }
-  }
+  expectBatchesMatchSingleRays(accel, rays);
 }
 
 TEST(EmbreeAccel, PacketsMatchSingleRaysInEveryMode) {
@@ -157,20 +162,8 @@ TEST(EmbreeAccel, PacketsMatchSingleRaysInEveryMode) {
       const EmbreeAccel accel(s, o);
       std::vector<Ray> rays;
       for (int i = 0; i < 64; ++i) rays.push_back(ray({0.01f * float(i % 8) - 0.04f, 0.1f, 3}, normalize(Vec3f(0.02f * float(i / 8) - 0.08f, -0.03f, -1))));
-      std::vector<Hit> hits(rays.size());
-      std::unique_ptr<bool[]> blocked(new bool[rays.size()]);
-      accel.intersect(rays.data(), hits.data(), rays.size());
-      accel.occluded(rays.data(), blocked.get(), rays.size());
-      for (size_t i = 0; i < rays.size(); ++i) {
-        Hit single;
-        const bool any = accel.intersect(rays[i], single);
-        ASSERT_EQ(any, hits[i].geomId != UINT32_MAX) << robust << compact << i;
-        ASSERT_EQ(any, blocked[i]);
-        if (any) {
-          EXPECT_EQ(single.t, hits[i].t);
-          EXPECT_EQ(single.primId, hits[i].primId);
-        }
-      }
+      SCOPED_TRACE(std::string("robust ") + (robust ? "on" : "off") + ", compact " + (compact ? "on" : "off"));
+      expectBatchesMatchSingleRays(accel, rays);
     }
 }
 
