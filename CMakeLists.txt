@@ -58,24 +58,53 @@ add_library(lumina_core STATIC
   src/check/stability.cpp
   src/output/film.cpp
   src/output/image_writer.cpp
+  src/output/atomic_file.cpp
+  src/output/exr_merge.cpp
 )
 target_include_directories(lumina_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lumina_core PUBLIC
   embree TBB::tbb OpenImageIO::OpenImageIO tinyobjloader::tinyobjloader
   nlohmann_json::nlohmann_json Threads::Threads)
 
+# MPI (Debian's OpenMPI) is optional: with it, the same binary renders alone or as one
+# rank of an mpirun job; without it, mpirun jobs are refused with a message.
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only; the C++ bindings are deprecated
+find_package(MPI COMPONENTS CXX QUIET)
+option(LUMINA_MPI "Distributed rendering through MPI, when MPI is found" ON)
+set(lumina_with_mpi OFF)
+if(LUMINA_MPI AND MPI_CXX_FOUND)
+  set(lumina_with_mpi ON)
+elseif(LUMINA_MPI)
+  message(STATUS "MPI not found: building without distributed rendering (apt-get install libopenmpi-dev)")
+endif()
+if(lumina_with_mpi)
+  set(lumina_cluster src/distributed/cluster_mpi.cpp)
+else()
+  set(lumina_cluster src/distributed/cluster_single.cpp)
+endif()
+
 add_executable(lumina
+  ${lumina_cluster}
   src/app/main.cpp
   src/app/cmd_render.cpp
   src/app/cmd_info.cpp
   src/app/cmd_check.cpp
+  src/app/cmd_merge.cpp
   src/app/common.cpp
 )
 target_link_libraries(lumina PRIVATE lumina_core CLI11::CLI11)
+if(lumina_with_mpi)
+  target_link_libraries(lumina PRIVATE MPI::MPI_CXX)
+endif()
 
 if(LUMINA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+option(LUMINA_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(LUMINA_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 add_executable(stability-report tools/stability_report.cpp)

@@ -7,6 +7,7 @@ packages=(
   libopenimageio-dev openimageio-tools libopenexr-dev
   libtinyobjloader-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do

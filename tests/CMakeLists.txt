@@ -14,6 +14,8 @@ add_executable(lumina_tests
   scene/obj_mesh_test.cpp
   scene/fast_obj_test.cpp
   output/image_writer_test.cpp
+  output/crop_merge_test.cpp
+  distributed/mpi_test.cpp
   app/cli_test.cpp
   scenes/figures_test.cpp
 )
@@ -22,6 +24,9 @@ target_link_libraries(lumina_tests PRIVATE lumina_core GTest::gtest GTest::gtest
 target_compile_definitions(lumina_tests PRIVATE
   LUMINA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LUMINA_BINARY="$<TARGET_FILE:lumina>")
+if(lumina_with_mpi)
+  target_compile_definitions(lumina_tests PRIVATE LUMINA_HAVE_MPI=1)
+endif()
 add_dependencies(lumina_tests lumina)
 include(GoogleTest)
 gtest_discover_tests(lumina_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)

@@ -8,6 +8,7 @@
 
 #include "app/commands.h"
 #include "check/image_compare.h"
+#include "distributed/cluster.h"
 #include "output/image_writer.h"
 #include "render/renderer.h"
 #include "scene/bare_obj.h"
@@ -37,7 +38,19 @@ struct RenderArgs {
   bool fast = false, bruteForce = false;
   std::string objParser = "fast";
   std::string referenceImage;
+  std::vector<double> crop;       // X0 X1 Y0 Y1, fractions
+  std::vector<int> pixelBounds;   // X0 X1 Y0 Y1, pixels, half-open
 };
+
+// The part of the frame to render, from --crop or --pixel-bounds (empty: all of it).
+PixelBounds renderWindow(const RenderArgs& a, const Scene& scene) {
+  const int w = scene.camera.width, h = scene.camera.height;
+  if (!a.crop.empty()) return cropWindowToPixels(a.crop[0], a.crop[1], a.crop[2], a.crop[3], w, h, "--crop");
+  if (a.pixelBounds.empty()) return {};
+  const PixelBounds b{a.pixelBounds[0], a.pixelBounds[1], a.pixelBounds[2], a.pixelBounds[3]};
+  validatePixelBounds(b, w, h, "--pixel-bounds");
+  return b;
+}
 
 void applyOverrides(const RenderArgs& a, Scene& scene) {
   if (a.width > 0 || a.height > 0) {
@@ -75,6 +88,7 @@ nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summar
           {"lights", scene.lights.size()},
           {"width", scene.camera.width},
           {"height", scene.camera.height},
+          {"window", {r.film.window().x0, r.film.window().x1, r.film.window().y0, r.film.window().y1}},
           {"spp", scene.render.spp},
           {"threads", s.threads},
           {"tiles", r.tiles},
@@ -110,6 +124,10 @@ void printSummary(const nlohmann::json& j, const std::vector<std::string>& writt
   std::printf("render       %.3f s  (%dx%d, %d spp, %llu tiles, %d threads)\n", j["render_seconds"].get<double>(),
               j["width"].get<int>(), j["height"].get<int>(), j["spp"].get<int>(),
               j["tiles"].get<unsigned long long>(), j["threads"].get<int>());
+  const auto& w = j["window"];
+  if (w[0] != 0 || w[1] != j["width"] || w[2] != 0 || w[3] != j["height"])
+    std::printf("window       x [%d, %d)  y [%d, %d) of the frame\n", w[0].get<int>(), w[1].get<int>(), w[2].get<int>(),
+                w[3].get<int>());
   std::printf("rays         primary %s  shadow %s  reflection %s  refraction %s  total %s\n",
               millions(rays["primary"]).c_str(), millions(rays["shadow"]).c_str(),
               millions(rays["reflection"]).c_str(), millions(rays["refraction"]).c_str(),
@@ -138,9 +156,62 @@ void writeTextAtomically(const std::string& path, const std::string& text) {
   }
 }
 
+// What a render needs that bad input can break, made before any rendering.
+struct Prepared {
+  Scene scene;
+  Warnings warnings;
+  AovSet aovs;
+  PixelBounds window;
+  std::optional<Film> reference;
+  double loadSeconds = 0;
+};
+
+Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
+  Prepared p;
+  p.aovs = parseAovList(a.aovs);
+  const ImageFormat format = formatForPath(a.output);
+  if (p.aovs.any() && format != ImageFormat::Exr) throw InputError(a.output, "AOVs need an .exr output");
+  if (!a.preview.empty() && formatForPath(a.preview) == ImageFormat::Exr)
+    throw InputError(a.preview, "--preview must be .png or .jpg");
+  // Only rank 0 writes, so only its view of the output folder matters.
+  if (cluster.isRoot()) {
+    checkWritable(a.output);
+    if (!a.preview.empty()) checkWritable(a.preview);
+  }
+  Stopwatch loadClock;
+  LoadOptions lo;
+  lo.objParser = a.objParser == "tinyobj" ? LoadOptions::ObjParser::Tinyobj : LoadOptions::ObjParser::Fast;
+  lo.progress = !a.quiet && cluster.isRoot() && ProgressBar::stderrIsTerminal();
+  p.scene = loadScene(a.scene, p.warnings, lo);
+  applyOverrides(a, p.scene);
+  p.window = renderWindow(a, p.scene);
+  p.loadSeconds = loadClock.seconds();
+  if (!a.referenceImage.empty()) {
+    if (!p.window.empty()) throw InputError(a.referenceImage, "--reference-image needs a whole-frame render, not a crop");
+    p.reference = readColorImage(a.referenceImage);
+    if (p.reference->width() != p.scene.camera.width || p.reference->height() != p.scene.camera.height)
+      throw InputError(a.referenceImage, "is " + std::to_string(p.reference->width()) + "x" +
+                                             std::to_string(p.reference->height()) + ", the render " +
+                                             std::to_string(p.scene.camera.width) + "x" +
+                                             std::to_string(p.scene.camera.height));
+  }
+  return p;
+}
+
+nlohmann::json rankStatsJson(const std::vector<RankStats>& ranks) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const RankStats& r : ranks)
+    out.push_back({{"rank", r.rank},
+                   {"tiles", r.tiles},
+                   {"busy_seconds", r.busySeconds},
+                   {"bytes_sent", r.bytesSent},
+                   {"rays", r.rays.total()}});
+  return out;
+}
+
 }  // namespace
 
-Command addRenderCommand(CLI::App& app) {
+Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
   auto a = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "Render a scene (.json) or a bare .obj to an image");
   cmd->add_option("scene", a->scene, "Scene file (.json) or bare .obj")->required();
@@ -176,57 +247,67 @@ Command addRenderCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--reference-image", a->referenceImage,
                   "Compare the render with this image (same size): prints MSE and PSNR, adds them to --stats-json");
+  auto* crop = cmd->add_option("--crop", a->crop,
+                                "Render only this part of the frame, X0 X1 Y0 Y1 as fractions (pbrt's crop window); "
+                                "the EXR's data window is the part, its display window the frame")
+                   ->expected(4);
+  cmd->add_option("--pixel-bounds", a->pixelBounds,
+                  "Render only pixels X0 <= x < X1, Y0 <= y < Y1 of the frame (as --crop, in pixels)")
+      ->expected(4)
+      ->excludes(crop);
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
-  return [a]() {
-    const AovSet aovs = parseAovList(a->aovs);
-    const ImageFormat format = formatForPath(a->output);
-    if (aovs.any() && format != ImageFormat::Exr) throw InputError(a->output, "AOVs need an .exr output");
-    checkWritable(a->output);
-    if (!a->preview.empty()) {
-      if (formatForPath(a->preview) == ImageFormat::Exr) throw InputError(a->preview, "--preview must be .png or .jpg");
-      checkWritable(a->preview);
+  return [a, &cluster]() {
+    // Installed first, so that a signal during loading is not lost to the default action.
+    const std::atomic<bool>& interrupted = InterruptFlag::install();
+    // Everything bad input can break happens first, on every rank; the ranks agree on
+    // the outcome so that a job with a bad scene stops whole, with one message.
+    Prepared p;
+    Cluster::Failure failure = failureOf([&] { p = prepare(*a, cluster); });
+    failure = cluster.agree(failure);
+    if (!failure.message.empty()) {
+      if (cluster.isRoot()) std::fprintf(stderr, "lumina: error: %s\n", failure.message.c_str());
+      return failure.exitCode;
     }
-
-    Stopwatch loadClock;
-    Warnings warnings;
-    LoadOptions lo;
-    lo.objParser = a->objParser == "tinyobj" ? LoadOptions::ObjParser::Tinyobj : LoadOptions::ObjParser::Fast;
-    lo.progress = !a->quiet && ProgressBar::stderrIsTerminal();
-    Scene scene = loadScene(a->scene, warnings, lo);
-    for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
-    applyOverrides(*a, scene);
-    const double loadSeconds = loadClock.seconds();
-    std::optional<Film> reference;
-    if (!a->referenceImage.empty()) {
-      reference = readColorImage(a->referenceImage);
-      if (reference->width() != scene.camera.width || reference->height() != scene.camera.height)
-        throw InputError(a->referenceImage, "is " + std::to_string(reference->width()) + "x" +
-                                                std::to_string(reference->height()) + ", the render " +
-                                                std::to_string(scene.camera.width) + "x" +
-                                                std::to_string(scene.camera.height));
-    }
+    const bool talk = !a->quiet && cluster.isRoot();
+    if (cluster.isRoot())
+      for (const std::string& w : p.warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
+    const Scene& scene = p.scene;
 
     RenderOptions options;
     options.threads = a->threads;
     options.tileSize = a->tileSize;
-    options.aovs = aovs;
+    options.aovs = p.aovs;
     options.intersector = parseIntersectorKind(a->intersector);
     options.accel.quality = a->quality == "low"    ? AccelOptions::Quality::Low
                             : a->quality == "high" ? AccelOptions::Quality::High
                                                    : AccelOptions::Quality::Medium;
     options.accel.robust = !a->fast;
     options.accel.bruteForce = a->bruteForce;
-    options.progress = !a->quiet && ProgressBar::stderrIsTerminal();
+    options.progress = talk && ProgressBar::stderrIsTerminal();
     options.accel.progress = options.progress;
-    options.cancel = &InterruptFlag::install();
-    const RenderResult result = render(scene, options);
+    options.cancel = &interrupted;
+    options.window = p.window;
+    std::vector<RankStats> ranks;
+    options.driver = cluster.tileDriver(options, ranks);
+    RenderResult result = [&] {
+      if (!cluster.distributed()) return render(scene, options);
+      // Past the agreement the ranks wait on each other, so a rank that fails now ends the job.
+      RenderResult r{Film(1, 1, {}), {}, {}};
+      const Cluster::Failure f = failureOf([&] { r = render(scene, options); });
+      if (!f.message.empty()) {
+        std::fprintf(stderr, "lumina: error (rank %d): %s\n", cluster.rank(), f.message.c_str());
+        cluster.abort(f.exitCode);
+      }
+      return r;
+    }();
     if (result.cancelled || options.cancel->load()) {
       // Nothing is written: an existing output stays as it was.
       const int sig = InterruptFlag::signal();
       std::fprintf(stderr, "lumina: interrupted by signal %d; no output written\n", sig);
       return 128 + sig;
     }
+    if (!cluster.isRoot()) return 0;
 
     Stopwatch writeClock;
     WriteOptions wo;
@@ -238,11 +319,12 @@ Command addRenderCommand(CLI::App& app) {
       writeImage(result.film, a->preview, wo);
       written.push_back(a->preview);
     }
-    const Summary s{loadSeconds, writeClock.seconds(),
+    const Summary s{p.loadSeconds, writeClock.seconds(),
                     a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency())};
     nlohmann::json j = statsJson(scene, result, s);
-    if (reference) {
-      const ImageDifference d = compareFilms(result.film, *reference);
+    if (cluster.distributed()) j["ranks"] = rankStatsJson(ranks);
+    if (p.reference) {
+      const ImageDifference d = compareFilms(result.film, *p.reference);
       j["reference_image"] = {{"path", a->referenceImage},
                               {"mse", d.rmse * d.rmse},
                               {"rmse", d.rmse},
@@ -250,7 +332,7 @@ Command addRenderCommand(CLI::App& app) {
                               {"max_abs", d.maxAbs}};
     }
     if (!a->statsJson.empty()) writeTextAtomically(a->statsJson, j.dump(2) + "\n");
-    if (!a->quiet) printSummary(j, written);
+    if (talk) printSummary(j, written);
     return 0;
   };
 }

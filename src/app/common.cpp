@@ -23,19 +23,25 @@ AovSet parseAovList(const std::string& list) {
   return a;
 }
 
-int runReportingErrors(const std::function<int()>& body) {
+Cluster::Failure failureOf(const std::function<void()>& body) {
   try {
-    return body();
+    body();
+    return {};
   } catch (const InputError& e) {
-    std::fprintf(stderr, "lumina: error: %s\n", e.what());
-    return 2;
+    return {e.what(), 2};
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "lumina: error: out of memory\n");
-    return 3;
+    return {"out of memory", 3};
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "lumina: error: %s\n", e.what());
-    return 1;
+    return {e.what(), 1};
   }
+}
+
+int runReportingErrors(const std::function<int()>& body) {
+  int code = 0;
+  const Cluster::Failure f = failureOf([&] { code = body(); });
+  if (f.message.empty()) return code;
+  std::fprintf(stderr, "lumina: error: %s\n", f.message.c_str());
+  return f.exitCode;
 }
 
 }  // namespace lumina

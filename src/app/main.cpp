@@ -1,17 +1,34 @@
 #include <CLI/CLI.hpp>
+#include <optional>
+#include <sstream>
 
 #include "app/commands.h"
 
 int main(int argc, char** argv) {
+  std::optional<lumina::Cluster> cluster;
+  if (const int code = lumina::runReportingErrors([&] {
+        cluster.emplace(argc, argv);
+        return 0;
+      }))
+    return code;
   CLI::App app{"Lumina: a Whitted ray tracer on Embree. Renders JSON scenes or bare .obj files to HDR EXR."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "lumina 0.1.0");
-  const lumina::Command render = lumina::addRenderCommand(app);
+  const lumina::Command render = lumina::addRenderCommand(app, *cluster);
   const lumina::Command info = lumina::addInfoCommand(app);
   const lumina::Command check = lumina::addCheckCommand(app);
-  CLI11_PARSE(app, argc, argv);
+  const lumina::Command merge = lumina::addMergeCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // Under mpirun every rank parses the same line; one of them says what is wrong.
+    if (cluster->isRoot()) return app.exit(e);
+    std::ostringstream quiet;
+    return app.exit(e, quiet, quiet);
+  }
   if (app.got_subcommand("render")) return lumina::runReportingErrors(render);
   if (app.got_subcommand("info")) return lumina::runReportingErrors(info);
   if (app.got_subcommand("check")) return lumina::runReportingErrors(check);
+  if (app.got_subcommand("merge")) return lumina::runReportingErrors(merge);
   return 1;
 }

@@ -1,15 +1,65 @@
 #include "output/film.h"
 
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <string>
+
+#include "util/error.h"
+
 namespace lumina {
 
-Film::Film(int width, int height, const AovSet& aovs) : width_(width), height_(height), aovs_(aovs) {
-  const size_t n = size_t(width) * size_t(height);
+static_assert(sizeof(Color) == 3 * sizeof(float) && sizeof(Vec3f) == 3 * sizeof(float),
+              "forEachPlane views colour and normal vectors as packed floats");
+
+Film::Film(int width, int height, const AovSet& aovs) : Film(width, height, {0, width, 0, height}, aovs) {}
+
+Film::Film(int frameWidth, int frameHeight, const PixelBounds& window, const AovSet& aovs)
+    : frameWidth_(frameWidth), frameHeight_(frameHeight), window_(window), aovs_(aovs) {
+  const size_t n = window.area();
   color.assign(n, Color(0.f));
   alpha.assign(n, 0.f);
   if (aovs.depth) depth.assign(n, kBackgroundDepth);
   if (aovs.normal) normal.assign(n, Vec3f(0.f));
   if (aovs.albedo) albedo.assign(n, Color(0.f));
   if (aovs.object) objectId.assign(n, 0.f);
+}
+
+PixelBounds cropWindowToPixels(double x0, double x1, double y0, double y1, int frameWidth, int frameHeight,
+                               const char* what) {
+  for (double f : {x0, x1, y0, y1})
+    if (!(f >= 0.0 && f <= 1.0)) throw InputError(what, "fractions must lie in [0, 1], got " + std::to_string(f));
+  if (!(x0 < x1) || !(y0 < y1)) throw InputError(what, "needs X0 < X1 and Y0 < Y1");
+  const PixelBounds b{int(std::ceil(frameWidth * x0)), int(std::ceil(frameWidth * x1)), int(std::ceil(frameHeight * y0)),
+                      int(std::ceil(frameHeight * y1))};
+  if (b.empty())
+    throw InputError(what, "covers no pixel of the " + std::to_string(frameWidth) + "x" + std::to_string(frameHeight) +
+                               " frame");
+  return b;
+}
+
+void validatePixelBounds(const PixelBounds& b, int frameWidth, int frameHeight, const char* what) {
+  if (b.x0 < 0 || b.y0 < 0 || b.x1 > frameWidth || b.y1 > frameHeight || b.empty())
+    throw InputError(what, "[" + std::to_string(b.x0) + ", " + std::to_string(b.x1) + ") x [" + std::to_string(b.y0) +
+                               ", " + std::to_string(b.y1) + ") is empty or outside the " + std::to_string(frameWidth) +
+                               "x" + std::to_string(frameHeight) + " frame (X0 X1 Y0 Y1, half-open)");
+}
+
+size_t Film::floatsPerPixel() const {
+  return 4 + (aovs_.depth ? 1 : 0) + (aovs_.normal ? 3 : 0) + (aovs_.albedo ? 3 : 0) + (aovs_.object ? 1 : 0);
+}
+
+void Film::paste(const Film& part) {
+  assert(window_.contains(part.window()));
+  std::vector<const float*> from;
+  part.forEachPlane([&](const float* p, size_t) { from.push_back(p); });
+  size_t plane = 0;
+  const PixelBounds& w = part.window();
+  forEachPlane([&](float* to, size_t k) {
+    const float* src = from[plane++];
+    for (int y = w.y0; y < w.y1; ++y)
+      std::copy_n(src + part.index(w.x0, y) * k, size_t(w.width()) * k, to + index(w.x0, y) * k);
+  });
 }
 
 }  // namespace lumina

@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <random>
 
+#include "output/atomic_file.h"
 #include "util/error.h"
 
 namespace lumina {
@@ -104,14 +104,6 @@ std::vector<uint8_t> previewPixels(const Film& film) {
   return px;
 }
 
-std::string temporaryPathFor(const std::string& path) {
-  const fs::path p(path);
-  std::random_device rd;
-  const std::string name = "." + p.filename().string() + ".tmp-" + std::to_string(getpid()) + "-" +
-                           std::to_string(rd() & 0xffffff) + p.extension().string();
-  return (p.parent_path() / name).string();
-}
-
 }  // namespace
 
 void writeImage(const Film& film, const std::string& path, const WriteOptions& options) {
@@ -123,6 +115,13 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
   if (format == ImageFormat::Exr) {
     const Channels ch = exrChannels(film.aovs(), options.fullFloat);
     ImageSpec spec(film.width(), film.height(), int(ch.names.size()), TypeDesc::HALF);
+    // A crop keeps its place in the frame: data window = the crop, display window = the frame.
+    spec.x = film.window().x0;
+    spec.y = film.window().y0;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = film.frameWidth();
+    spec.full_height = film.frameHeight();
     spec.channelnames = ch.names;
     spec.channelformats = ch.formats;
     spec.alpha_channel = 3;
@@ -139,17 +138,9 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
     ok = out->open(tmp, spec) && out->write_image(TypeDesc::UINT8, px.data());
   }
   ok = out->close() && ok;
-  std::string error = ok ? "" : out->geterror();
+  const std::string error = ok ? "" : out->geterror();
   out.reset();
-  std::error_code ec;
-  if (ok) {
-    fs::rename(tmp, path, ec);
-    if (ec) error = "cannot move finished image into place: " + ec.message();
-  }
-  if (!ok || ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path, "cannot write image: " + (error.empty() ? std::string("unknown error") : error));
-  }
+  commitTemporary(tmp, path, ok, error);
 }
 
 Film readColorImage(const std::string& path) {

@@ -1,9 +1,6 @@
 #pragma once
 // The tile loop, as a template over the intersector so that every intersector (and the
 // cross-check's recording wrapper) runs the same shading, sampling and tiles.
-#include <tbb/combinable.h>
-#include <tbb/parallel_for.h>
-
 #include <atomic>
 #include <optional>
 
@@ -17,10 +14,6 @@
 namespace lumina {
 
 namespace detail {
-
-struct TileRect {
-  int x0, y0, x1, y1;
-};
 
 // Accumulates one pixel's samples, then stores the averages into the film.
 struct PixelAccumulator {
@@ -65,7 +58,7 @@ struct PixelAccumulator {
 };
 
 template <class Accel>
-void renderTile(const TileRect& tile, const Scene& scene, const PinholeCamera& camera,
+void renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera& camera,
                 const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts) {
   // Camera rays go to the intersector 4x4 pixels at a time (one sample index across the
   // block): coherent packets, which Embree traverses together. Each pixel still sees
@@ -135,41 +128,27 @@ void renderTile(const TileRect& tile, const Scene& scene, const PinholeCamera& c
   }
 }
 
-// Renders every tile of the scene's image into result.film through `accel`.
+// Renders every tile of result.film's window through `accel`, here or as
+// options.driver decides.
 template <class Accel>
 void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& options, RenderResult& result) {
   const PinholeCamera camera(scene.camera);
   const WhittedIntegrator<Accel> integrator(scene, accel, result.features);
-  const int tileSize = options.tileSize > 0 ? options.tileSize : scene.render.tileSize;
-  const int tilesX = (scene.camera.width + tileSize - 1) / tileSize;
-  const int tilesY = (scene.camera.height + tileSize - 1) / tileSize;
-  result.tiles = size_t(tilesX) * size_t(tilesY);
-  tbb::combinable<RayCounts> counts;
-  ProgressBar progress("render", result.tiles, options.progress);
-  std::atomic<bool> cancelled{false};
+  const TileGrid grid(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
+  result.tiles = grid.count();
+  const TileFunction renderOne = [&](const PixelBounds& tile, Film& film, RayCounts& counts) {
+    renderTile(tile, scene, camera, integrator, film, counts);
+  };
   Stopwatch clock;
-  // One tile per task; TBB's work stealing balances tiles of uneven cost.
-  tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, result.tiles, 1),
-      [&](const tbb::blocked_range<size_t>& r) {
-        RayCounts& local = counts.local();
-        for (size_t t = r.begin(); t != r.end(); ++t) {
-          if (options.cancel && options.cancel->load(std::memory_order_relaxed)) {
-            cancelled.store(true, std::memory_order_relaxed);
-            return;
-          }
-          const int tx = int(t % size_t(tilesX)), ty = int(t / size_t(tilesX));
-          const TileRect rect{tx * tileSize, ty * tileSize, std::min((tx + 1) * tileSize, scene.camera.width),
-                              std::min((ty + 1) * tileSize, scene.camera.height)};
-          renderTile(rect, scene, camera, integrator, result.film, local);
-          progress.advance();
-        }
-      },
-      tbb::simple_partitioner());
-  progress.finish();
+  if (options.driver) {
+    options.driver(grid, renderOne, result);
+  } else {
+    ProgressBar progress("render", grid.count(), options.progress);
+    std::atomic<size_t> next{0};
+    renderTilesHere(grid, renderOne, options, result, next, progress);
+    progress.finish();
+  }
   result.renderSeconds = clock.seconds();
-  result.rays = counts.combine([](RayCounts a, const RayCounts& b) { return a += b; });
-  result.cancelled = cancelled.load();
 }
 
 }  // namespace detail

@@ -42,6 +42,42 @@ TEST(Renderer, ImageIsBitIdenticalForAnyThreadCountAndTileSize) {
   EXPECT_EQ(one.rays.total(), two.rays.total());
 }
 
+TEST(Renderer, AWindowHoldsExactlyThoseSamePixelsOfTheFrame) {
+  Scene s = showcase();
+  RenderOptions o;
+  o.threads = 2;
+  o.aovs = {true, true, true, true};
+  const RenderResult full = render(s, o);
+  o.window = {37, 101, 5, 77};  // not aligned with the 32-pixel tiles
+  o.tileSize = 13;
+  const RenderResult part = render(s, o);
+  ASSERT_EQ(part.film.width(), 64);
+  ASSERT_EQ(part.film.height(), 72);
+  EXPECT_EQ(part.film.frameWidth(), 160);
+  EXPECT_EQ(part.tiles, 5u * 6u);
+  // Pasted into a frame of -1s, the window must give the full render's pixels there and change nothing else.
+  Film pasted = full.film;
+  std::fill(pasted.color.begin(), pasted.color.end(), Color(-1.f));
+  Film expected = pasted;
+  pasted.paste(part.film);
+  size_t differing = 0;
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      const size_t i = full.film.index(x, y);
+      const bool inside = x >= 37 && x < 101 && y >= 5 && y < 77;
+      const Color want = inside ? full.film.color[i] : expected.color[i];
+      if (std::memcmp(&pasted.color[i], &want, sizeof(Color)) != 0) ++differing;
+      if (inside && (pasted.depth[i] != full.film.depth[i] || pasted.objectId[i] != full.film.objectId[i] ||
+                     std::memcmp(&pasted.normal[i], &full.film.normal[i], sizeof(Vec3f)) != 0))
+        ++differing;
+    }
+  EXPECT_EQ(differing, 0u);
+  // Only the window's primary rays were traced.
+  EXPECT_EQ(part.rays[RayKind::Primary], 64u * 72u * uint64_t(s.render.spp));
+  o.window = {0, 161, 0, 10};
+  EXPECT_THROW(render(s, o), InputError);
+}
+
 TEST(Renderer, AlphaIsAntialiasedCoverage) {
   // A vertical edge through the centre of pixel column 4 of an 8x8 image: with 16
   // samples in a 4x4 grid, exactly the two right-hand columns of cells are covered.

@@ -1,0 +1,16 @@
+#pragma once
+// Every output is written under a temporary name in its destination folder and renamed
+// into place only once complete, so a failed or interrupted write never leaves a
+// truncated file or clobbers a good one.
+#include <string>
+
+namespace lumina {
+
+// A fresh hidden name beside `path`, keeping its extension (writers pick the format by it).
+std::string temporaryPathFor(const std::string& path);
+
+// Renames a finished `tmp` onto `path` when `ok`; otherwise (or if the rename fails)
+// removes `tmp` and throws InputError naming `path` with `error`.
+void commitTemporary(const std::string& tmp, const std::string& path, bool ok, const std::string& error);
+
+}  // namespace lumina
