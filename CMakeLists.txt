@@ -118,3 +118,6 @@ target_link_libraries(bench PRIVATE lumina_core)
 
 add_executable(speed-vs-error tools/speed_vs_error.cpp)
 target_link_libraries(speed-vs-error PRIVATE lumina_core)
+
+add_executable(bench-mpi tools/bench_mpi.cpp)
+target_link_libraries(bench-mpi PRIVATE lumina_core)
