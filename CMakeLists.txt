@@ -53,6 +53,7 @@ add_library(lumina_core STATIC
   src/accel/reference_accel.cpp
   src/render/features.cpp
   src/render/renderer.cpp
+  src/render/memory_estimate.cpp
   src/check/cross_check.cpp
   src/check/image_compare.cpp
   src/check/stability.cpp

@@ -17,7 +17,9 @@ add_executable(lumina_tests
   output/crop_merge_test.cpp
   distributed/mpi_test.cpp
   app/cli_test.cpp
+  app/faults_test.cpp
   scenes/figures_test.cpp
+  fuzz/replay_test.cpp
 )
 target_include_directories(lumina_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lumina_tests PRIVATE lumina_core GTest::gtest GTest::gtest_main)

@@ -9,7 +9,9 @@
 #include "app/commands.h"
 #include "check/image_compare.h"
 #include "distributed/cluster.h"
+#include "output/atomic_file.h"
 #include "output/image_writer.h"
+#include "render/memory_estimate.h"
 #include "render/renderer.h"
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
@@ -40,7 +42,23 @@ struct RenderArgs {
   std::string referenceImage;
   std::vector<double> crop;       // X0 X1 Y0 Y1, fractions
   std::vector<int> pixelBounds;   // X0 X1 Y0 Y1, pixels, half-open
+  bool partial = false;
+  double partialEvery = 0;        // seconds; > 0 implies partial
+  std::string memoryLimit;        // empty: what the machine has available
 };
+
+// Writes the finished tiles so far as an EXR with a "finished" mask channel.
+size_t writePartial(const RenderResult& r, const std::string& path, bool fullFloat) {
+  std::vector<float> mask;
+  const Film film = finishedTiles(r, mask);
+  WriteOptions wo;
+  wo.fullFloat = fullFloat;
+  wo.finished = &mask;
+  wo.tiles = r.grid.count();
+  wo.tilesFinished = r.ledger ? r.ledger->count() : 0;
+  writeImage(film, path, wo);
+  return wo.tilesFinished;
+}
 
 // The part of the frame to render, from --crop or --pixel-bounds (empty: all of it).
 PixelBounds renderWindow(const RenderArgs& a, const Scene& scene) {
@@ -143,19 +161,6 @@ void printSummary(const nlohmann::json& j, const std::vector<std::string>& writt
   for (const std::string& w : written) std::printf("wrote        %s\n", w.c_str());
 }
 
-void writeTextAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw InputError(path, "cannot write file");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "cannot write file");
-  }
-}
-
 // What a render needs that bad input can break, made before any rendering.
 struct Prepared {
   Scene scene;
@@ -164,19 +169,25 @@ struct Prepared {
   PixelBounds window;
   std::optional<Film> reference;
   double loadSeconds = 0;
+  uint64_t memoryLimit = 0;
 };
 
 Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
   Prepared p;
   p.aovs = parseAovList(a.aovs);
+  if (a.memoryLimit == "none") p.memoryLimit = UINT64_MAX;
+  else if (!a.memoryLimit.empty()) p.memoryLimit = std::max<uint64_t>(1, parseByteSize(a.memoryLimit, "--memory-limit"));
   const ImageFormat format = formatForPath(a.output);
   if (p.aovs.any() && format != ImageFormat::Exr) throw InputError(a.output, "AOVs need an .exr output");
+  if ((a.partial || a.partialEvery > 0) && format != ImageFormat::Exr)
+    throw InputError(a.output, "--partial needs an .exr output (the unfinished pixels are marked in a channel)");
   if (!a.preview.empty() && formatForPath(a.preview) == ImageFormat::Exr)
     throw InputError(a.preview, "--preview must be .png or .jpg");
   // Only rank 0 writes, so only its view of the output folder matters.
   if (cluster.isRoot()) {
     checkWritable(a.output);
     if (!a.preview.empty()) checkWritable(a.preview);
+    if (!a.statsJson.empty()) checkCanCreate(a.statsJson);
   }
   Stopwatch loadClock;
   LoadOptions lo;
@@ -255,10 +266,20 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
                   "Render only pixels X0 <= x < X1, Y0 <= y < Y1 of the frame (as --crop, in pixels)")
       ->expected(4)
       ->excludes(crop);
+  cmd->add_flag("--partial", a->partial,
+                "If interrupted (SIGINT/SIGTERM), write the finished tiles as a valid EXR, with a channel "
+                "\"finished\" (1 finished, 0 not) and RGBA 0 where not, instead of writing nothing");
+  cmd->add_option("--partial-every", a->partialEvery,
+                  "Also write that partial EXR to the output every SECONDS while rendering (implies --partial); "
+                  "the finished render replaces it")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--memory-limit", a->memoryLimit,
+                  "Refuse, before building the BVH, a render whose memory estimate exceeds SIZE (512M, 8G; "
+                  "default: the memory available now; \"none\": no check)");
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
   return [a, &cluster]() {
-    // Installed first, so that a signal during loading is not lost to the default action.
+    // main() installed the handlers before anything else; this is the flag they set.
     const std::atomic<bool>& interrupted = InterruptFlag::install();
     // Everything bad input can break happens first, on every rank; the ranks agree on
     // the outcome so that a job with a bad scene stops whole, with one message.
@@ -288,8 +309,22 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     options.accel.progress = options.progress;
     options.cancel = &interrupted;
     options.window = p.window;
+    options.memoryLimit = p.memoryLimit;
     std::vector<RankStats> ranks;
     options.driver = cluster.tileDriver(options, ranks);
+    const bool partial = a->partial || a->partialEvery > 0;
+    std::atomic<bool> checkpointFailed{false};
+    if (a->partialEvery > 0 && cluster.isRoot()) {
+      options.checkpointSeconds = a->partialEvery;
+      options.checkpoint = [&](const RenderResult& inProgress) {
+        try {
+          writePartial(inProgress, a->output, a->fullFloat);
+        } catch (const std::exception& e) {
+          // A failed checkpoint must not stop the render; say so once.
+          if (!checkpointFailed.exchange(true)) std::fprintf(stderr, "lumina: warning: checkpoint: %s\n", e.what());
+        }
+      };
+    }
     RenderResult result = [&] {
       if (!cluster.distributed()) return render(scene, options);
       // Past the agreement the ranks wait on each other, so a rank that fails now ends the job.
@@ -302,9 +337,15 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       return r;
     }();
     if (result.cancelled || options.cancel->load()) {
-      // Nothing is written: an existing output stays as it was.
       const int sig = InterruptFlag::signal();
-      std::fprintf(stderr, "lumina: interrupted by signal %d; no output written\n", sig);
+      if (partial && cluster.isRoot()) {
+        const size_t done = writePartial(result, a->output, a->fullFloat);
+        std::fprintf(stderr, "lumina: interrupted by signal %d; wrote %zu of %zu tiles to %s (--partial)\n", sig, done,
+                     result.grid.count(), a->output.c_str());
+      } else {
+        // Nothing is written: an existing output stays as it was.
+        std::fprintf(stderr, "lumina: interrupted by signal %d; no output written\n", sig);
+      }
       return 128 + sig;
     }
     if (!cluster.isRoot()) return 0;

@@ -3,6 +3,7 @@
 
 #include "app/commands.h"
 #include "output/film.h"
+#include "render/memory_estimate.h"
 #include "util/error.h"
 
 namespace lumina {
@@ -31,6 +32,8 @@ Cluster::Failure failureOf(const std::function<void()>& body) {
     return {e.what(), 2};
   } catch (const std::bad_alloc&) {
     return {"out of memory", 3};
+  } catch (const MemoryLimitError& e) {
+    return {e.what(), 3};
   } catch (const std::exception& e) {
     return {e.what(), 1};
   }

@@ -1,10 +1,18 @@
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <optional>
 #include <sstream>
 
 #include "app/commands.h"
+#include "util/interrupt.h"
 
 int main(int argc, char** argv) {
+  // Past a file-size limit (ulimit -f) a write must fail with EFBIG and be reported like
+  // a full disk, not kill the process with SIGXFSZ and leave a temporary file behind.
+  std::signal(SIGXFSZ, SIG_IGN);
+  // As early as possible: a signal that arrives before the handler is lost to the default
+  // action (which, for a background job, is to ignore SIGINT).
+  lumina::InterruptFlag::install();
   std::optional<lumina::Cluster> cluster;
   if (const int code = lumina::runReportingErrors([&] {
         cluster.emplace(argc, argv);

@@ -22,6 +22,7 @@
 
 #include "distributed/cluster.h"
 #include "util/error.h"
+#include "util/interrupt.h"
 #include "util/progress.h"
 #include "util/stats.h"
 
@@ -109,7 +110,7 @@ class Run {
 
  private:
   void checkInterrupt() const {
-    if (options_.cancel && options_.cancel->load()) cluster_.abort(130);
+    if (options_.cancel && options_.cancel->load()) cluster_.abort(128 + InterruptFlag::signal());
   }
 
   // Rank 0: hands out tiles from the same counter its own render threads take from.
@@ -144,7 +145,7 @@ class Run {
             MPI_Get_count(&st, MPI_BYTE, &n);
             std::vector<unsigned char> bytes(static_cast<size_t>(n));
             MPI_Recv(bytes.data(), n, MPI_BYTE, st.MPI_SOURCE, kResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-            unpackTile(bytes, grid, result.film);
+            result.ledger->markDone(size_t(unpackTile(bytes, grid, result.film)));
             --outstanding;
             progress.advance();
           }
@@ -222,7 +223,7 @@ class Run {
             inHand.pop(t);
             if (t == kNoMoreTiles) return;
             Film tile(result.film.frameWidth(), result.film.frameHeight(), grid.tile(size_t(t)), result.film.aovs());
-            timed(tile.window(), tile, local);
+            if (!timed(tile.window(), tile, local)) checkInterrupt();
             finished.push(packTile(t, tile));
           }
         },
@@ -235,11 +236,12 @@ class Run {
   TileFunction timedTiles(const TileFunction& renderTile, RankStats& mine) {
     return [&renderTile, this, &mine](const PixelBounds& tile, Film& film, RayCounts& counts) {
       Stopwatch clock;
-      renderTile(tile, film, counts);
+      const bool finished = renderTile(tile, film, counts);
       const double s = clock.seconds();
       std::lock_guard<std::mutex> lock(statsMutex_);
-      ++mine.tiles;
+      mine.tiles += finished ? 1 : 0;
       mine.busySeconds += s;
+      return finished;
     };
   }
 

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "util/error.h"
@@ -10,6 +11,27 @@
 namespace lumina {
 
 namespace fs = std::filesystem;
+
+void checkCanCreate(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path, "output path is a folder");
+  fs::path parent = fs::path(path).parent_path();
+  if (parent.empty()) parent = ".";
+  if (!fs::is_directory(parent, ec)) throw InputError(path, "output folder " + parent.string() + " does not exist");
+  if (access(parent.c_str(), W_OK) != 0) throw InputError(path, "output folder " + parent.string() + " is not writable");
+}
+
+void writeTextAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = temporaryPathFor(path);
+  bool ok = false;
+  {
+    std::ofstream out(tmp);
+    out << text;
+    out.flush();
+    ok = bool(out);
+  }
+  commitTemporary(tmp, path, ok, "cannot write file (disk full?)");
+}
 
 std::string temporaryPathFor(const std::string& path) {
   const fs::path p(path);

@@ -6,6 +6,13 @@
 
 namespace lumina {
 
+// Checks before any work that `path` could be created: not a folder, its parent folder
+// exists and is writable. Throws InputError naming the path.
+void checkCanCreate(const std::string& path);
+
+// Writes `text` to `path` through a temporary file; throws InputError on failure.
+void writeTextAtomically(const std::string& path, const std::string& text);
+
 // A fresh hidden name beside `path`, keeping its extension (writers pick the format by it).
 std::string temporaryPathFor(const std::string& path);
 

@@ -49,17 +49,30 @@ size_t Film::floatsPerPixel() const {
   return 4 + (aovs_.depth ? 1 : 0) + (aovs_.normal ? 3 : 0) + (aovs_.albedo ? 3 : 0) + (aovs_.object ? 1 : 0);
 }
 
+namespace {
+// Copies window `w` (inside both films' windows) from `src` to `dst`, plane by plane.
+void copyPixels(const Film& src, Film& dst, const PixelBounds& w) {
+  std::vector<const float*> from;
+  src.forEachPlane([&](const float* p, size_t) { from.push_back(p); });
+  size_t plane = 0;
+  dst.forEachPlane([&](float* to, size_t k) {
+    const float* p = from[plane++];
+    for (int y = w.y0; y < w.y1; ++y)
+      std::copy_n(p + src.index(w.x0, y) * k, size_t(w.width()) * k, to + dst.index(w.x0, y) * k);
+  });
+}
+}  // namespace
+
+Film Film::extract(const PixelBounds& part) const {
+  assert(window_.contains(part));
+  Film out(frameWidth_, frameHeight_, part, aovs_);
+  copyPixels(*this, out, part);
+  return out;
+}
+
 void Film::paste(const Film& part) {
   assert(window_.contains(part.window()));
-  std::vector<const float*> from;
-  part.forEachPlane([&](const float* p, size_t) { from.push_back(p); });
-  size_t plane = 0;
-  const PixelBounds& w = part.window();
-  forEachPlane([&](float* to, size_t k) {
-    const float* src = from[plane++];
-    for (int y = w.y0; y < w.y1; ++y)
-      std::copy_n(src + part.index(w.x0, y) * k, size_t(w.width()) * k, to + index(w.x0, y) * k);
-  });
+  copyPixels(part, *this, part.window());
 }
 
 }  // namespace lumina

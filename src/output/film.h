@@ -73,6 +73,8 @@ class Film {
   // Floats per pixel over all planes.
   size_t floatsPerPixel() const;
 
+  // A copy of `part` of this film's window.
+  Film extract(const PixelBounds& part) const;
   // Copies `part` (same frame and AOVs, window inside this one's) into place.
   void paste(const Film& part);
 

@@ -30,12 +30,7 @@ ImageFormat formatForPath(const std::string& path) {
 
 void checkWritable(const std::string& path) {
   formatForPath(path);
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path, "output path is a folder");
-  fs::path parent = fs::path(path).parent_path();
-  if (parent.empty()) parent = ".";
-  if (!fs::is_directory(parent, ec)) throw InputError(path, "output folder " + parent.string() + " does not exist");
-  if (access(parent.c_str(), W_OK) != 0) throw InputError(path, "output folder " + parent.string() + " is not writable");
+  checkCanCreate(path);
 }
 
 float linearToSrgb(float linear) {
@@ -56,7 +51,7 @@ struct Channels {
   }
 };
 
-Channels exrChannels(const AovSet& aovs, bool fullFloat) {
+Channels exrChannels(const AovSet& aovs, bool fullFloat, bool partial) {
   const TypeDesc colour = fullFloat ? TypeDesc::FLOAT : TypeDesc::HALF;
   Channels c;
   for (const char* n : {"R", "G", "B", "A"}) c.add(n, colour);
@@ -67,10 +62,11 @@ Channels exrChannels(const AovSet& aovs, bool fullFloat) {
   if (aovs.albedo)
     for (const char* n : {"albedo.R", "albedo.G", "albedo.B"}) c.add(n, colour);
   if (aovs.object) c.add("object", TypeDesc::FLOAT);
+  if (partial) c.add("finished", TypeDesc::HALF);
   return c;
 }
 
-std::vector<float> interleaveExr(const Film& film, size_t nchannels) {
+std::vector<float> interleaveExr(const Film& film, size_t nchannels, const std::vector<float>* finished) {
   const size_t n = size_t(film.width()) * size_t(film.height());
   std::vector<float> px(n * nchannels);
   const AovSet& a = film.aovs();
@@ -92,6 +88,7 @@ std::vector<float> interleaveExr(const Film& film, size_t nchannels) {
       *o++ = film.albedo[i].z;
     }
     if (a.object) *o++ = film.objectId[i];
+    if (finished) *o++ = (*finished)[i];
   }
   return px;
 }
@@ -113,7 +110,7 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
   if (!out) throw InputError(path, "cannot create image writer: " + OIIO::geterror());
   bool ok = false;
   if (format == ImageFormat::Exr) {
-    const Channels ch = exrChannels(film.aovs(), options.fullFloat);
+    const Channels ch = exrChannels(film.aovs(), options.fullFloat, options.finished != nullptr);
     ImageSpec spec(film.width(), film.height(), int(ch.names.size()), TypeDesc::HALF);
     // A crop keeps its place in the frame: data window = the crop, display window = the frame.
     spec.x = film.window().x0;
@@ -128,7 +125,10 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
     spec.z_channel = film.aovs().depth ? 4 : -1;
     spec.attribute("compression", "zip");
     spec.attribute("Software", "Lumina");
-    const std::vector<float> px = interleaveExr(film, ch.names.size());
+    if (options.finished)
+      spec.attribute("lumina:partial", std::to_string(options.tilesFinished) + " of " + std::to_string(options.tiles) +
+                                           " tiles finished; channel \"finished\" is 1 where a pixel is");
+    const std::vector<float> px = interleaveExr(film, ch.names.size(), options.finished);
     ok = out->open(tmp, spec) && out->write_image(TypeDesc::FLOAT, px.data());
   } else {
     ImageSpec spec(film.width(), film.height(), 3, TypeDesc::UINT8);

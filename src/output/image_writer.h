@@ -4,6 +4,7 @@
 // written to a temporary name in the destination folder and renamed into place, so a
 // failed or interrupted write never leaves a truncated file or clobbers a good one.
 #include <string>
+#include <vector>
 
 #include "output/film.h"
 
@@ -13,6 +14,10 @@ enum class ImageFormat { Exr, Png, Jpeg };
 
 struct WriteOptions {
   bool fullFloat = false;  // EXR colour/alpha/normal/albedo as 32-bit float instead of half
+  // A partial render (--partial): one value per pixel, 1 where the pixel is finished and 0
+  // where it is not, written as an extra EXR channel "finished".
+  const std::vector<float>* finished = nullptr;
+  size_t tilesFinished = 0, tiles = 0;  // recorded in the EXR header of a partial render
 };
 
 // Format from the file extension; throws InputError for an unknown one.

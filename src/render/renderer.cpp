@@ -7,6 +7,7 @@
 
 #include "accel/embree_accel.h"
 #include "accel/reference_accel.h"
+#include "render/memory_estimate.h"
 #include "render/tile_renderer.h"
 #include "scene/scene_json.h"
 #include "util/error.h"
@@ -42,7 +43,11 @@ void renderTilesHere(const TileGrid& grid, const TileFunction& renderTile, const
           }
           const size_t t = next.fetch_add(1, std::memory_order_relaxed);
           if (t >= grid.count()) return;
-          renderTile(grid.tile(t), result.film, local);
+          if (!renderTile(grid.tile(t), result.film, local)) {
+            cancelled.store(true, std::memory_order_relaxed);
+            return;
+          }
+          result.ledger->markDone(t);
           progress.advance();
         }
       },
@@ -51,12 +56,48 @@ void renderTilesHere(const TileGrid& grid, const TileFunction& renderTile, const
   if (cancelled.load()) result.cancelled = true;
 }
 
+Film finishedTiles(const RenderResult& result, std::vector<float>& mask) {
+  const Film& film = result.film;
+  Film out(film.frameWidth(), film.frameHeight(), film.window(), film.aovs());
+  mask.assign(film.window().area(), 0.f);
+  for (size_t t = 0; t < result.grid.count(); ++t) {
+    if (!result.ledger || !result.ledger->done(t)) continue;
+    const PixelBounds tile = result.grid.tile(t);
+    out.paste(film.extract(tile));
+    for (int y = tile.y0; y < tile.y1; ++y)
+      std::fill_n(mask.begin() + std::ptrdiff_t(out.index(tile.x0, y)), tile.width(), 1.f);
+  }
+  return out;
+}
+
+namespace {
+
+// Refuses, before the BVH and the film are allocated, a render that cannot fit.
+void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBounds& window) {
+  if (options.memoryLimit == UINT64_MAX) return;
+  const MemoryEstimate e = estimateMemory(scene, options.aovs, window, options.accel);
+  if (options.memoryLimit > 0) {
+    if (e.total() > options.memoryLimit)
+      throw MemoryLimitError("render needs an estimated " + e.describe() + ", more than --memory-limit " +
+                             formatBytes(options.memoryLimit));
+    return;
+  }
+  // The geometry is loaded already; what is left to allocate must fit in what is free.
+  const uint64_t available = availableMemoryBytes();
+  if (available > 0 && e.bvh + e.film > available)
+    throw MemoryLimitError("render needs an estimated " + e.describe() + "; the BVH and film alone exceed the " +
+                           formatBytes(available) + " this machine has available");
+}
+
+}  // namespace
+
 RenderResult render(const Scene& scene, const RenderOptions& options) {
   validateResolution(scene.camera.width, scene.camera.height, "camera");
   const PixelBounds frame{0, scene.camera.width, 0, scene.camera.height};
   const PixelBounds window = options.window.empty() ? frame : options.window;
   if (!frame.contains(window)) throw InputError("pixel bounds", "lie outside the " + std::to_string(frame.x1) + "x" +
                                                                     std::to_string(frame.y1) + " frame");
+  checkMemory(scene, options, window);
   RenderResult result{Film(frame.x1, frame.y1, window, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   // global_control caps TBB for Embree's build as well as for our tiles.

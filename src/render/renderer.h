@@ -4,6 +4,8 @@
 // is bit-identical for any thread count and tile order.
 #include <atomic>
 #include <functional>
+#include <memory>
+#include <vector>
 
 #include "accel/intersector.h"
 #include "output/film.h"
@@ -18,17 +20,41 @@ class ProgressBar;
 
 // The tiles covering a window of the frame, numbered row by row.
 struct TileGrid {
+  TileGrid() = default;
   TileGrid(const PixelBounds& window, int tileSize);
   size_t count() const { return size_t(tilesX) * size_t(tilesY); }
   PixelBounds tile(size_t t) const;
 
   PixelBounds window;
-  int tileSize, tilesX, tilesY;
+  int tileSize = 1, tilesX = 0, tilesY = 0;
+};
+
+// Which tiles are finished. Written by the render threads, readable at any moment from
+// another thread (a checkpoint): a tile marked done is never written again, so its
+// pixels can be copied while the render goes on.
+class TileLedger {
+ public:
+  explicit TileLedger(size_t tiles) : done_(new std::atomic<uint8_t>[tiles]), size_(tiles) {
+    for (size_t t = 0; t < tiles; ++t) done_[t].store(0, std::memory_order_relaxed);
+  }
+  void markDone(size_t t) {
+    done_[t].store(1, std::memory_order_release);
+    count_.fetch_add(1, std::memory_order_relaxed);
+  }
+  bool done(size_t t) const { return done_[t].load(std::memory_order_acquire) != 0; }
+  size_t count() const { return count_.load(std::memory_order_relaxed); }
+  size_t size() const { return size_; }
+
+ private:
+  std::unique_ptr<std::atomic<uint8_t>[]> done_;
+  size_t size_;
+  std::atomic<size_t> count_{0};
 };
 
 // Renders one tile into `film` (whose window holds the tile) and counts its rays. Safe to
-// call from many threads at once for different tiles.
-using TileFunction = std::function<void(const PixelBounds& tile, Film& film, RayCounts& counts)>;
+// call from many threads at once for different tiles. Returns false when the render was
+// cancelled part-way through the tile (its pixels are then incomplete).
+using TileFunction = std::function<bool(const PixelBounds& tile, Film& film, RayCounts& counts)>;
 
 // Decides which tiles this process renders and where finished tiles go. It runs inside
 // the render's TBB arena and must leave the finished image in result.film, the summed
@@ -46,6 +72,13 @@ struct RenderOptions {
   const std::atomic<bool>* cancel = nullptr;  // tiles not yet started are skipped once set
   PixelBounds window;  // part of the frame to render (--crop, --pixel-bounds); empty: all of it
   TileDriver driver;   // empty: render every tile in this process
+  // Called every checkpointSeconds (if > 0) from a thread of its own while tiles render,
+  // with the result so far (see finishedTiles); for --partial-every.
+  // Memory the render may use in all (bytes). 0: what the machine has available now,
+  // checked against the BVH and film still to be allocated. UINT64_MAX: no check.
+  uint64_t memoryLimit = 0;
+  double checkpointSeconds = 0;
+  std::function<void(const RenderResult& inProgress)> checkpoint;
 };
 
 struct RenderResult {
@@ -56,7 +89,13 @@ struct RenderResult {
   double renderSeconds = 0;
   size_t tiles = 0;
   bool cancelled = false;
+  TileGrid grid{};
+  std::shared_ptr<TileLedger> ledger{};  // which tiles of `grid` are finished
 };
+
+// The finished tiles of a render (done or in progress) as a film of the same window:
+// unfinished pixels are zero, and `mask` holds 1 for finished pixels, 0 for the rest.
+Film finishedTiles(const RenderResult& result, std::vector<float>& mask);
 
 RenderResult render(const Scene& scene, const RenderOptions& options);
 

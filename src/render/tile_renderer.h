@@ -2,6 +2,10 @@
 // The tile loop, as a template over the intersector so that every intersector (and the
 // cross-check's recording wrapper) runs the same shading, sampling and tiles.
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <optional>
 
 #include "render/camera.h"
@@ -14,6 +18,35 @@
 namespace lumina {
 
 namespace detail {
+
+// Runs options.checkpoint every options.checkpointSeconds on a thread of its own for as
+// long as it lives.
+class Checkpointer {
+ public:
+  Checkpointer(const RenderOptions& options, const RenderResult& result) {
+    if (options.checkpointSeconds <= 0 || !options.checkpoint) return;
+    thread_ = std::thread([this, &options, &result] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      const auto period = std::chrono::duration<double>(options.checkpointSeconds);
+      while (!wake_.wait_for(lock, period, [this] { return stop_; })) options.checkpoint(result);
+    });
+  }
+  ~Checkpointer() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
 
 // Accumulates one pixel's samples, then stores the averages into the film.
 struct PixelAccumulator {
@@ -57,9 +90,12 @@ struct PixelAccumulator {
   }
 };
 
+// Returns false if `cancel` was set part-way (checked between 4x4 blocks, so that a
+// signal stops even a render of very slow tiles within a fraction of a second).
 template <class Accel>
-void renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera& camera,
-                const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts) {
+bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera& camera,
+                const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts,
+                const std::atomic<bool>* cancel) {
   // Camera rays go to the intersector 4x4 pixels at a time (one sample index across the
   // block): coherent packets, which Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
@@ -67,6 +103,7 @@ void renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   const int spp = scene.render.spp;
   for (int by = tile.y0; by < tile.y1; by += kBlock) {
     for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
+      if (cancel && cancel->load(std::memory_order_relaxed)) return false;
       int xs[kLanes], ys[kLanes], n = 0;
       for (int y = by; y < std::min(by + kBlock, tile.y1); ++y)
         for (int x = bx; x < std::min(bx + kBlock, tile.x1); ++x, ++n) {
@@ -126,6 +163,7 @@ void renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       for (int i = 0; i < n; ++i) acc[i].store(film, film.index(xs[i], ys[i]), spp);
     }
   }
+  return true;
 }
 
 // Renders every tile of result.film's window through `accel`, here or as
@@ -136,10 +174,13 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const WhittedIntegrator<Accel> integrator(scene, accel, result.features);
   const TileGrid grid(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
   result.tiles = grid.count();
+  result.grid = grid;
+  result.ledger = std::make_shared<TileLedger>(grid.count());
   const TileFunction renderOne = [&](const PixelBounds& tile, Film& film, RayCounts& counts) {
-    renderTile(tile, scene, camera, integrator, film, counts);
+    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel);
   };
   Stopwatch clock;
+  const Checkpointer checkpointer(options, result);
   if (options.driver) {
     options.driver(grid, renderOne, result);
   } else {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/run_cli.h"
+#include "support/temp_dir.h"
 
 namespace lumina {
 namespace {
@@ -15,22 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::runLumina;
 
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("lumina-cli-test-" + std::to_string(::getpid()) + "-" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(file(name)) << text;
-    return file(name);
-  }
-  size_t entries() const { return size_t(std::distance(fs::directory_iterator(dir), fs::directory_iterator())); }
-  fs::path dir;
-};
+class Cli : public test::TempDirTest {};
 
 TEST_F(Cli, HelpListsEveryRenderOption) {
   const auto top = runLumina("--help");

@@ -11,6 +11,7 @@
 
 #include "support/exr_image.h"
 #include "support/run_cli.h"
+#include "support/temp_dir.h"
 
 namespace lumina {
 namespace {
@@ -21,7 +22,7 @@ using test::readExr;
 // Loopback only: shared memory between ranks on this machine.
 const std::string kMpirun = "mpirun --oversubscribe --mca btl self,vader ";
 
-class Mpi : public ::testing::Test {
+class Mpi : public test::TempDirTest {
  protected:
   void SetUp() override {
 #ifndef LUMINA_HAVE_MPI
@@ -31,19 +32,11 @@ class Mpi : public ::testing::Test {
     // OpenMPI refuses to run as root unless told twice; CI runs as root.
     setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
     setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-    dir = fs::temp_directory_path() / ("lumina-mpi-" + std::to_string(::getpid()) + "-" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir);
+    TempDirTest::SetUp();
   }
-  void TearDown() override {
-    if (!dir.empty()) fs::remove_all(dir);
-  }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
   test::CliResult mpirun(int ranks, const std::string& args) const {
     return test::runCommand(kMpirun + "-np " + std::to_string(ranks) + " '" + LUMINA_BINARY + "' " + args);
   }
-  size_t entries() const { return size_t(std::distance(fs::directory_iterator(dir), fs::directory_iterator())); }
-  fs::path dir;
 };
 
 const std::string kScene = "render scenes/showcase.json -q --width 96 --height 64 --spp 2 --aov all ";

@@ -8,6 +8,7 @@
 
 #include "support/exr_image.h"
 #include "support/run_cli.h"
+#include "support/temp_dir.h"
 
 namespace lumina {
 namespace {
@@ -16,21 +17,13 @@ namespace fs = std::filesystem;
 using test::readExr;
 using test::runLumina;
 
-class CropMerge : public ::testing::Test {
+class CropMerge : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("lumina-crop-" + std::to_string(::getpid()) + "-" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
-  std::string file(const std::string& name) const { return (dir / name).string(); }
   // An odd frame size, so crop fractions do not land on whole pixels.
   test::CliResult renderPart(const std::string& out, const std::string& window, const std::string& aovs = "all") {
     return runLumina("render scenes/showcase.json -q --width 101 --height 67 --spp 2 --tile-size 16 --aov " + aovs +
                      " " + window + " -o " + file(out));
   }
-  fs::path dir;
 };
 
 TEST_F(CropMerge, CropsAreBitIdenticalToTheSamePixelsOfAFullRender) {
