@@ -122,3 +122,6 @@ target_link_libraries(speed-vs-error PRIVATE lumina_core)
 
 add_executable(bench-mpi tools/bench_mpi.cpp)
 target_link_libraries(bench-mpi PRIVATE lumina_core)
+
+add_executable(soak tools/soak.cpp)
+target_link_libraries(soak PRIVATE lumina_core)

@@ -13,4 +13,5 @@ cmake --build --preset sanitize -j"$jobs"
 # any other report fatal, so the test that caused it fails.
 export ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:abort_on_error=0:exitcode=86"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-ctest --test-dir build-sanitize --output-on-failure -j"$jobs" "$@"
+# The soak test (tools/soak, 50 passes) is for the Release build; under ASan it only takes long.
+ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -LE soak "$@"

@@ -32,3 +32,8 @@ endif()
 add_dependencies(lumina_tests lumina)
 include(GoogleTest)
 gtest_discover_tests(lumina_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+
+# Long runs: every scene 50 times in one process, peak memory flat and images identical.
+add_test(NAME Soak.FiftyPassesKeepPeakMemoryFlatAndImagesIdentical
+         COMMAND soak --passes 50 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(Soak.FiftyPassesKeepPeakMemoryFlatAndImagesIdentical PROPERTIES LABELS soak TIMEOUT 600)

@@ -5,6 +5,7 @@
 
 #include "app/commands.h"
 #include "util/interrupt.h"
+#include "util/stats.h"
 
 int main(int argc, char** argv) {
   // Past a file-size limit (ulimit -f) a write must fail with EFBIG and be reported like
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   // As early as possible: a signal that arrives before the handler is lost to the default
   // action (which, for a background job, is to ignore SIGINT).
   lumina::InterruptFlag::install();
+  lumina::keepLargeAllocationsInTheirOwnMappings();
   std::optional<lumina::Cluster> cluster;
   if (const int code = lumina::runReportingErrors([&] {
         cluster.emplace(argc, argv);

@@ -99,11 +99,11 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
                                                                     std::to_string(frame.y1) + " frame");
   checkMemory(scene, options, window);
   RenderResult result{Film(frame.x1, frame.y1, window, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
-  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  const int all = tbb::this_task_arena::max_concurrency();
+  const int threads = options.threads > 0 ? options.threads : all;
   // global_control caps TBB for Embree's build as well as for our tiles.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
+  const auto body = [&] {
     Stopwatch build;
     ReferenceOptions ref;
     ref.bruteForce = options.accel.bruteForce;
@@ -127,7 +127,16 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
         break;
       }
     }
-  });
+  };
+  // Only a render that asks for another thread count gets an arena of its own: oneTBB
+  // 2021.8 keeps about 7 KB of every task_arena it destroys, which a long-running process
+  // rendering scene after scene (tools/soak) would see as steady growth.
+  if (threads == all) {
+    body();
+  } else {
+    tbb::task_arena arena(threads);
+    arena.execute(body);
+  }
   return result;
 }
 

@@ -1,3 +1,4 @@
+#include <malloc.h>
 #include "util/stats.h"
 
 #include <sys/resource.h>
@@ -18,6 +19,8 @@ std::string machineDescription() {
     }
   return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
 }
+
+void keepLargeAllocationsInTheirOwnMappings() { mallopt(M_MMAP_THRESHOLD, 128 * 1024); }
 
 uint64_t peakRssBytes() {
   rusage usage{};
