@@ -34,7 +34,7 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
   endif()
 endforeach()
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wformat=2)
 
 add_library(lumina_core STATIC
   src/util/error.cpp
@@ -48,6 +48,7 @@ add_library(lumina_core STATIC
   src/scene/fast_obj.cpp
   src/scene/bare_obj.cpp
   src/scene/load_scene.cpp
+  src/scene/sandbox.cpp
   src/accel/intersector.cpp
   src/accel/embree_accel.cpp
   src/accel/reference_accel.cpp

@@ -45,6 +45,7 @@ struct RenderArgs {
   bool partial = false;
   double partialEvery = 0;        // seconds; > 0 implies partial
   std::string memoryLimit;        // empty: what the machine has available
+  bool sandbox = false;
 };
 
 // Writes the finished tiles so far as an EXR with a "finished" mask channel.
@@ -193,6 +194,7 @@ Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
   LoadOptions lo;
   lo.objParser = a.objParser == "tinyobj" ? LoadOptions::ObjParser::Tinyobj : LoadOptions::ObjParser::Fast;
   lo.progress = !a.quiet && cluster.isRoot() && ProgressBar::stderrIsTerminal();
+  lo.sandbox = a.sandbox;
   p.scene = loadScene(a.scene, p.warnings, lo);
   applyOverrides(a, p.scene);
   p.window = renderWindow(a, p.scene);
@@ -276,6 +278,9 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
   cmd->add_option("--memory-limit", a->memoryLimit,
                   "Refuse, before building the BVH, a render whose memory estimate exceeds SIZE (512M, 8G; "
                   "default: the memory available now; \"none\": no check)");
+  cmd->add_flag("--sandbox", a->sandbox,
+                "Untrusted scenes: refuse any file the scene or its OBJs name outside the scene file's folder "
+                "(absolute paths, .., symlinks out)");
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
   return [a, &cluster]() {

@@ -1,4 +1,5 @@
 #include "scene/fast_obj.h"
+#include "scene/sandbox.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -59,9 +60,16 @@ class ChunkParser {
   void parse(const char* text, size_t size) {
     const char* p = text;
     const char* end = text + size;
+    // A lone '\r' ends a line too, as in tinyobjloader (getObjLine); the '\r' of "\r\n"
+    // is trailing whitespace. Chunks split after '\n', so "\r\n" is never cut in two.
+    const bool anyCr = size > 0 && std::memchr(text, '\r', size) != nullptr;
     while (p < end && !c_.failed) {
       const char* eol = static_cast<const char*>(std::memchr(p, '\n', size_t(end - p)));
       if (!eol) eol = end;
+      if (anyCr) {
+        const char* cr = static_cast<const char*>(std::memchr(p, '\r', size_t(eol - p)));
+        if (cr && cr + 1 < eol) eol = cr;
+      }
       ++c_.lines;
       line(p, eol);
       p = eol + 1;
@@ -138,8 +146,8 @@ class ChunkParser {
     while (true) {
       p = skipSpace(p, end);
       if (p >= end) break;
-      if (n == 256) {
-        fail("face has more than 256 vertices");
+      if (n == 255) {  // tinyobjloader's limit (obj_mesh.cpp), so both parsers take the same faces
+        fail("face has more than 255 vertices");
         return;
       }
       uint32_t vi, ni = kNone;
@@ -317,6 +325,8 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   for (const Chunk& c : chunks)
     for (const std::string& lib : c.mtllibs) {
+      const std::string refused = sandboxViolation(lib, dir, options.sandboxRoot);
+      if (!refused.empty()) throw InputError(path, "mtllib " + refused);
       std::ifstream in(dir / lib);
       if (!in) {
         warnings.add(path, "material file \"" + lib + "\" not found");
@@ -360,7 +370,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
     std::ifstream in(path);
     std::string text;
     size_t lineNo = 0, seenV = 0, seenN = 0;
-    while (std::getline(in, text)) {
+    while (getObjLine(in, text)) {
       ++lineNo;
       const char* p = skipSpace(text.data(), text.data() + text.size());
       const char* e = text.data() + text.size();

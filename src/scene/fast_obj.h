@@ -5,6 +5,7 @@
 // when faces name no normals). It accepts what tinyobjloader accepts for geometry
 // (v, vn, f in all four corner forms, negative indices, polygons), reads MTL files
 // through tinyobjloader, and is cross-checked against it in tests.
+#include <filesystem>
 #include <string>
 
 #include "scene/obj_mesh.h"
@@ -14,6 +15,7 @@ namespace lumina {
 struct FastObjOptions {
   bool progress = false;  // a progress bar on stderr while parsing
   size_t chunkBytes = 8u << 20;
+  std::filesystem::path sandboxRoot;  // --sandbox: mtllib files must lie in it (empty: anywhere)
 };
 
 ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjOptions& options = {});

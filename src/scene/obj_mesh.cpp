@@ -1,4 +1,5 @@
 #include "scene/obj_mesh.h"
+#include "scene/sandbox.h"
 
 #include "scene/fast_obj.h"
 
@@ -14,18 +15,44 @@ namespace lumina {
 
 namespace {
 
-// 1-based line number of the n-th (0-based) line whose first token is `keyword`, for
-// error messages only (tinyobjloader does not keep line numbers).
-size_t lineOfNth(const std::string& path, const std::string& keyword, size_t n) {
+// 1-based line number of the n-th (0-based) line whose first token is `keyword` and
+// that has at least minFields more tokens, for error messages only (tinyobjloader does
+// not keep line numbers). Faces need minFields 3: tinyobjloader drops shorter ones.
+size_t lineOfNth(const std::string& path, const std::string& keyword, size_t n, size_t minFields = 0) {
   std::ifstream in(path);
   std::string line;
   size_t lineNo = 0, seen = 0;
-  while (std::getline(in, line)) {
+  while (getObjLine(in, line)) {
     ++lineNo;
     std::istringstream tokens(line);
-    std::string first;
+    std::string first, field;
     tokens >> first;
-    if (first == keyword && seen++ == n) return lineNo;
+    if (first != keyword) continue;
+    size_t fields = 0;
+    while (fields < minFields && tokens >> field) ++fields;
+    if (fields == minFields && seen++ == n) return lineNo;
+  }
+  return 0;
+}
+
+// tinyobjloader keeps a face's corner count in a byte: a face with more corners is cut
+// short, and every later face of its shape starts at the wrong corner.
+constexpr size_t kMaxFaceCorners = 255;
+
+// Line of the first face with more than kMaxFaceCorners corners (0 if none).
+size_t lineOfOversizedFace(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  size_t lineNo = 0;
+  while (getObjLine(in, line)) {
+    ++lineNo;
+    std::istringstream tokens(line);
+    std::string first, field;
+    tokens >> first;
+    if (first != "f") continue;
+    size_t fields = 0;
+    while (tokens >> field) ++fields;
+    if (fields > kMaxFaceCorners) return lineNo;
   }
   return 0;
 }
@@ -48,7 +75,7 @@ void checkCoordinatesAreNumbers(const std::string& path) {
   std::ifstream in(path);
   std::string line;
   size_t lineNo = 0;
-  while (std::getline(in, line)) {
+  while (getObjLine(in, line)) {
     ++lineNo;
     const size_t i = line.find_first_not_of(" \t");
     if (i == std::string::npos || line[i] != 'v') continue;
@@ -106,6 +133,21 @@ struct VertexKeyHash {
 };
 
 }  // namespace
+
+bool getObjLine(std::istream& in, std::string& line) {
+  line.clear();
+  std::streambuf* sb = in.rdbuf();
+  for (;;) {
+    const int c = sb->sbumpc();
+    if (c == '\n') return true;
+    if (c == '\r') {
+      if (sb->sgetc() == '\n') sb->sbumpc();
+      return true;
+    }
+    if (c == std::char_traits<char>::eof()) return !line.empty();
+    line += char(c);
+  }
+}
 
 Material materialFromMtl(const std::string& name, const MtlValues& v) {
   Material m;
@@ -179,6 +221,14 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
     for (const tinyobj::index_t& idx : shape.mesh.indices)
       if (idx.normal_index < 0) allCornersHaveNormals = false;
 
+  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    size_t corners = 0;
+    for (const unsigned char n : shape.mesh.num_face_vertices) corners += n;
+    if (corners != shape.mesh.indices.size())
+      throw InputError(at(path, lineOfOversizedFace(path)),
+                       "face has more than " + std::to_string(kMaxFaceCorners) + " vertices");
+  }
+
   Mesh& mesh = out.mesh;
   std::unordered_map<VertexKey, uint32_t, VertexKeyHash> vertexOf;
   vertexOf.reserve(vertexCount);
@@ -193,12 +243,12 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
       for (size_t k = 0; k < n; ++k) {
         const tinyobj::index_t idx = shape.mesh.indices[corner + k];
         if (idx.vertex_index < 0 || size_t(idx.vertex_index) >= vertexCount) {
-          throw InputError(at(path, lineOfNth(path, "f", faceOrdinal)),
+          throw InputError(at(path, lineOfNth(path, "f", faceOrdinal, 3)),
                            "face refers to vertex out of range (file has " +
                                std::to_string(vertexCount) + " vertices)");
         }
         if (idx.normal_index >= 0 && size_t(idx.normal_index) >= normalCount) {
-          throw InputError(at(path, lineOfNth(path, "f", faceOrdinal)),
+          throw InputError(at(path, lineOfNth(path, "f", faceOrdinal, 3)),
                            "face refers to normal out of range (file has " +
                                std::to_string(normalCount) + " normals)");
         }
@@ -216,7 +266,7 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
       }
       corner += n;
       if (n < 3) {
-        warnings.add(at(path, lineOfNth(path, "f", faceOrdinal)),
+        warnings.add(at(path, lineOfNth(path, "f", faceOrdinal, 3)),
                      "face with " + std::to_string(n) + " vertices skipped");
         continue;
       }
@@ -246,6 +296,8 @@ size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32
     scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
   }
   applyTransform(mesh, xf);
+  for (const Vec3f& p : mesh.positions)
+    if (!isFinite(p)) throw InputError(path, "a transformed vertex is not finite (scale or translate too large)");
   const size_t removed = removeDegenerateTriangles(mesh);
   if (removed) warnings.add(path, std::to_string(removed) + " zero-area triangles skipped");
   scene.stats.skippedDegenerateTriangles += removed;
@@ -259,9 +311,28 @@ size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32
 }
 
 ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& options) {
-  if (options.objParser == LoadOptions::ObjParser::Tinyobj) return loadObj(path, warnings);
+  if (options.objParser == LoadOptions::ObjParser::Tinyobj) {
+    // tinyobjloader opens mtllib files itself: check their names first.
+    if (!options.sandboxRoot.empty()) {
+      std::ifstream in(path);
+      std::string line;
+      const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+      for (size_t lineNo = 1; getObjLine(in, line); ++lineNo) {
+        std::istringstream tokens(line);
+        std::string keyword, lib;
+        tokens >> keyword;
+        if (keyword != "mtllib") continue;
+        while (tokens >> lib) {
+          const std::string refused = sandboxViolation(lib, dir, options.sandboxRoot);
+          if (!refused.empty()) throw InputError(path + ":" + std::to_string(lineNo), "mtllib " + refused);
+        }
+      }
+    }
+    return loadObj(path, warnings);
+  }
   FastObjOptions fast;
   fast.progress = options.progress;
+  fast.sandboxRoot = options.sandboxRoot;
   return parseObjFast(path, warnings, fast);
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // OBJ/MTL loading through tinyobjloader, validated: face indices in range, finite
 // coordinates, zero-area triangles skipped and counted.
+#include <istream>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -28,9 +30,18 @@ struct LoadOptions {
   // Lumina's parallel parser by default; tinyobjloader on request (--obj-parser tinyobj).
   ObjParser objParser = ObjParser::Fast;
   bool progress = false;  // progress bars on stderr while parsing
+  // --sandbox: files named by the scene and its OBJs must lie in this folder (canonical;
+  // set by loadScene from the scene file when `sandbox` is on). Empty: no restriction.
+  bool sandbox = false;
+  std::filesystem::path sandboxRoot;
 };
 
 ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& options);
+
+// Reads one OBJ line as tinyobjloader splits them: a line ends at "\n", "\r\n" or a lone
+// "\r" (classic Mac OS line endings). Every line count in both parsers uses this rule, so
+// they see the same lines and name the same line in errors.
+bool getObjLine(std::istream& in, std::string& line);
 
 // Adds a loaded OBJ to the scene as one mesh: transformed, its MTL materials appended
 // (unless `material` overrides them all), zero-area triangles removed and counted.

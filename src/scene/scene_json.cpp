@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "math/transform.h"
 #include "scene/bare_obj.h"
 #include "scene/obj_mesh.h"
+#include "scene/sandbox.h"
 
 namespace lumina {
 
@@ -18,6 +20,26 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// A string from the scene as it goes into a message: control characters escaped, so that
+// every error and warning stays one line.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (c == '\r') out += "\\r";
+    else if ((unsigned char)c < 0x20 || c == 0x7f) {
+      static const char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[(unsigned char)c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 
 // A JSON value plus its JSON-pointer path, so every message can say exactly where.
 class Node {
@@ -31,6 +53,9 @@ class Node {
   const json& value() const { return value_; }
   bool has(const char* key) const { return value_.contains(key); }
   Node operator[](const char* key) const { return child(value_.at(key), pointer_ + "/" + key); }
+  // A member whose key comes from the file (a material name): looked up as it is (it may
+  // hold a NUL), named printably in the path.
+  Node member(const std::string& key) const { return child(value_.at(key), pointer_ + "/" + printable(key)); }
   Node operator[](size_t i) const { return child(value_.at(i), pointer_ + "/" + std::to_string(i)); }
 
   void expectObject() const {
@@ -44,7 +69,7 @@ class Node {
     for (auto it = value_.begin(); it != value_.end(); ++it) {
       bool ok = false;
       for (const char* k : known) ok = ok || it.key() == k;
-      if (!ok) warnings_.add(where(), "unknown key \"" + it.key() + "\" ignored");
+      if (!ok) warnings_.add(where(), "unknown key \"" + printable(it.key()) + "\" ignored");
     }
   }
 
@@ -63,12 +88,24 @@ class Node {
     }
     return v;
   }
+  // A number kept as a float: beyond float's range it would become infinite.
+  float single() const {
+    const double v = number();
+    if (std::fabs(v) > double(std::numeric_limits<float>::max())) {
+      std::ostringstream s;
+      s << "value " << v << " is out of single-precision range (magnitude at most 3.4e38)";
+      fail(s.str());
+    }
+    return float(v);
+  }
   long long integer(long long lo, long long hi) const {
     if (!value_.is_number_integer()) fail("expected an integer, got " + typeName());
-    const long long v = value_.get<long long>();
-    if (v < lo || v > hi)
-      fail("value " + std::to_string(v) + " out of range [" + std::to_string(lo) + ", " +
-           std::to_string(hi) + "]");
+    // Integers over 2^63 - 1 arrive unsigned; read as long long they would wrap negative.
+    const bool huge = value_.is_number_unsigned() && value_.get<unsigned long long>() > (unsigned long long)hi;
+    const long long v = huge ? hi : value_.get<long long>();
+    if (huge || v < lo || v > hi)
+      fail("value " + (huge ? std::to_string(value_.get<unsigned long long>()) : std::to_string(v)) +
+           " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return v;
   }
   std::string string() const {
@@ -77,8 +114,7 @@ class Node {
   }
   Vec3f vec3() const {
     if (!value_.is_array() || value_.size() != 3) fail("expected an array of 3 numbers");
-    return Vec3f(float((*this)[size_t(0)].number()), float((*this)[1].number()),
-                 float((*this)[2].number()));
+    return Vec3f((*this)[size_t(0)].single(), (*this)[1].single(), (*this)[2].single());
   }
   Color color() const {
     const Vec3f c = vec3();
@@ -147,7 +183,7 @@ Light parseLight(const Node& n) {
         if (f == "none") l.falloff = {1, 0, 0};
         else if (f == "linear") l.falloff = {0, 1, 0};
         else if (f == "quadratic" || f == "inverse_square") l.falloff = {0, 0, 1};
-        else v.fail("unknown falloff \"" + f + "\" (none, linear, quadratic, or [c, l, q])");
+        else v.fail("unknown falloff \"" + printable(f) + "\" (none, linear, quadratic, or [c, l, q])");
       } else {
         l.falloff = v.vec3();
         if (l.falloff.x < 0 || l.falloff.y < 0 || l.falloff.z < 0 ||
@@ -164,7 +200,7 @@ Light parseLight(const Node& n) {
       l.direction = normalize(d);
     });
   } else {
-    n["type"].fail("unknown light type \"" + type + "\" (point, directional)");
+    n["type"].fail("unknown light type \"" + printable(type) + "\" (point, directional)");
   }
   ifHas(n, "color", [&](const Node& v) { l.color = v.color(); });
   ifHas(n, "intensity", [&](const Node& v) { l.intensity = float(v.number(0.0, 1e30)); });
@@ -191,7 +227,7 @@ Material parseMaterial(const Node& n, const std::string& name) {
 Transform parseMeshTransform(const Node& n) {
   Transform s, r, t;
   ifHas(n, "scale", [&](const Node& v) {
-    Vec3f k = v.value().is_array() ? v.vec3() : Vec3f(float(v.number()));
+    Vec3f k = v.value().is_array() ? v.vec3() : Vec3f(v.single());
     if (k.x == 0 || k.y == 0 || k.z == 0) v.fail("scale must not be zero");
     s = Transform::scale(Vec3d(k));
   });
@@ -227,7 +263,7 @@ class SceneParser {
       for (auto it = v.value().begin(); it != v.value().end(); ++it) {
         const std::string name = it.key();
         namedMaterials_[name] = uint32_t(scene.materials.size());
-        scene.materials.push_back(parseMaterial(v[name.c_str()], name));
+        scene.materials.push_back(parseMaterial(v.member(name), name));
       }
     });
     if (!n.has("objects")) n.fail("missing \"objects\": a scene needs geometry");
@@ -252,8 +288,17 @@ class SceneParser {
     const Node v = obj["material"];
     const std::string name = v.string();
     auto it = namedMaterials_.find(name);
-    if (it == namedMaterials_.end()) v.fail("material \"" + name + "\" is not defined in /materials");
+    if (it == namedMaterials_.end()) v.fail("material \"" + printable(name) + "\" is not defined in /materials");
     return it->second;
+  }
+
+  // An OBJ named by the scene: it goes into messages as it is, so it must be printable.
+  std::string fileName(const Node& v) const {
+    const std::string name = v.string();
+    if (printable(name) != name) v.fail("file name \"" + printable(name) + "\" has a control character");
+    const std::string refused = sandboxViolation(name, baseDir_, options_.sandboxRoot);
+    if (!refused.empty()) v.fail(refused);
+    return name;
   }
 
   void addTriangles(const Node& obj, std::vector<Vec3f> vertices, uint32_t objectId, Scene& scene) {
@@ -296,7 +341,7 @@ class SceneParser {
       Sphere s;
       ifHas(obj, "center", [&](const Node& v) { s.center = v.vec3(); });
       ifHas(obj, "radius", [&](const Node& v) {
-        s.radius = float(v.number());
+        s.radius = v.single();
         if (!(s.radius > 0)) v.fail("radius must be positive");
       });
       s.material = materialRef(obj);
@@ -311,7 +356,7 @@ class SceneParser {
     } else if (type == "mesh") {
       obj.warnUnknownKeys({"type", "file", "translate", "scale", "rotate", "material"});
       if (!obj.has("file")) obj.fail("missing \"file\"");
-      const fs::path file = baseDir_ / obj["file"].string();
+      const fs::path file = baseDir_ / fileName(obj["file"]);
       const Transform xf = parseMeshTransform(obj);
       const std::optional<uint32_t> material =
           obj.has("material") ? std::optional<uint32_t>(materialRef(obj)) : std::nullopt;
@@ -319,7 +364,7 @@ class SceneParser {
     } else if (type == "instances") {
       obj.warnUnknownKeys({"type", "file", "material", "transforms", "grid"});
       if (!obj.has("file")) obj.fail("missing \"file\"");
-      const fs::path file = baseDir_ / obj["file"].string();
+      const fs::path file = baseDir_ / fileName(obj["file"]);
       const std::optional<uint32_t> material =
           obj.has("material") ? std::optional<uint32_t>(materialRef(obj)) : std::nullopt;
       std::vector<Transform> placements;
@@ -356,13 +401,18 @@ class SceneParser {
             }
       }
       if (placements.empty()) obj.fail("needs \"transforms\" or \"grid\"");
-      for (const Transform& t : placements)
+      for (const Transform& t : placements) {
         if (t.determinant() == 0) obj.fail("an instance transform is singular (zero scale)");
+        for (int r = 0; r < 3; ++r)  // Embree takes the transform in float
+          for (int c = 0; c < 4; ++c)
+            if (!(std::fabs(t.m[r][c]) <= double(std::numeric_limits<float>::max())))
+              obj.fail("an instance transform is out of single-precision range");
+      }
       const size_t proto = addObjToScene(readObj(file.string(), warnings_, options_), file.string(), material,
                                          Transform(), objectId, scene, warnings_, true);
       for (const Transform& t : placements) scene.instances.push_back({uint32_t(proto), t, objectId});
     } else {
-      obj["type"].fail("unknown object type \"" + type + "\" (sphere, triangle, quad, mesh, instances)");
+      obj["type"].fail("unknown object type \"" + printable(type) + "\" (sphere, triangle, quad, mesh, instances)");
     }
   }
 
