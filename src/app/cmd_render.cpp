@@ -151,6 +151,11 @@ void printSummary(const nlohmann::json& j, const std::vector<std::string>& writt
               millions(rays["primary"]).c_str(), millions(rays["shadow"]).c_str(),
               millions(rays["reflection"]).c_str(), millions(rays["refraction"]).c_str(),
               millions(rays["total"]).c_str());
+  if (j.contains("ranks")) {
+    std::string tiles;
+    for (const auto& r : j["ranks"]) tiles += (tiles.empty() ? "" : " / ") + std::to_string(r["tiles"].get<uint64_t>());
+    std::printf("ranks        %zu MPI ranks, tiles per rank %s\n", j["ranks"].size(), tiles.c_str());
+  }
   std::printf("speed        %.2f Mrays/s\n", j["mrays_per_second"].get<double>());
   std::printf("peak memory  %.1f MB\n", double(j["peak_rss_bytes"].get<uint64_t>()) / 1e6);
   if (j.contains("reference_image")) {

@@ -129,11 +129,13 @@ class ChunkParser {
       }
       out = uint32_t(v - 1);
     } else {
-      const long long local = (long long)count + v;  // relative to this chunk's start
-      if (local < -(long long)(kRelative - 1)) {
+      // The offset is stored in 31 bits (two's complement, [-2^30, 2^30)); the limit is on
+      // the index as written, so that it does not depend on where the chunks start.
+      if (v < -(long long)(kRelative >> 1)) {
         fail("face index too large");
         return false;
       }
+      const long long local = (long long)count + v;  // relative to this chunk's start
       // Stored as an offset from the chunk's start; negative locals reach into earlier chunks.
       out = kRelative | (uint32_t(int32_t(local)) & ~kRelative);
     }
