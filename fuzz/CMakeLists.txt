@@ -1,0 +1,28 @@
+# libFuzzer targets (tools/fuzz builds and runs them). Clang only:
+#   CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DLUMINA_FUZZ=ON -DLUMINA_BUILD_TESTS=OFF \
+#     -DCMAKE_BUILD_TYPE=RelWithDebInfo
+# lumina_core (and, through it, everything linked in this tree) is compiled with the
+# fuzzer's coverage instrumentation and AddressSanitizer + UndefinedBehaviorSanitizer;
+# each target links libFuzzer's main. UBSan reports abort (no recovery), so libFuzzer
+# counts them as crashes.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "LUMINA_FUZZ needs clang (libFuzzer), e.g. CC=clang-14 CXX=clang++-14")
+endif()
+
+set(LUMINA_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+target_compile_options(lumina_core PUBLIC -fsanitize=fuzzer-no-link ${LUMINA_SANITIZERS})
+# The command-line tool and the tools in this tree link lumina_core too: they need the
+# sanitizer runtimes (not libFuzzer's main).
+target_link_options(lumina_core INTERFACE ${LUMINA_SANITIZERS})
+
+# Debian ships tinyobjloader as an uninstrumented shared library; compiling its
+# implementation here puts its parser under the sanitizers and the coverage map as
+# well (the executable's definitions take precedence over the .so's).
+add_library(lumina_fuzz_tinyobj OBJECT tinyobj_impl.cpp)
+target_link_libraries(lumina_fuzz_tinyobj PRIVATE lumina_core)
+
+foreach(target fuzz_scene_json fuzz_obj fuzz_render)
+  add_executable(${target} ${target}.cpp $<TARGET_OBJECTS:lumina_fuzz_tinyobj>)
+  target_link_libraries(${target} PRIVATE lumina_core)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()
