@@ -13,10 +13,12 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <list>
 #include <mutex>
 #include <thread>
 
@@ -42,7 +44,21 @@ bool startedByMpirun() {
   return false;
 }
 
-void idle() { std::this_thread::sleep_for(std::chrono::microseconds(50)); }
+// A mailbox with nothing to do sleeps, longer the longer it stays idle (50 us doubling to
+// 1 ms), so that it answers within microseconds when messages flow but does not take
+// cycles from the render threads, which on a full machine share its cores. A worker
+// holds a couple of spare tiles, so a 1 ms wait never leaves a thread without work.
+class Backoff {
+ public:
+  void idle() {
+    std::this_thread::sleep_for(std::chrono::microseconds(wait_));
+    wait_ = std::min(wait_ * 2, 1000);
+  }
+  void busy() { wait_ = 50; }
+
+ private:
+  int wait_ = 50;
+};
 
 std::vector<unsigned char> packTile(int64_t tile, const Film& film) {
   std::vector<unsigned char> bytes(sizeof tile + film.window().area() * film.floatsPerPixel() * sizeof(float));
@@ -125,6 +141,7 @@ class Run {
     std::string failure;
     std::thread mailbox([&] {
       try {
+        Backoff backoff;
         int workersHeard = 0;
         size_t outstanding = 0;  // tiles handed to workers and not yet back
         while (workersHeard < cluster_.size() - 1 || outstanding > 0) {
@@ -133,9 +150,10 @@ class Run {
           MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
           if (!flag) {
             checkInterrupt();
-            idle();
+            backoff.idle();
             continue;
           }
+          backoff.busy();
           int replies = 1;
           if (st.MPI_TAG == kRequest) {
             MPI_Recv(&replies, 1, MPI_INT, st.MPI_SOURCE, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
@@ -180,18 +198,34 @@ class Run {
     tbb::concurrent_bounded_queue<int64_t> inHand;
     tbb::concurrent_queue<std::vector<unsigned char>> finished;
     std::thread mailbox([&] {
+      Backoff backoff;
       int asked = lanes + kSpareTiles, answered = 0, holding = 0;
       MPI_Send(&asked, 1, MPI_INT, 0, kRequest, MPI_COMM_WORLD);
-      while (answered < asked || holding > 0) {
+      // Tiles go out with MPI_Isend and are polled with MPI_Test: a blocking MPI_Send of a
+      // tile (above the eager limit) spins until rank 0 takes it, and that spinning took
+      // half the core from this rank's render thread.
+      struct Sending {
+        MPI_Request request;
+        std::vector<unsigned char> bytes;
+      };
+      std::list<Sending> sending;
+      while (answered < asked || holding > 0 || !sending.empty()) {
         bool busy = false;
         std::vector<unsigned char> bytes;
         while (finished.try_pop(bytes)) {
           // Each finished tile also asks for the next one.
-          MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, 0, kResult, MPI_COMM_WORLD);
-          mine.bytesSent += bytes.size();
+          sending.push_back({MPI_REQUEST_NULL, std::move(bytes)});
+          Sending& out = sending.back();
+          MPI_Isend(out.bytes.data(), int(out.bytes.size()), MPI_BYTE, 0, kResult, MPI_COMM_WORLD, &out.request);
+          mine.bytesSent += out.bytes.size();
           ++asked;
           --holding;
           busy = true;
+        }
+        for (auto it = sending.begin(); it != sending.end();) {
+          int done = 0;
+          MPI_Test(&it->request, &done, MPI_STATUS_IGNORE);
+          it = done ? sending.erase(it) : std::next(it);
         }
         int flag = 0;
         MPI_Iprobe(0, kAssign, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
@@ -205,9 +239,11 @@ class Run {
           }
           busy = true;
         }
-        if (!busy) {
+        if (busy) {
+          backoff.busy();
+        } else {
           checkInterrupt();
-          idle();
+          backoff.idle();
         }
       }
       for (int i = 0; i < lanes; ++i) inHand.push(kNoMoreTiles);
