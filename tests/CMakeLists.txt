@@ -37,4 +37,4 @@ gtest_discover_tests(lumina_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOV
 # Long runs: every scene 50 times in one process, peak memory flat and images identical.
 add_test(NAME Soak.FiftyPassesKeepPeakMemoryFlatAndImagesIdentical
          COMMAND soak --passes 50 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(Soak.FiftyPassesKeepPeakMemoryFlatAndImagesIdentical PROPERTIES LABELS soak TIMEOUT 600)
+set_tests_properties(Soak.FiftyPassesKeepPeakMemoryFlatAndImagesIdentical PROPERTIES LABELS soak TIMEOUT 600 RUN_SERIAL TRUE)

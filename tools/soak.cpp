@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kWarmupPasses = 5;
+constexpr int kWarmupPasses = 10;
 
 // FNV-1a over every plane of the film: any changed bit changes it.
 uint64_t hashFilm(const Film& f) {
