@@ -14,6 +14,7 @@
 // fuzz_obj: the OBJ alone, or an MTL ("in.mtl"), a NUL, then the OBJ. The files are
 // written to a per-process temporary folder, rewritten in place for every input and
 // removed at exit; nothing else is in it.
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "render/memory_estimate.h"
 #include "render/renderer.h"
 #include "scene/fast_obj.h"
 #include "scene/obj_mesh.h"
@@ -265,13 +267,19 @@ inline void fuzzRender(const uint8_t* data, size_t size) {
   scene->render.spp = 1;
   scene->render.maxDepth = std::min(scene->render.maxDepth, 3);
 
+  // One thread, capped once for the process: a per-render thread count would give every
+  // render a TBB arena of its own, and oneTBB keeps a few KB of each (see render()).
+  static const tbb::global_control oneThread(tbb::global_control::max_allowed_parallelism, 1);
   RenderOptions options;
-  options.threads = 1;
   options.aovs.depth = options.aovs.normal = options.aovs.albedo = options.aovs.object = true;
   for (IntersectorKind kind : {IntersectorKind::Embree, IntersectorKind::Reference}) {
     options.intersector = kind;
     attempt([&] {
-      render(*scene, options);
+      try {
+        render(*scene, options);
+      } catch (const MemoryLimitError&) {
+        // A documented refusal (exit 3 in the CLI), not a finding.
+      }
       return true;
     });
   }
