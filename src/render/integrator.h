@@ -1,6 +1,7 @@
 #pragma once
 // Whitted recursion: local Blinn-Phong with hard shadows, plus mirror reflection and
 // Snell refraction, over any intersector (see accel/intersector.h).
+#include <algorithm>
 #include <cmath>
 
 #include "math/spawn.h"
@@ -141,18 +142,25 @@ class WhittedIntegrator {
     }
     Color result = m.ambient * scene_.ambient + directLight;
     if (depth >= scene_.render.maxDepth) return result;
-    if (features_.reflection && m.reflect > 0.f && weight * m.reflect >= kMinBranchWeight) {
+    // The weights that decide the cutoff are shared out as if reflect + transmit were at
+    // most 1. The format allows more (a material giving out more light than it gets), and
+    // without the share a surface with both at 1 would double its rays at every bounce up
+    // to the depth cap: 2^64 rays. With it, a ray's tree has at most 1 / kMinBranchWeight
+    // leaves.
+    const float share = std::max(1.f, m.reflect + m.transmit);
+    const float reflectWeight = weight * m.reflect / share, transmitWeight = weight * m.transmit / share;
+    if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
       const Vec3f r = normalize(reflect(f.d, f.nFacing));
-      result += trace(spawnRay(f.sp, r, RayKind::Reflection), depth + 1, weight * m.reflect, counts) * m.reflect;
+      result += trace(spawnRay(f.sp, r, RayKind::Reflection), depth + 1, reflectWeight, counts) * m.reflect;
     }
-    if (features_.refraction && m.transmit > 0.f && weight * m.transmit >= kMinBranchWeight) {
+    if (features_.refraction && m.transmit > 0.f && transmitWeight >= kMinBranchWeight) {
       // Entering goes from air into the material; leaving swaps the indices. The normal
       // passed to refract faces against the ray in both cases.
       const float etaFrom = f.entering ? 1.f : m.ior;
       const float etaTo = f.entering ? m.ior : 1.f;
       const Refraction tr = refract(f.d, f.nFacing, etaFrom, etaTo);
       const Vec3f dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
-      result += trace(spawnRay(f.sp, dir, RayKind::Refraction), depth + 1, weight * m.transmit, counts) * m.transmit;
+      result += trace(spawnRay(f.sp, dir, RayKind::Refraction), depth + 1, transmitWeight, counts) * m.transmit;
     }
     return result;
   }

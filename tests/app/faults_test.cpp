@@ -227,6 +227,34 @@ TEST_F(Faults, FacingMirrorsWithDepth1000FinishWithinTheDepthCap) {
   EXPECT_EQ(reflections, pixels * 64) << "every camera ray should bounce exactly 64 times";
 }
 
+TEST_F(Faults, SurfacesThatBothReflectAndTransmitFullyStayBounded) {
+  // reflect 1 and transmit 1: every hit would spawn two full-weight rays, 2^64 per camera
+  // ray at the depth cap. Sharing the cutoff weight keeps each camera ray's tree under
+  // 1 / 1e-4 leaves, so at most 2 x 10^4 secondary rays.
+  // Three layers on each side of the camera, so that transmitted rays meet more
+  // surfaces and the tree branches at every hit.
+  const std::string scene = write("hall.json", R"({
+    "camera": {"position": [0, 0, 0], "look_at": [0, 0, -1], "fov": 30, "width": 8, "height": 6},
+    "render": {"spp": 1, "max_depth": 64},
+    "materials": {"both": {"diffuse": [0.1, 0.1, 0.1], "reflect": 1.0, "transmit": 1.0, "ior": 1.0}},
+    "objects": [
+      {"type": "quad", "vertices": [[-5e3, -5e3, -5], [5e3, -5e3, -5], [5e3, 5e3, -5], [-5e3, 5e3, -5]], "material": "both"},
+      {"type": "quad", "vertices": [[-5e3, -5e3, -6], [5e3, -5e3, -6], [5e3, 5e3, -6], [-5e3, 5e3, -6]], "material": "both"},
+      {"type": "quad", "vertices": [[-5e3, -5e3, -7], [5e3, -5e3, -7], [5e3, 5e3, -7], [-5e3, 5e3, -7]], "material": "both"},
+      {"type": "quad", "vertices": [[-5e3, -5e3, 5], [-5e3, 5e3, 5], [5e3, 5e3, 5], [5e3, -5e3, 5]], "material": "both"},
+      {"type": "quad", "vertices": [[-5e3, -5e3, 6], [-5e3, 5e3, 6], [5e3, 5e3, 6], [5e3, -5e3, 6]], "material": "both"},
+      {"type": "quad", "vertices": [[-5e3, -5e3, 7], [-5e3, 5e3, 7], [5e3, 5e3, 7], [5e3, -5e3, 7]], "material": "both"}
+    ]
+  })");
+  const auto r = test::runCommand("timeout 120 '" + std::string(LUMINA_BINARY) + "' render " + scene + " -q -o " +
+                                  file("h.exr") + " --stats-json " + file("s.json"));
+  ASSERT_EQ(r.exitCode, 0) << "did not finish within 120 s: " << r.err;
+  const nlohmann::json j = nlohmann::json::parse(test::slurp(file("s.json")));
+  const uint64_t secondary = j["rays"]["reflection"].get<uint64_t>() + j["rays"]["refraction"].get<uint64_t>();
+  EXPECT_LE(secondary, 8u * 6u * 20000u);
+  EXPECT_GT(secondary, 8u * 6u * 1000u);  // the tree is still explored deeply
+}
+
 TEST_F(Faults, AScenePastTheMemoryLimitIsRefusedWithTheEstimate) {
   const std::string out = file("out.exr");
   const auto r = runLumina("render scenes/showcase.json --memory-limit 10M --aov all -o " + out);
