@@ -33,8 +33,6 @@ class Cluster {
   int size() const { return size_; }
   bool distributed() const { return size_ > 1; }
   bool isRoot() const { return rank_ == 0; }
-  // Whether this build can run under mpirun.
-  static bool built();
 
   struct Failure {
     std::string message;  // empty: every rank succeeded

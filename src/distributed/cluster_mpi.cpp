@@ -306,8 +306,6 @@ Cluster::~Cluster() {
   if (initialized_) MPI_Finalize();
 }
 
-bool Cluster::built() { return true; }
-
 Cluster::Failure Cluster::agree(const Failure& mine) const {
   if (!distributed()) return mine;
   const int myRank = mine.message.empty() ? size_ : rank_;

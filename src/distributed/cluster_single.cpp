@@ -14,8 +14,6 @@ Cluster::Cluster(int&, char**&) {
 
 Cluster::~Cluster() = default;
 
-bool Cluster::built() { return false; }
-
 Cluster::Failure Cluster::agree(const Failure& mine) const { return mine; }
 
 TileDriver Cluster::tileDriver(const RenderOptions&, std::vector<RankStats>&) const { return {}; }

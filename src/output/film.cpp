@@ -45,8 +45,8 @@ void validatePixelBounds(const PixelBounds& b, int frameWidth, int frameHeight, 
                                "x" + std::to_string(frameHeight) + " frame (X0 X1 Y0 Y1, half-open)");
 }
 
-size_t Film::floatsPerPixel() const {
-  return 4 + (aovs_.depth ? 1 : 0) + (aovs_.normal ? 3 : 0) + (aovs_.albedo ? 3 : 0) + (aovs_.object ? 1 : 0);
+size_t Film::floatsPerPixelFor(const AovSet& a) {
+  return 4 + (a.depth ? 1 : 0) + (a.normal ? 3 : 0) + (a.albedo ? 3 : 0) + (a.object ? 1 : 0);
 }
 
 namespace {

@@ -57,7 +57,6 @@ class Film {
   int frameWidth() const { return frameWidth_; }
   int frameHeight() const { return frameHeight_; }
   const PixelBounds& window() const { return window_; }
-  bool isWholeFrame() const { return window_ == PixelBounds{0, frameWidth_, 0, frameHeight_}; }
   const AovSet& aovs() const { return aovs_; }
   // Index of frame pixel (x, y), which must lie inside the window.
   size_t index(int x, int y) const {
@@ -71,7 +70,8 @@ class Film {
   template <class F>
   void forEachPlane(F&& f) const { planesOf(*this, f); }
   // Floats per pixel over all planes.
-  size_t floatsPerPixel() const;
+  size_t floatsPerPixel() const { return floatsPerPixelFor(aovs_); }
+  static size_t floatsPerPixelFor(const AovSet& aovs);
 
   // A copy of `part` of this film's window.
   Film extract(const PixelBounds& part) const;

@@ -62,8 +62,7 @@ MemoryEstimate estimateMemory(const Scene& scene, const AovSet& aovs, const Pixe
   const bool compact = accel.compact || scene.triangleCount() >= AccelOptions::kCompactTriangles;
   e.bvh = uint64_t(triangles) * (compact ? kCompactBvhBytesPerTriangle : kBvhBytesPerTriangle) +
           uint64_t(scene.instances.size()) * 256 + uint64_t(scene.spheres.size()) * 64;
-  const Film probe(1, 1, aovs);
-  const uint64_t perPixel = probe.floatsPerPixel() * sizeof(float);
+  const uint64_t perPixel = Film::floatsPerPixelFor(aovs) * sizeof(float);
   // The film, and the interleaved scanline copy the EXR writer builds from it.
   e.film = uint64_t(window.area()) * perPixel * 2;
   return e;

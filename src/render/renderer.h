@@ -34,7 +34,7 @@ struct TileGrid {
 // pixels can be copied while the render goes on.
 class TileLedger {
  public:
-  explicit TileLedger(size_t tiles) : done_(new std::atomic<uint8_t>[tiles]), size_(tiles) {
+  explicit TileLedger(size_t tiles) : done_(new std::atomic<uint8_t>[tiles]) {
     for (size_t t = 0; t < tiles; ++t) done_[t].store(0, std::memory_order_relaxed);
   }
   void markDone(size_t t) {
@@ -43,11 +43,9 @@ class TileLedger {
   }
   bool done(size_t t) const { return done_[t].load(std::memory_order_acquire) != 0; }
   size_t count() const { return count_.load(std::memory_order_relaxed); }
-  size_t size() const { return size_; }
 
  private:
   std::unique_ptr<std::atomic<uint8_t>[]> done_;
-  size_t size_;
   std::atomic<size_t> count_{0};
 };
 
