@@ -12,7 +12,9 @@ option(LUMINA_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 find_package(embree 3.13 REQUIRED)
 find_package(TBB REQUIRED)
-find_package(OpenImageIO REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(OpenImageIO REQUIRED)  # only the lumina-oiio module and the tests link it
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -60,13 +62,26 @@ add_library(lumina_core STATIC
   src/check/stability.cpp
   src/output/film.cpp
   src/output/image_writer.cpp
+  src/output/exr_file.cpp
+  src/output/png_file.cpp
+  src/output/oiio_module.cpp
   src/output/atomic_file.cpp
   src/output/exr_merge.cpp
 )
 target_include_directories(lumina_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lumina_core PUBLIC
-  embree TBB::tbb OpenImageIO::OpenImageIO tinyobjloader::tinyobjloader
-  nlohmann_json::nlohmann_json Threads::Threads)
+  embree TBB::tbb OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader
+  nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+# Where lumina-oiio.so is looked for last (after $LUMINA_MODULE_DIR and the executable's
+# folder): the build folder, so that tests and tools in subfolders find it.
+target_compile_definitions(lumina_core PRIVATE LUMINA_MODULE_DIR="${CMAKE_BINARY_DIR}")
+
+# OpenImageIO in a module of its own, opened only by runs that need it (output/oiio_module.h).
+add_library(lumina_oiio MODULE src/output/oiio_plugin.cpp)
+target_include_directories(lumina_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lumina_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(lumina_oiio PROPERTIES PREFIX "" OUTPUT_NAME "lumina-oiio"
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
 
 # MPI (Debian's OpenMPI) is optional: with it, the same binary renders alone or as one
 # rank of an mpirun job; without it, mpirun jobs are refused with a message.
@@ -95,6 +110,7 @@ add_executable(lumina
   src/app/common.cpp
 )
 target_link_libraries(lumina PRIVATE lumina_core CLI11::CLI11)
+add_dependencies(lumina lumina_oiio)
 if(lumina_with_mpi)
   target_link_libraries(lumina PRIVATE MPI::MPI_CXX)
 endif()
@@ -108,6 +124,10 @@ option(LUMINA_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(LUMINA_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The start-up floor (docs/benchmarks.md): Embree, TBB and OpenEXR, nothing else.
+add_executable(startup-floor tools/startup_floor.cpp)
+target_link_libraries(startup-floor PRIVATE embree TBB::tbb OpenEXR::OpenEXR)
 
 add_executable(stability-report tools/stability_report.cpp)
 target_link_libraries(stability-report PRIVATE lumina_core)

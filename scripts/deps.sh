@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   cmake g++ pkg-config
   libembree-dev libtbb-dev
-  libopenimageio-dev openimageio-tools libopenexr-dev
+  libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev
   libtinyobjloader-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev
   libopenmpi-dev openmpi-bin

@@ -23,7 +23,8 @@ add_executable(lumina_tests
   fuzz/replay_test.cpp
 )
 target_include_directories(lumina_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lumina_tests PRIVATE lumina_core GTest::gtest GTest::gtest_main)
+# OpenImageIO reads the outputs back: a reader independent of the OpenEXR writer.
+target_link_libraries(lumina_tests PRIVATE lumina_core OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main)
 target_compile_definitions(lumina_tests PRIVATE
   LUMINA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LUMINA_BINARY="$<TARGET_FILE:lumina>")

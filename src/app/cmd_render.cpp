@@ -35,6 +35,7 @@ struct RenderArgs {
   std::string aovs;
   int width = 0, height = 0, spp = 0, maxDepth = -1, threads = 0, tileSize = 0;
   bool fullFloat = false, quiet = false;
+  std::string compression = compressionName(kDefaultCompression);
   std::string intersector = "embree";
   std::string quality = "medium";
   bool fast = false, bruteForce = false;
@@ -48,12 +49,18 @@ struct RenderArgs {
   bool sandbox = false;
 };
 
+WriteOptions writeOptionsOf(const RenderArgs& a) {
+  WriteOptions wo;
+  wo.fullFloat = a.fullFloat;
+  wo.compression = parseCompression(a.compression, "--compression");
+  wo.threads = a.threads;
+  return wo;
+}
+
 // Writes the finished tiles so far as an EXR with a "finished" mask channel.
-size_t writePartial(const RenderResult& r, const std::string& path, bool fullFloat) {
+size_t writePartial(const RenderResult& r, const std::string& path, WriteOptions wo) {
   std::vector<float> mask;
   const Film film = finishedTiles(r, mask);
-  WriteOptions wo;
-  wo.fullFloat = fullFloat;
   wo.finished = &mask;
   wo.tiles = r.grid.count();
   wo.tilesFinished = r.ledger ? r.ledger->count() : 0;
@@ -94,8 +101,9 @@ std::string millions(uint64_t n) {
 }
 
 struct Summary {
-  double loadSeconds, writeSeconds;
+  double loadSeconds, writeSeconds, previewSeconds;  // writeSeconds includes the preview's
   int threads;
+  std::string compression;
 };
 
 nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summary& s) {
@@ -115,6 +123,8 @@ nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summar
           {"build_seconds", r.buildSeconds},
           {"render_seconds", r.renderSeconds},
           {"write_seconds", s.writeSeconds},
+          {"preview_write_seconds", s.previewSeconds},
+          {"compression", s.compression},
           {"rays",
            {{"primary", r.rays[RayKind::Primary]},
             {"shadow", r.rays[RayKind::Shadow]},
@@ -238,6 +248,11 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       ->capture_default_str();
   cmd->add_option("--preview", a->preview, "Also write an sRGB PNG preview to this path");
   cmd->add_flag("--float", a->fullFloat, "Write EXR colour channels as 32-bit float instead of half");
+  cmd->add_option("--compression", a->compression,
+                  "EXR compression: zip (default: lossless, 16-row blocks), zips, piz, rle, none (fastest, largest), "
+                  "or lossy pxr24, b44, b44a, dwaa, dwab")
+      ->check(CLI::IsMember(compressionNames()))
+      ->capture_default_str();
   cmd->add_option("--width", a->width, "Image width (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--height", a->height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--spp", a->spp, "Samples per pixel, stratified jitter (overrides the scene)")
@@ -328,7 +343,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       options.checkpointSeconds = a->partialEvery;
       options.checkpoint = [&](const RenderResult& inProgress) {
         try {
-          writePartial(inProgress, a->output, a->fullFloat);
+          writePartial(inProgress, a->output, writeOptionsOf(*a));
         } catch (const std::exception& e) {
           // A failed checkpoint must not stop the render; say so once.
           if (!checkpointFailed.exchange(true)) std::fprintf(stderr, "lumina: warning: checkpoint: %s\n", e.what());
@@ -349,7 +364,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     if (result.cancelled || options.cancel->load()) {
       const int sig = InterruptFlag::signal();
       if (partial && cluster.isRoot()) {
-        const size_t done = writePartial(result, a->output, a->fullFloat);
+        const size_t done = writePartial(result, a->output, writeOptionsOf(*a));
         std::fprintf(stderr, "lumina: interrupted by signal %d; wrote %zu of %zu tiles to %s (--partial)\n", sig, done,
                      result.grid.count(), a->output.c_str());
       } else {
@@ -361,17 +376,17 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     if (!cluster.isRoot()) return 0;
 
     Stopwatch writeClock;
-    WriteOptions wo;
-    wo.fullFloat = a->fullFloat;
+    const WriteOptions wo = writeOptionsOf(*a);
     std::vector<std::string> written;
     writeImage(result.film, a->output, wo);
     written.push_back(a->output);
+    Stopwatch previewClock;
     if (!a->preview.empty()) {
       writeImage(result.film, a->preview, wo);
       written.push_back(a->preview);
     }
-    const Summary s{p.loadSeconds, writeClock.seconds(),
-                    a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency())};
+    const Summary s{p.loadSeconds, writeClock.seconds(), a->preview.empty() ? 0.0 : previewClock.seconds(),
+                    a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency()), a->compression};
     nlohmann::json j = statsJson(scene, result, s);
     if (cluster.distributed()) j["ranks"] = rankStatsJson(ranks);
     if (p.reference) {

@@ -15,7 +15,8 @@ struct ImageDifference {
   bool nonFinite = false;   // a NaN or Inf in either image
 };
 
-// Both films must have the same size; computed with OpenImageIO's ImageBufAlgo::compare.
+// Both films must have the same size. Non-finite differences are left out of the figures
+// (they set nonFinite), as OpenImageIO's ImageBufAlgo::compare leaves them out.
 ImageDifference compareFilms(const Film& a, const Film& b, double threshold = 1.0 / 255.0);
 
 // A false-colour PNG of |a - b| (largest channel), mapped through the "inferno" colour

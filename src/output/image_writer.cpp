@@ -1,23 +1,22 @@
 #include "output/image_writer.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
+#include <tbb/parallel_for.h>
+
 #include "output/atomic_file.h"
+#include "output/exr_file.h"
+#include "output/oiio_module.h"
+#include "output/png_file.h"
 #include "util/error.h"
 
 namespace lumina {
 
 namespace fs = std::filesystem;
-using OIIO::ImageOutput;
-using OIIO::ImageSpec;
-using OIIO::TypeDesc;
 
 ImageFormat formatForPath(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
@@ -40,121 +39,129 @@ float linearToSrgb(float linear) {
   return float(1.055 * std::pow(double(c), 1.0 / 2.4) - 0.055);
 }
 
+uint8_t srgb8Exact(float linear) { return uint8_t(std::lround(255.f * linearToSrgb(linear))); }
+
+Srgb8Encoder::Srgb8Encoder() {
+  // The code is monotone in the value, so each threshold is found by bisection over the
+  // bit patterns of the floats in [0, 1], which are ordered as the floats are.
+  thresholds_[0] = 0.f;
+  for (int k = 1; k < 256; ++k) {
+    uint32_t lo = 0, hi = 0x3f800000u;  // code(lo) < k <= code(hi) = 255
+    while (hi - lo > 1) {
+      const uint32_t mid = lo + (hi - lo) / 2;
+      float v;
+      std::memcpy(&v, &mid, sizeof v);
+      (srgb8Exact(v) >= k ? hi : lo) = mid;
+    }
+    std::memcpy(&thresholds_[k], &hi, sizeof(float));
+  }
+}
+
+uint8_t Srgb8Encoder::operator()(float linear) const {
+  if (!(linear > 0.f) || !std::isfinite(linear)) return 0;  // NaN, Inf, negatives: black, as linearToSrgb
+  return uint8_t(std::upper_bound(thresholds_ + 1, thresholds_ + 256, linear) - (thresholds_ + 1));
+}
+
+float srgbToLinear(float encoded) {
+  const double c = encoded;
+  return float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+}
+
 namespace {
 
-struct Channels {
-  std::vector<std::string> names;
-  std::vector<TypeDesc> formats;
-  void add(const char* name, TypeDesc t) {
-    names.emplace_back(name);
-    formats.push_back(t);
-  }
-};
-
-Channels exrChannels(const AovSet& aovs, bool fullFloat, bool partial) {
-  const TypeDesc colour = fullFloat ? TypeDesc::FLOAT : TypeDesc::HALF;
-  Channels c;
-  for (const char* n : {"R", "G", "B", "A"}) c.add(n, colour);
-  // Depth and ids need more than half's 11 bits of precision.
-  if (aovs.depth) c.add("Z", TypeDesc::FLOAT);
-  if (aovs.normal)
-    for (const char* n : {"N.X", "N.Y", "N.Z"}) c.add(n, colour);
-  if (aovs.albedo)
-    for (const char* n : {"albedo.R", "albedo.G", "albedo.B"}) c.add(n, colour);
-  if (aovs.object) c.add("object", TypeDesc::FLOAT);
-  if (partial) c.add("finished", TypeDesc::HALF);
+// Depth and ids need more than half's 11 bits of precision, so they are float always.
+std::vector<ExrChannel> exrChannels(const Film& film, const WriteOptions& o) {
+  const ExrType colour = o.fullFloat ? ExrType::Float : ExrType::Half;
+  const AovSet& a = film.aovs();
+  std::vector<ExrChannel> c;
+  const auto addVec = [&](const char* const (&names)[3], const float* base) {
+    for (int k = 0; k < 3; ++k) c.push_back({names[k], colour, base + k, 3});
+  };
+  addVec({"R", "G", "B"}, &film.color[0].x);
+  c.push_back({"A", colour, film.alpha.data(), 1});
+  if (a.depth) c.push_back({"Z", ExrType::Float, film.depth.data(), 1});
+  if (a.normal) addVec({"N.X", "N.Y", "N.Z"}, &film.normal[0].x);
+  if (a.albedo) addVec({"albedo.R", "albedo.G", "albedo.B"}, &film.albedo[0].x);
+  if (a.object) c.push_back({"object", ExrType::Float, film.objectId.data(), 1});
+  if (o.finished) c.push_back({"finished", ExrType::Half, o.finished->data(), 1});
   return c;
 }
 
-std::vector<float> interleaveExr(const Film& film, size_t nchannels, const std::vector<float>* finished) {
-  const size_t n = size_t(film.width()) * size_t(film.height());
-  std::vector<float> px(n * nchannels);
-  const AovSet& a = film.aovs();
-  for (size_t i = 0; i < n; ++i) {
-    float* o = &px[i * nchannels];
-    *o++ = film.color[i].x;
-    *o++ = film.color[i].y;
-    *o++ = film.color[i].z;
-    *o++ = film.alpha[i];
-    if (a.depth) *o++ = film.depth[i];
-    if (a.normal) {
-      *o++ = film.normal[i].x;
-      *o++ = film.normal[i].y;
-      *o++ = film.normal[i].z;
-    }
-    if (a.albedo) {
-      *o++ = film.albedo[i].x;
-      *o++ = film.albedo[i].y;
-      *o++ = film.albedo[i].z;
-    }
-    if (a.object) *o++ = film.objectId[i];
-    if (finished) *o++ = (*finished)[i];
-  }
-  return px;
+void writeExr(const Film& film, const std::string& tmp, const WriteOptions& o) {
+  ExrLayout layout;
+  // A crop keeps its place in the frame: data window = the crop, display window = the frame.
+  layout.dataWindow = film.window();
+  layout.frameWidth = film.frameWidth();
+  layout.frameHeight = film.frameHeight();
+  layout.compression = o.compression;
+  layout.threads = o.threads;
+  layout.attributes.emplace_back("software", "Lumina");
+  if (o.finished)
+    layout.attributes.emplace_back("lumina:partial", std::to_string(o.tilesFinished) + " of " +
+                                                         std::to_string(o.tiles) +
+                                                         " tiles finished; channel \"finished\" is 1 where a pixel is");
+  writeExrFile(tmp, layout, exrChannels(film, o));
 }
 
 std::vector<uint8_t> previewPixels(const Film& film) {
+  const Srgb8Encoder encode;
   const size_t n = size_t(film.width()) * size_t(film.height());
   std::vector<uint8_t> px(n * 3);
-  for (size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) px[3 * i + c] = uint8_t(std::lround(255.f * linearToSrgb(film.color[i][c])));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i)
+      for (int c = 0; c < 3; ++c) px[3 * i + size_t(c)] = encode(film.color[i][c]);
+  });
   return px;
 }
 
 }  // namespace
 
-void writeImage(const Film& film, const std::string& path, const WriteOptions& options) {
+void writeRgb8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
   const ImageFormat format = formatForPath(path);
-  const std::string tmp = temporaryPathFor(path);
-  auto out = ImageOutput::create(path);  // format chosen from the final name's extension
-  if (!out) throw InputError(path, "cannot create image writer: " + OIIO::geterror());
-  bool ok = false;
-  if (format == ImageFormat::Exr) {
-    const Channels ch = exrChannels(film.aovs(), options.fullFloat, options.finished != nullptr);
-    ImageSpec spec(film.width(), film.height(), int(ch.names.size()), TypeDesc::HALF);
-    // A crop keeps its place in the frame: data window = the crop, display window = the frame.
-    spec.x = film.window().x0;
-    spec.y = film.window().y0;
-    spec.full_x = 0;
-    spec.full_y = 0;
-    spec.full_width = film.frameWidth();
-    spec.full_height = film.frameHeight();
-    spec.channelnames = ch.names;
-    spec.channelformats = ch.formats;
-    spec.alpha_channel = 3;
-    spec.z_channel = film.aovs().depth ? 4 : -1;
-    spec.attribute("compression", "zip");
-    spec.attribute("Software", "Lumina");
-    if (options.finished)
-      spec.attribute("lumina:partial", std::to_string(options.tilesFinished) + " of " + std::to_string(options.tiles) +
-                                           " tiles finished; channel \"finished\" is 1 where a pixel is");
-    const std::vector<float> px = interleaveExr(film, ch.names.size(), options.finished);
-    ok = out->open(tmp, spec) && out->write_image(TypeDesc::FLOAT, px.data());
-  } else {
-    ImageSpec spec(film.width(), film.height(), 3, TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    if (format == ImageFormat::Jpeg) spec.attribute("CompressionQuality", 95);
-    const std::vector<uint8_t> px = previewPixels(film);
-    ok = out->open(tmp, spec) && out->write_image(TypeDesc::UINT8, px.data());
-  }
-  ok = out->close() && ok;
-  const std::string error = ok ? "" : out->geterror();
-  out.reset();
-  commitTemporary(tmp, path, ok, error);
+  if (format == ImageFormat::Exr) throw InputError(path, "8-bit images must be .png or .jpg");
+  writeThroughTemporary(path, [&](const std::string& tmp) {
+    if (format == ImageFormat::Png) return writePng8(tmp, width, height, 3, rgb);
+    std::string error;
+    if (!oiio().write8(tmp, width, height, 3, rgb.data(), 95, &error)) throw std::runtime_error(error);
+  });
+}
+
+void writeImage(const Film& film, const std::string& path, const WriteOptions& options) {
+  if (formatForPath(path) == ImageFormat::Exr)
+    writeThroughTemporary(path, [&](const std::string& tmp) { writeExr(film, tmp, options); });
+  else
+    writeRgb8(path, film.width(), film.height(), previewPixels(film));
 }
 
 Film readColorImage(const std::string& path) {
-  OIIO::ImageBuf buf(path);
-  if (!buf.read(0, 0, true, TypeDesc::FLOAT)) throw InputError(path, "cannot read image: " + buf.geterror());
-  const ImageSpec& spec = buf.spec();
-  if (spec.nchannels < 3) throw InputError(path, "image has fewer than three channels");
-  OIIO::ImageBuf linear = buf;
-  if (formatForPath(path) != ImageFormat::Exr) linear = OIIO::ImageBufAlgo::colorconvert(buf, "sRGB", "linear");
-  Film film(spec.width, spec.height, {});
-  std::vector<float> px(size_t(spec.width) * size_t(spec.height) * 3);
-  linear.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, 3), TypeDesc::FLOAT, px.data());
-  for (size_t i = 0; i < film.color.size(); ++i) film.color[i] = {px[3 * i], px[3 * i + 1], px[3 * i + 2]};
-  return film;
+  const std::string ext = fs::path(path).extension().string();
+  const auto filmOf = [](int w, int h, auto&& channel) {
+    Film film(w, h, {});
+    for (size_t i = 0; i < film.color.size(); ++i) film.color[i] = {channel(i, 0), channel(i, 1), channel(i, 2)};
+    return film;
+  };
+  if (ext == ".exr" || ext == ".EXR") {
+    const ExrPlanes p = readExrFile(path, {"R", "G", "B"});
+    const int r = p.channelIndex("R"), g = p.channelIndex("G"), b = p.channelIndex("B");
+    if (r < 0 || g < 0 || b < 0) throw InputError(path, "image has no R, G and B channels");
+    const int k[3] = {r, g, b};
+    return filmOf(p.dataWindow.width(), p.dataWindow.height(),
+                  [&](size_t i, int c) { return p.planes[size_t(k[c])][i]; });
+  }
+  if (ext == ".png" || ext == ".PNG") {
+    const Rgb8Image img = readPngRgb8(path);
+    return filmOf(img.width, img.height, [&](size_t i, int c) { return srgbToLinear(img.rgb[3 * i + size_t(c)] / 255.f); });
+  }
+  int w = 0, h = 0;
+  std::vector<float> rgb;
+  std::string error;
+  try {
+    if (!oiio().readLinearRgb(path, &w, &h, &rgb, &error)) throw InputError(path, error);
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const InputError*>(&e)) throw;
+    throw InputError(path, e.what());
+  }
+  return filmOf(w, h, [&](size_t i, int c) { return rgb[3 * i + size_t(c)]; });
 }
 
 }  // namespace lumina

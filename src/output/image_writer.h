@@ -1,11 +1,14 @@
 #pragma once
-// Film -> file through OpenImageIO. EXR holds linear HDR colour, coverage alpha and the
-// requested AOVs; PNG/JPEG hold an sRGB 8-bit preview (tone map below). Every file is
+// Film -> file. EXR (through OpenEXR) holds linear HDR colour, coverage alpha and the
+// requested AOVs; PNG (libpng) and JPEG (OpenImageIO, loaded on demand) hold an sRGB
+// 8-bit preview (tone map below). Every file is
 // written to a temporary name in the destination folder and renamed into place, so a
 // failed or interrupted write never leaves a truncated file or clobbers a good one.
+#include <cstdint>
 #include <string>
 #include <vector>
 
+#include "output/exr_file.h"
 #include "output/film.h"
 
 namespace lumina {
@@ -18,6 +21,8 @@ struct WriteOptions {
   // where it is not, written as an extra EXR channel "finished".
   const std::vector<float>* finished = nullptr;
   size_t tilesFinished = 0, tiles = 0;  // recorded in the EXR header of a partial render
+  ExrCompression compression = kDefaultCompression;
+  int threads = 0;  // compression threads; 0 = all cores
 };
 
 // Format from the file extension; throws InputError for an unknown one.
@@ -31,13 +36,27 @@ void checkWritable(const std::string& path);
 // function, quantize to 8 bits with rounding. No exposure or curve is applied, so
 // what is over 1.0 in the EXR clips in the preview.
 float linearToSrgb(float linear);
+// lround(255 * linearToSrgb(v)), the 8-bit preview code, without a pow per value: the
+// code is monotone in v, so a table of the 255 values where it steps up gives it exactly.
+class Srgb8Encoder {
+ public:
+  Srgb8Encoder();
+  uint8_t operator()(float linear) const;
+
+ private:
+  float thresholds_[256];  // thresholds_[k]: the least float whose code is at least k
+};
+// The inverse sRGB transfer function, for 8-bit images read back as linear.
+float srgbToLinear(float encoded);
 
 void writeImage(const Film& film, const std::string& path, const WriteOptions& options = {});
+// Writes interleaved 8-bit sRGB RGB pixels as PNG or JPEG (by extension), atomically.
+void writeRgb8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
 
 }  // namespace lumina
 
 namespace lumina {
-// Reads an image's first three channels as linear colour (EXR as stored; 8-bit formats
-// are decoded from sRGB by OpenImageIO), for --reference-image comparisons.
+// Reads an image's colour as linear (EXR's R, G, B as stored; PNG decoded from sRGB;
+// other formats through OpenImageIO), for --reference-image comparisons.
 Film readColorImage(const std::string& path);
 }  // namespace lumina

@@ -197,5 +197,37 @@ TEST_F(Cli, ReferenceImageGivesMseAndPsnr) {
   EXPECT_FALSE(fs::exists(file("c.exr")));
 }
 
+// A render to EXR and PNG must not load OpenImageIO (about 260 libraries, half a second
+// of start-up); a JPEG preview does, through the module, and still works.
+TEST_F(Cli, OpenImageIOIsLoadedOnlyByRunsThatNeedIt) {
+  const std::string args = "render scenes/fig2-triangle.json --width 16 --height 16 -q -o " + file("a.exr");
+  const auto plain = test::runCommand("LD_DEBUG=libs " + std::string(LUMINA_BINARY) + " " + args + " --preview " +
+                                      file("a.png"));
+  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  EXPECT_NE(plain.err.find("libOpenEXR"), std::string::npos);  // the probe itself works
+  EXPECT_EQ(plain.err.find("libOpenImageIO"), std::string::npos);
+  const auto jpeg = test::runCommand("LD_DEBUG=libs " + std::string(LUMINA_BINARY) + " " + args + " --preview " +
+                                     file("a.jpg"));
+  ASSERT_EQ(jpeg.exitCode, 0) << jpeg.err;
+  EXPECT_NE(jpeg.err.find("libOpenImageIO"), std::string::npos);
+  auto in = OIIO::ImageInput::open(file("a.jpg"));
+  ASSERT_TRUE(in);
+  EXPECT_EQ(in->spec().width, 16);
+}
+
+TEST_F(Cli, CompressionIsChosenByName) {
+  const std::string base = "render scenes/fig2-triangle.json --width 32 --height 24 -q -o ";
+  const auto dwaa = runLumina(base + file("d.exr") + " --compression dwaa --stats-json " + file("d.json"));
+  ASSERT_EQ(dwaa.exitCode, 0) << dwaa.err;
+  auto in = OIIO::ImageInput::open(file("d.exr"));
+  ASSERT_TRUE(in);
+  EXPECT_EQ(in->spec().get_string_attribute("compression"), "dwaa");
+  EXPECT_EQ(nlohmann::json::parse(test::slurp(file("d.json")))["compression"], "dwaa");
+  const auto bad = runLumina(base + file("x.exr") + " --compression zip9");
+  EXPECT_NE(bad.exitCode, 0);
+  EXPECT_NE(bad.err.find("--compression"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(file("x.exr")));
+}
+
 }  // namespace
 }  // namespace lumina

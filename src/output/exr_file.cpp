@@ -1,0 +1,150 @@
+#include "output/exr_file.h"
+
+#include <ImfChannelList.h>
+#include <ImfCompressionAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
+#include <ImfThreading.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <memory>
+#include <thread>
+
+#include "util/error.h"
+
+namespace lumina {
+
+namespace {
+
+// Index = the enum's value, which is also OpenEXR's Imf::Compression value.
+constexpr const char* kCompressionNames[] = {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"};
+static_assert(int(Imf::DWAB_COMPRESSION) == int(ExrCompression::Dwab), "enum mirrors Imf::Compression");
+
+Imath::Box2i box(const PixelBounds& b) { return Imath::Box2i({b.x0, b.y0}, {b.x1 - 1, b.y1 - 1}); }
+
+Imf::PixelType pixelType(ExrType t) { return t == ExrType::Half ? Imf::HALF : Imf::FLOAT; }
+
+// OpenEXR runs its compression tasks on one process-wide pool; size it for this write.
+// The pool keeps its threads between writes, so a second write costs no thread start.
+void usePoolOf(int threads) {
+  const int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  if (Imf::globalThreadCount() != n) Imf::setGlobalThreadCount(n);
+}
+
+// Rows per band: whole compression blocks, enough of them to keep every pool thread busy.
+int rowsPerBand(ExrCompression c, int threads) {
+  const int block = c == ExrCompression::Dwab ? 256
+                    : c == ExrCompression::Piz || c == ExrCompression::B44 || c == ExrCompression::B44a ||
+                            c == ExrCompression::Dwaa
+                        ? 32
+                    : c == ExrCompression::Zip || c == ExrCompression::Pxr24 ? 16
+                                                                              : 1;
+  return std::max(64, block * 4 * std::max(1, threads));
+}
+
+}  // namespace
+
+ExrCompression parseCompression(const std::string& name, const std::string& what) {
+  for (size_t i = 0; i < std::size(kCompressionNames); ++i)
+    if (name == kCompressionNames[i]) return ExrCompression(i);
+  std::string list;
+  for (const char* n : kCompressionNames) list += (list.empty() ? "" : ", ") + std::string(n);
+  throw InputError(what, "unknown EXR compression \"" + name + "\" (use " + list + ")");
+}
+
+const char* compressionName(ExrCompression c) { return kCompressionNames[size_t(c)]; }
+
+std::vector<std::string> compressionNames() { return {std::begin(kCompressionNames), std::end(kCompressionNames)}; }
+
+void writeExrFile(const std::string& path, const ExrLayout& layout, const std::vector<ExrChannel>& channels) {
+  try {
+    Imf::Header header(box({0, layout.frameWidth, 0, layout.frameHeight}), box(layout.dataWindow), 1.f,
+                       Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::Compression(layout.compression));
+    for (const auto& [key, value] : layout.attributes) header.insert(key, Imf::StringAttribute(value));
+    size_t halfChannels = 0;
+    for (const ExrChannel& c : channels) {
+      header.channels().insert(c.name, Imf::Channel(pixelType(c.type)));
+      halfChannels += c.type == ExrType::Half;
+    }
+    usePoolOf(layout.threads);
+    Imf::OutputFile out(path.c_str(), header, Imf::globalThreadCount());
+    // OpenEXR writes a channel only from a slice of its own type, so half channels are
+    // narrowed first, a band of rows at a time into one buffer reused for every band:
+    // a whole-frame copy would cost a page fault per 4 KB, which on this VM is as
+    // expensive as the compression itself.
+    const PixelBounds& dw = layout.dataWindow;
+    const size_t w = size_t(dw.width());
+    const int bandRows = std::min(dw.height(), rowsPerBand(layout.compression, Imf::globalThreadCount()));
+    std::unique_ptr<half[]> band(new half[size_t(bandRows) * w * std::max<size_t>(halfChannels, 1)]);
+    for (int y0 = dw.y0; y0 < dw.y1; y0 += bandRows) {
+      const int rows = std::min(bandRows, dw.y1 - y0);
+      const size_t skip = size_t(y0 - dw.y0) * w;  // pixels of the data window above the band
+      const Imath::V2i origin(dw.x0, y0);
+      Imf::FrameBuffer fb;
+      size_t h = 0;
+      for (const ExrChannel& c : channels) {
+        const float* src = c.base + skip * c.stride;
+        if (c.type == ExrType::Float) {
+          const size_t xs = c.stride * sizeof(float);
+          fb.insert(c.name, Imf::Slice::Make(Imf::FLOAT, src, origin, int64_t(w), rows, xs, xs * w));
+          continue;
+        }
+        half* dst = band.get() + h++;
+        const size_t n = size_t(rows) * w;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8192), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t i = r.begin(); i != r.end(); ++i) dst[i * halfChannels] = half(src[i * c.stride]);
+        });
+        const size_t xs = halfChannels * sizeof(half);
+        fb.insert(c.name, Imf::Slice::Make(Imf::HALF, dst, origin, int64_t(w), rows, xs, xs * w));
+      }
+      out.setFrameBuffer(fb);
+      out.writePixels(rows);
+    }
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("cannot write EXR: ") + e.what());
+  }
+}
+
+int ExrPlanes::channelIndex(const std::string& name) const {
+  const auto it = std::find(names.begin(), names.end(), name);
+  return it == names.end() ? -1 : int(it - names.begin());
+}
+
+ExrPlanes readExrFile(const std::string& path, const std::vector<std::string>& only) {
+  try {
+    Imf::InputFile in(path.c_str(), Imf::globalThreadCount());
+    const Imf::Header& h = in.header();
+    const Imath::Box2i dw = h.dataWindow(), disp = h.displayWindow();
+    ExrPlanes p;
+    p.dataWindow = {dw.min.x, dw.max.x + 1, dw.min.y, dw.max.y + 1};
+    p.frameWidth = disp.max.x - disp.min.x + 1;
+    p.frameHeight = disp.max.y - disp.min.y + 1;
+    p.displayAtOrigin = disp.min.x == 0 && disp.min.y == 0;
+    p.compression = ExrCompression(std::min(int(h.compression()), int(ExrCompression::Dwab)));
+    for (auto a = h.begin(); a != h.end(); ++a)
+      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a.attribute())) p.attributes.emplace_back(a.name(), s->value());
+    Imf::FrameBuffer fb;
+    for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
+      if (!only.empty() && std::find(only.begin(), only.end(), c.name()) == only.end()) continue;
+      if (c.channel().type == Imf::UINT) throw InputError(path, std::string("channel ") + c.name() + " is unsigned int");
+      p.names.emplace_back(c.name());
+      p.types.push_back(c.channel().type == Imf::HALF ? ExrType::Half : ExrType::Float);
+      p.planes.emplace_back(p.dataWindow.area());
+      fb.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, p.planes.back().data(), dw, sizeof(float),
+                                           sizeof(float) * size_t(p.dataWindow.width())));
+    }
+    in.setFrameBuffer(fb);
+    in.readPixels(dw.min.y, dw.max.y);
+    return p;
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("cannot read EXR: ") + e.what());
+  }
+}
+
+}  // namespace lumina

@@ -1,0 +1,61 @@
+#pragma once
+// EXR files through OpenEXR itself, not through OpenImageIO: the render's start-up path
+// then loads OpenEXR's five small libraries instead of OpenImageIO's ~260, and the
+// write compresses scanline blocks on OpenEXR's thread pool.
+#include <string>
+#include <vector>
+
+#include "output/film.h"
+
+namespace lumina {
+
+// OpenEXR's compressions, by the names `exrheader` and OpenImageIO use.
+enum class ExrCompression { None, Rle, Zips, Zip, Piz, Pxr24, B44, B44a, Dwaa, Dwab };
+constexpr ExrCompression kDefaultCompression = ExrCompression::Zip;
+
+// "zip" -> Zip; throws InputError naming `what` for an unknown name.
+ExrCompression parseCompression(const std::string& name, const std::string& what);
+const char* compressionName(ExrCompression c);
+// Every name parseCompression takes, for help texts.
+std::vector<std::string> compressionNames();
+
+enum class ExrType { Half, Float };
+
+// One channel to write: `base` points at the value of the data window's first pixel,
+// `stride` is the distance in floats between two pixels' values (3 for a colour plane).
+struct ExrChannel {
+  std::string name;
+  ExrType type;
+  const float* base;
+  size_t stride;
+};
+
+struct ExrLayout {
+  PixelBounds dataWindow;            // in the frame's pixels
+  int frameWidth = 0, frameHeight = 0;  // the display window
+  ExrCompression compression = kDefaultCompression;
+  int threads = 0;                   // OpenEXR's pool size for this write; 0 = all cores
+  std::vector<std::pair<std::string, std::string>> attributes;  // string attributes
+};
+
+// Writes the channels as one scanline EXR to `path` (the caller handles atomicity).
+// Throws InputError naming `path` when OpenEXR fails (disk full, file-size limit).
+void writeExrFile(const std::string& path, const ExrLayout& layout, const std::vector<ExrChannel>& channels);
+
+// An EXR read back as float planes, every channel as stored (half widens exactly).
+struct ExrPlanes {
+  PixelBounds dataWindow;
+  int frameWidth = 0, frameHeight = 0;
+  bool displayAtOrigin = true;  // the display window starts at (0, 0)
+  std::vector<std::string> names;  // OpenEXR's order (sorted by name)
+  std::vector<ExrType> types;
+  std::vector<std::vector<float>> planes;  // one per channel, dataWindow.area() values
+  std::vector<std::pair<std::string, std::string>> attributes;  // string attributes
+  ExrCompression compression = kDefaultCompression;
+  int channelIndex(const std::string& name) const;
+};
+
+// Reads every channel (or, with `only`, just those named). Throws InputError naming `path`.
+ExrPlanes readExrFile(const std::string& path, const std::vector<std::string>& only = {});
+
+}  // namespace lumina

@@ -1,0 +1,40 @@
+#pragma once
+// OpenImageIO, loaded only by the runs that need it. Debian's OpenImageIO pulls in about
+// 260 shared libraries (codecs, OpenCV, GDAL's proj, TLS...), and loading them costs
+// half a second before main() even starts; a render that writes EXR and PNG needs none
+// of them. So everything OpenImageIO does for Lumina (JPEG and other formats, reading
+// arbitrary reference images, colour maps) lives in a module of its own, lumina-oiio.so,
+// built beside the executable and opened with dlopen on first use.
+//
+// The module is built from this project by the same compiler, so the table below passes
+// C++ types; the version field guards against a stale module from another build.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lumina {
+
+struct OiioApi {
+  static constexpr int kVersion = 1;
+  int version;
+  // Writes interleaved 8-bit sRGB pixels in the format of `path`'s extension.
+  bool (*write8)(const std::string& path, int width, int height, int channels, const uint8_t* px, int quality,
+                 std::string* error);
+  // Reads an image's first three channels as linear float RGB (EXR as stored, 8-bit
+  // formats decoded from sRGB).
+  bool (*readLinearRgb)(const std::string& path, int* width, int* height, std::vector<float>* rgb,
+                        std::string* error);
+  // Maps values in [0, 1] through a named OpenImageIO colour map ("inferno") to RGB.
+  bool (*colorMap)(const std::vector<float>& values, int width, int height, const char* map, std::vector<float>* rgb,
+                   std::string* error);
+};
+
+// The module's table, loaded on the first call. Looked for in $LUMINA_MODULE_DIR, beside
+// the running executable, then in the build folder it was built in. Throws
+// std::runtime_error saying where it looked when it cannot be loaded.
+const OiioApi& oiio();
+
+}  // namespace lumina
+
+// The one symbol the module exports.
+extern "C" const lumina::OiioApi* lumina_oiio_api();
