@@ -25,6 +25,7 @@
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
 #include "util/stats.h"
+#include "bench_povray.h"
 #include "bench_process.h"
 
 using namespace lumina;
@@ -37,7 +38,8 @@ namespace {
 
 struct Args {
   std::string json, out = "docs/benchmarks.md", large = "out/large.obj", lumina = "build/lumina";
-  bool quick = false, viewer = true;
+  std::string floor = "build/startup-floor";
+  bool quick = false, viewer = true, povray = true;
 };
 
 uint64_t sceneFileBytes(const std::string& path) {
@@ -237,6 +239,105 @@ double viewerMrays(const Scene& s, const std::string& obj, int width, int height
   return at == std::string::npos ? 0 : std::stod(r.output.substr(at + 28));
 }
 
+
+std::string tempFile(const std::string& name) { return (fs::temp_directory_path() / name).string(); }
+
+json runLuminaStats(const std::vector<std::string>& cmd, double* wall = nullptr) {
+  std::vector<std::string> full = cmd;
+  full.insert(full.end(), {"-q", "--stats-json", tempFile("lumina-bench-stats.json")});
+  const ProcessResult r = runProcess(full);
+  if (r.status != 0) throw std::runtime_error("lumina failed: " + r.output);
+  if (wall) *wall = r.seconds;
+  std::ifstream in(tempFile("lumina-bench-stats.json"));
+  return json::parse(in);
+}
+
+// A tiny frame as a whole process against the floor program (tools/startup_floor.cpp):
+// the cost of starting Lumina, beyond what Embree, TBB and OpenEXR cost anyway.
+struct StartupFigures {
+  double lumina = 0, floor = 0, help = 0;
+};
+StartupFigures measureStartup(const Args& args, int rounds) {
+  std::vector<double> lum, flo, help;
+  for (int k = 0; k < rounds; ++k) {  // interleaved, so that load on the machine hits both alike
+    lum.push_back(runProcess({args.lumina, "render", "scenes/fig2-triangle.json", "--width", "16", "--height", "16",
+                              "-q", "-o", tempFile("lumina-bench-tiny.exr")})
+                      .seconds);
+    flo.push_back(runProcess({args.floor, tempFile("lumina-bench-floor.exr")}).seconds);
+    help.push_back(runProcess({args.lumina, "--help"}).seconds);
+  }
+  return {median(lum), median(flo), median(help)};
+}
+
+// The write against the render, from the summary of whole runs of the showcase.
+struct WriteFigures {
+  double fraction = 0, fractionAll = 0, fractionAllZip = 0;
+  double seconds = 0, secondsAll = 0, secondsAllZip = 0;
+};
+WriteFigures measureWrites(const Args& args, int rounds) {
+  const std::vector<std::string> base = {args.lumina, "render", "scenes/showcase.json", "-o",
+                                         tempFile("lumina-bench-write.exr")};
+  std::vector<double> f, fa, fz, t, ta, tz;
+  const auto one = [&](std::vector<std::string> extra, std::vector<double>& frac, std::vector<double>& sec) {
+    std::vector<std::string> cmd = base;
+    cmd.insert(cmd.end(), extra.begin(), extra.end());
+    const json j = runLuminaStats(cmd);
+    sec.push_back(j["write_seconds"].get<double>());
+    frac.push_back(sec.back() / j["render_seconds"].get<double>());
+  };
+  for (int k = 0; k < rounds; ++k) {
+    one({}, f, t);
+    one({"--aov", "all", "--float", "--compression", "none"}, fa, ta);
+    one({"--aov", "all", "--float"}, fz, tz);
+  }
+  return {median(f), median(fa), median(fz), median(t), median(ta), median(tz)};
+}
+
+// POV-Ray 3.7 and Lumina on the same Whitted frame (the showcase at 1024x768, 1 spp,
+// depth 5), written by this tool for both, same thread count.
+struct PovFigures {
+  bool ran = false;
+  std::string why;  // why not, when it did not run
+  double povTrace = 0, povWall = 0, luminaRender = 0, luminaWall = 0;
+};
+PovFigures measurePovray(const Args& args, int threads, int rounds) {
+  PovFigures p;
+  if (!args.povray) return p.why = "--no-povray", p;
+  if (sh("command -v povray").empty()) return p.why = "povray is not installed (apt-get install povray)", p;
+  const std::string sceneJson = "scenes/showcase.json", pov = tempFile("lumina-bench-match.pov");
+  Warnings w;
+  Scene s = loadScene(sceneJson, w);
+  s.camera.width = 1024;
+  s.camera.height = 768;
+  s.render.spp = 1;
+  s.render.maxDepth = 5;
+  if (const std::string why = povUnsupported(s); !why.empty()) return p.why = "the scene has " + why, p;
+  writePovScene(s, pov);
+  const std::string lumPng = "docs/images/povray-match-lumina.png", povPng = "docs/images/povray-match-povray.png";
+  std::vector<double> pt, pw, lr, lw;
+  for (int k = 0; k < rounds; ++k) {
+    const ProcessResult r = runProcess({"povray", "+I" + pov, "+O" + povPng, "+W1024", "+H768", "-D", "-V", "+FN8",
+                                        "-A", "+WT" + std::to_string(threads), "File_Gamma=sRGB"});
+    const double trace = povTraceSeconds(r.output);
+    if (r.status != 0 || trace < 0) return p.why = "povray failed: " + r.output.substr(0, 400), p;
+    pt.push_back(trace);
+    pw.push_back(r.seconds);
+    double wall = 0;
+    const json j = runLuminaStats({args.lumina, "render", sceneJson, "--width", "1024", "--height", "768", "--spp", "1",
+                                   "--max-depth", "5", "--threads", std::to_string(threads), "-o",
+                                   tempFile("lumina-bench-match.exr"), "--preview", lumPng},
+                                  &wall);
+    lr.push_back(j["render_seconds"].get<double>());
+    lw.push_back(wall);
+  }
+  p.ran = true;
+  p.povTrace = median(pt);
+  p.povWall = median(pw);
+  p.luminaRender = median(lr);
+  p.luminaWall = median(lw);
+  return p;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -248,8 +349,9 @@ int main(int argc, char** argv) {
     else if (a == "--large" && i + 1 < argc) args.large = argv[++i];
     else if (a == "--quick") args.quick = true;
     else if (a == "--no-viewer") args.viewer = false;
+    else if (a == "--no-povray") args.povray = false;
     else {
-      std::fprintf(stderr, "usage: bench [--quick] [--no-viewer] [--json FILE] [--out FILE] [--large OBJ]\n");
+      std::fprintf(stderr, "usage: bench [--quick] [--no-viewer] [--no-povray] [--json FILE] [--out FILE] [--large OBJ]\n");
       return 2;
     }
   }
@@ -305,6 +407,22 @@ int main(int argc, char** argv) {
   head["large_bytes_per_triangle"] = largeBytes;
   head["large_viewer_bytes_per_triangle"] = haveLarge ? double(largeViewerRss) / double(figs.back().triangles) : 0.0;
 
+  std::fprintf(stderr, "bench: start-up, writes, POV-Ray\n");
+  const StartupFigures startup = measureStartup(args, args.quick ? 7 : 21);
+  head["startup_seconds"] = startup.lumina;
+  head["startup_floor_seconds"] = startup.floor;
+  head["startup_help_seconds"] = startup.help;
+  head["startup_ratio"] = startup.lumina / startup.floor;
+  const WriteFigures writes = measureWrites(args, args.quick ? 3 : 5);
+  head["write_fraction"] = writes.fraction;
+  head["write_fraction_all"] = writes.fractionAll;
+  head["write_fraction_all_zip"] = writes.fractionAllZip;
+  const PovFigures pov = measurePovray(args, threads, args.quick ? 1 : 3);
+  head["povray_render_ratio"] = pov.ran ? pov.povTrace / pov.luminaRender : 0.0;
+  head["povray_wall_ratio"] = pov.ran ? pov.povWall / pov.luminaWall : 0.0;
+  head["povray_trace_seconds"] = pov.povTrace;
+  head["povray_wall_seconds"] = pov.povWall;
+
   // Previous headline figures, for the side-by-side column.
   json previous;
   const std::string prevPath = fs::path(args.out).replace_extension(".json").string();
@@ -332,14 +450,25 @@ int main(int argc, char** argv) {
                                  : "-";
     md << "| `" << key << "` | " << fmt(format, head[key].get<double>()) << " | " << prev << " | " << target << " |\n";
   };
+  row("startup_ratio", "%.2f", "<= 3");
+  row("startup_seconds", "%.3f", "");
+  row("startup_floor_seconds", "%.3f", "");
+  row("startup_help_seconds", "%.3f", "");
+  row("write_fraction", "%.3f", "<= 0.15");
+  row("write_fraction_all", "%.3f", "<= 0.15");
+  row("write_fraction_all_zip", "%.3f", "");
+  row("povray_render_ratio", "%.2f", ">= 10");
+  row("povray_wall_ratio", "%.2f", ">= 5");
+  row("povray_trace_seconds", "%.3f", "");
+  row("povray_wall_seconds", "%.3f", "");
   row("raw_fraction", "%.3f", ">= 0.8");
   row("viewer_ratio", "%.3f", ">= 1.2");
   row("viewer_mrays", "%.1f", "");
   row("thread_efficiency_2", "%.3f", ">= 0.9");
   row("large_seconds", "%.2f", "");
   row("large_viewer_seconds", "%.2f", "");
-  row("large_viewer_ratio", "%.2f", ">= 2");
-  row("large_bytes_per_triangle", "%.1f", "<= 100");
+  row("large_viewer_ratio", "%.2f", ">= 4");
+  row("large_bytes_per_triangle", "%.1f", "<= 80");
   row("large_viewer_bytes_per_triangle", "%.1f", "");
   md << "\n## Per scene\n\n| scene | triangles | spheres | image | parse s | parse MB/s | build s | build Mtri/s | "
         "render s | primary | shadow | reflection | refraction | Mrays/s | raw Mrays/s | raw fraction | "
@@ -378,7 +507,21 @@ int main(int argc, char** argv) {
         "`--benchmark 5 20`, which traces primary rays only with its default eyelight shading; Lumina's "
         "Mrays/s counts all its rays (primary and shadow rays for the two lights of a bare OBJ). The large "
         "scene is `tools/make-large-scene` (about 10M triangles); *large_seconds* is the whole lumina "
-        "process at 640x360 and *large_viewer_seconds* the viewer rendering the same file to an image with `-o`.\n";
+        "process at 640x360 and *large_viewer_seconds* the viewer rendering the same file to an image with `-o`.\n\n"
+        "*startup_seconds* is a whole `lumina render scenes/fig2-triangle.json --width 16 --height 16` process, "
+        "*startup_floor_seconds* the floor program `build/startup-floor` (Embree device, one triangle, 16x16 rays in a "
+        "TBB loop, a 16x16 half RGBA EXR through OpenEXR), medians of interleaved runs; *startup_ratio* is the first "
+        "over the second. *write_fraction* is the showcase's `write_seconds` over its `render_seconds` (default "
+        "output: half RGBA, ZIP); *write_fraction_all* the same with `--aov all --float --compression none` (the "
+        "fastest), *write_fraction_all_zip* with the default ZIP. The POV-Ray figures are POV-Ray 3.7 and Lumina on "
+        "the showcase at 1024x768, 1 spp, depth 5, written by tools/bench for both (tools/bench_povray.h maps the "
+        "models), with the same thread count: *povray_render_ratio* is POV-Ray's own Trace Time over Lumina's "
+        "render_seconds, *povray_wall_ratio* the whole processes' wall times.\n";
+  if (pov.ran)
+    md << "\n| Lumina | POV-Ray 3.7 |\n|---|---|\n| ![Lumina](images/povray-match-lumina.png) | "
+          "![POV-Ray](images/povray-match-povray.png) |\n";
+  else
+    md << "\nPOV-Ray was not run: " << pov.why << ".\n";
   // Mrays/s against threads, one line per scene (gnuplot, when installed).
   if (!sh("command -v gnuplot").empty()) {
     const std::string dat = (fs::temp_directory_path() / "lumina-threads.dat").string();
