@@ -43,6 +43,7 @@ add_library(lumina_core STATIC
   src/util/progress.cpp
   src/util/stats.cpp
   src/util/interrupt.cpp
+  src/util/memory.cpp
   src/math/transform.cpp
   src/scene/scene.cpp
   src/scene/scene_json.cpp

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Lumina needs, and only those that are missing.
+# With --bench, also the peers tools/bench compares against: POV-Ray 3.7, Embree's
+# viewer (embree-tools) and exrheader (openexr).
 set -euo pipefail
 packages=(
   cmake g++ pkg-config
@@ -9,6 +11,9 @@ packages=(
   libgtest-dev libgmock-dev
   libopenmpi-dev openmpi-bin
 )
+if [ "${1:-}" = "--bench" ]; then
+  packages+=(povray embree-tools openexr)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -23,11 +23,15 @@ inline float hitPointErrorScale(const Vec3f& p, const Vec3f& org, float tTimesDi
   return std::max(maxComponent(vabs(p)), std::max(maxComponent(vabs(org)), tTimesDirLen));
 }
 
-// Origin for a ray leaving p in direction dir; ng is the geometric normal (any side).
-inline Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& ng, const Vec3f& dir, float errorScale) {
+// Origin for a ray leaving p in direction dir; n is the unit geometric normal (any side).
+inline Vec3f offsetRayOriginUnit(const Vec3f& p, const Vec3f& n, const Vec3f& dir, float errorScale) {
   const float eps = SpawnOffset::kRelative * errorScale + SpawnOffset::kAbsolute;
-  const Vec3f n = normalize(ng);
   return dot(dir, n) >= 0.f ? p + n * eps : p - n * eps;
+}
+
+// The same for a geometric normal of any length.
+inline Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& ng, const Vec3f& dir, float errorScale) {
+  return offsetRayOriginUnit(p, normalize(ng), dir, errorScale);
 }
 
 }  // namespace lumina

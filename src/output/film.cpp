@@ -6,6 +6,7 @@
 #include <string>
 
 #include "util/error.h"
+#include "util/memory.h"
 
 namespace lumina {
 
@@ -17,12 +18,16 @@ Film::Film(int width, int height, const AovSet& aovs) : Film(width, height, {0, 
 Film::Film(int frameWidth, int frameHeight, const PixelBounds& window, const AovSet& aovs)
     : frameWidth_(frameWidth), frameHeight_(frameHeight), window_(window), aovs_(aovs) {
   const size_t n = window.area();
-  color.assign(n, Color(0.f));
-  alpha.assign(n, 0.f);
-  if (aovs.depth) depth.assign(n, kBackgroundDepth);
-  if (aovs.normal) normal.assign(n, Vec3f(0.f));
-  if (aovs.albedo) albedo.assign(n, Color(0.f));
-  if (aovs.object) objectId.assign(n, 0.f);
+  const auto fill = [n](auto& plane, const auto& value) {
+    reservePopulated(plane, n);
+    plane.assign(n, value);
+  };
+  fill(color, Color(0.f));
+  fill(alpha, 0.f);
+  if (aovs.depth) fill(depth, kBackgroundDepth);
+  if (aovs.normal) fill(normal, Vec3f(0.f));
+  if (aovs.albedo) fill(albedo, Color(0.f));
+  if (aovs.object) fill(objectId, 0.f);
 }
 
 PixelBounds cropWindowToPixels(double x0, double x1, double y0, double y1, int frameWidth, int frameHeight,

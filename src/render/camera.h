@@ -22,12 +22,19 @@ class PinholeCamera {
 
   // (px, py) in pixels, continuous: the centre of pixel (i, j) is (i + 0.5, j + 0.5).
   Ray generate(float px, float py) const {
+    Ray r;
+    generate(px, py, r);
+    return r;
+  }
+  // The same, written in place (the tile loop fills arrays of 16).
+  void generate(float px, float py, Ray& r) const {
     const float sx = 2.f * px / float(width_) - 1.f;
     const float sy = 1.f - 2.f * py / float(height_);
-    Ray r;
     r.org = origin_;
     r.dir = normalize(forward_ + right_ * sx + up_ * sy);
-    return r;
+    r.tnear = 0.f;
+    r.tfar = INFINITY;
+    r.kind = RayKind::Primary;
   }
 
   const Vec3f& forward() const { return forward_; }

@@ -54,7 +54,7 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
   const Vec3d ngD = cross(Vec3d(v[1]) - Vec3d(v[0]), Vec3d(v[2]) - Vec3d(v[0]));
   const double ngLen = length(ngD);
   if (ngLen > 0 && std::isfinite(ngLen)) {
-    sp.ng = Vec3f(ngD / ngLen);
+    sp.ng = Vec3f(ngD * (1.0 / ngLen));
   } else {
     const float hl = length(hit.ng);
     sp.ng = hl > 0.f && std::isfinite(hl) ? hit.ng / hl : -normalize(ray.dir);
@@ -75,11 +75,17 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
 }
 
 // A secondary ray leaving sp in direction dir, offset by the one rule in math/spawn.h.
+// sp.ng is unit already, so the offset skips offsetRayOrigin's normalization.
+inline void spawnRayInto(const SurfacePoint& sp, const Vec3f& dir, RayKind kind, Ray& r) {
+  r.org = offsetRayOriginUnit(sp.p, sp.ng, dir, sp.errorScale);
+  r.dir = dir;
+  r.tnear = 0.f;
+  r.tfar = INFINITY;
+  r.kind = kind;
+}
 inline Ray spawnRay(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) {
   Ray r;
-  r.org = offsetRayOrigin(sp.p, sp.ng, dir, sp.errorScale);
-  r.dir = dir;
-  r.kind = kind;
+  spawnRayInto(sp, dir, kind, r);
   return r;
 }
 
@@ -96,12 +102,6 @@ struct LocalFrame {
   bool entering;   // the ray met the surface's front (outside)
 };
 
-// One light's possible contribution at a point and the shadow ray that decides it.
-struct ShadowTest {
-  Ray ray;
-  Color contribution;
-};
-
 template <class Accel>
 class WhittedIntegrator {
  public:
@@ -113,19 +113,20 @@ class WhittedIntegrator {
     counts.add(ray.kind);
     Hit hit;
     if (!accel_.intersect(ray, hit)) return scene_.render.background;
-    const LocalFrame f = frame(ray, hit);
+    LocalFrame f;
+    frame(ray, hit, f);
     return shade(f, hit, depth, weight, counts, first, direct(f, counts));
   }
 
-  LocalFrame frame(const Ray& ray, const Hit& hit) const {
-    LocalFrame f;
+  // Fills `f` in place: the tile loop keeps 16 frames in an array, and building one in a
+  // temporary and copying it in costs store-forwarding stalls on every field.
+  void frame(const Ray& ray, const Hit& hit, LocalFrame& f) const {
     f.sp = resolveSurface(scene_, ray, hit);
     f.d = normalize(ray.dir);
     f.entering = dot(f.d, f.sp.ng) < 0.f;
     // Shade the side the ray arrived from.
     f.ngFacing = f.entering ? f.sp.ng : -f.sp.ng;
     f.nFacing = f.entering ? f.sp.n : -f.sp.n;
-    return f;
   }
 
   // Everything but the direct light, which the caller traced (singly, or for the
@@ -165,10 +166,11 @@ class WhittedIntegrator {
     return result;
   }
 
-  // Light `i`'s Blinn-Phong term at the frame's point and the shadow ray that decides
-  // it; false when the light cannot contribute there (inactive, below the geometric
-  // surface, or a zero shading term), so that no shadow ray is spent on it.
-  bool shadowTest(const LocalFrame& f, size_t i, ShadowTest& out) const {
+  // Light `i`'s Blinn-Phong term at the frame's point (`contribution`) and the shadow
+  // ray that decides it (`ray`, written in place); false when the light cannot
+  // contribute there (inactive, below the geometric surface, or a zero shading term),
+  // so that no shadow ray is spent on it.
+  bool shadowTest(const LocalFrame& f, size_t i, Ray& ray, Color& contribution) const {
     if (!features_.lightActive[i]) return false;
     const Light& light = scene_.lights[i];
     Vec3f l;
@@ -186,10 +188,10 @@ class WhittedIntegrator {
       radiance = radiance * (1.f / (k.x + k.y * distance + k.z * distance * distance));
     }
     if (dot(f.ngFacing, l) <= 0.f) return false;
-    out.contribution = blinnPhong(*f.sp.material, f.nFacing, l, -f.d, radiance);
-    if (out.contribution.x <= 0.f && out.contribution.y <= 0.f && out.contribution.z <= 0.f) return false;
-    out.ray = spawnRay(f.sp, l, RayKind::Shadow);
-    out.ray.tfar = distance;  // the shadow ray ends at the light itself (lights are not geometry)
+    contribution = blinnPhong(*f.sp.material, f.nFacing, l, -f.d, radiance);
+    if (contribution.x <= 0.f && contribution.y <= 0.f && contribution.z <= 0.f) return false;
+    spawnRayInto(f.sp, l, RayKind::Shadow, ray);
+    ray.tfar = distance;  // the shadow ray ends at the light itself (lights are not geometry)
     return true;
   }
 
@@ -199,11 +201,12 @@ class WhittedIntegrator {
  private:
   Color direct(const LocalFrame& f, RayCounts& counts) const {
     Color sum(0.f);
-    ShadowTest test;
+    Ray ray;
+    Color contribution;
     for (size_t i = 0; i < scene_.lights.size(); ++i) {
-      if (!shadowTest(f, i, test)) continue;
+      if (!shadowTest(f, i, ray, contribution)) continue;
       counts.add(RayKind::Shadow);
-      if (!accel_.occluded(test.ray)) sum += test.contribution;
+      if (!accel_.occluded(ray)) sum += contribution;
     }
     return sum;
   }

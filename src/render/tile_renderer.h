@@ -120,7 +120,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         PixelSample ps[kLanes];
         for (int i = 0; i < n; ++i) {
           ps[i] = samplers[i]->sample(s);
-          rays[i] = camera.generate(float(xs[i]) + ps[i].dx, float(ys[i]) + ps[i].dy);
+          camera.generate(float(xs[i]) + ps[i].dx, float(ys[i]) + ps[i].dy, rays[i]);
           counts.add(RayKind::Primary);
         }
         integrator.accel().intersect(rays, hits, size_t(n));
@@ -130,26 +130,25 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         int hitLanes[kLanes], nh = 0;
         for (int i = 0; i < n; ++i) {
           if (hits[i].geomId == UINT32_MAX) continue;
-          frames[i] = integrator.frame(rays[i], hits[i]);
+          integrator.frame(rays[i], hits[i], frames[i]);
           direct[i] = Color(0.f);
           hitLanes[nh++] = i;
         }
         for (size_t l = 0; l < scene.lights.size() && nh > 0; ++l) {
-          ShadowTest tests[kLanes];
           Ray shadowRays[kLanes];
+          Color contribution[kLanes];
           bool blocked[kLanes];
           int lane[kLanes], ns = 0;
           for (int k = 0; k < nh; ++k) {
             const int i = hitLanes[k];
-            if (!integrator.shadowTest(frames[i], l, tests[ns])) continue;
-            shadowRays[ns] = tests[ns].ray;
+            if (!integrator.shadowTest(frames[i], l, shadowRays[ns], contribution[ns])) continue;
             lane[ns++] = i;
           }
           if (ns == 0) continue;
           integrator.accel().occluded(shadowRays, blocked, size_t(ns));
           for (int k = 0; k < ns; ++k) {
             counts.add(RayKind::Shadow);
-            if (!blocked[k]) direct[lane[k]] += tests[k].contribution;
+            if (!blocked[k]) direct[lane[k]] += contribution[k];
           }
         }
         for (int i = 0; i < n; ++i) {

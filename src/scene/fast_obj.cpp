@@ -13,8 +13,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <unordered_map>
 
+#include "util/memory.h"
 #include "util/progress.h"
 
 namespace lumina {
@@ -58,6 +60,7 @@ class ChunkParser {
   ChunkParser(Chunk& c) : c_(c) {}
 
   void parse(const char* text, size_t size) {
+    bytes_ = size;
     const char* p = text;
     const char* end = text + size;
     // A lone '\r' ends a line too, as in tinyobjloader (getObjLine); the '\r' of "\r\n"
@@ -105,6 +108,10 @@ class ChunkParser {
   }
 
   void vec3(const char* p, const char* end, std::vector<float>& out, const char* key) {
+    // "v 1 2 3\n" is the shortest vertex line: at most 3 floats per 8 bytes. Reserving
+    // that bound costs address space only, and the vector never reallocates (each
+    // reallocation of a multi-megabyte buffer faults every page in again).
+    if (out.capacity() == 0) out.reserve(bytes_ * 3 / 8 + 3);
     float x, y, z;
     if (number(p, end, x, key) && number(p, end, y, key) && number(p, end, z, key)) out.insert(out.end(), {x, y, z});
   }
@@ -178,6 +185,12 @@ class ChunkParser {
       return;
     }
     for (int k = 0; k < n; ++k) (cn[k] == kNone ? c_.anyCornerWithoutNormal : c_.anyCornerWithNormal) = true;
+    if (c_.v.capacity() == 0) {
+      // "f 1 2 3\n" gives 3 corners in 8 bytes and each further " 4" 3 more in 2 bytes:
+      // at most 1.5 corners per byte (address space only, as in vec3).
+      c_.v.reserve(bytes_ * 3 / 2 + 3);
+      c_.vn.reserve(bytes_ * 3 / 2 + 3);
+    }
     for (int k = 1; k + 1 < n; ++k) {  // fan triangulation, as the tinyobjloader path does
       c_.v.insert(c_.v.end(), {cv[0], cv[k], cv[k + 1]});
       c_.vn.insert(c_.vn.end(), {cn[0], cn[k], cn[k + 1]});
@@ -209,6 +222,7 @@ class ChunkParser {
   }
 
   Chunk& c_;
+  size_t bytes_ = 0;  // the chunk's size, which bounds what its lines can add
 };
 
 class File {
@@ -286,15 +300,19 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   ProgressBar progress("parse ", chunks.size(), options.progress);
   std::atomic<bool> readFailed{false};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, chunks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-    std::vector<char> text;
+    // Not a std::vector: resizing one zero-fills (and so faults in) 8 MB before the read
+    // overwrites it.
+    std::unique_ptr<char[]> text;
+    size_t capacity = 0;
     for (size_t i = r.begin(); i != r.end(); ++i) {
       Chunk& c = chunks[i];
-      text.resize(c.end - c.begin);
-      if (!file.read(c.begin, text.size(), text.data())) {
+      const size_t n = c.end - c.begin;
+      if (n > capacity) text.reset(new char[capacity = n]);
+      if (!file.read(c.begin, n, text.get())) {
         readFailed = true;
         return;
       }
-      ChunkParser(c).parse(text.data(), text.size());
+      ChunkParser(c).parse(text.get(), n);
       progress.advance();
     }
   });
@@ -349,7 +367,13 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   // Resolve indices (relative ones against their chunk's start) and check their range.
   const size_t vertexCount = vBase, normalCount = nBase;
   const bool smooth = anyWith && !anyWithout;  // as the tinyobjloader path: all corners or none
-  std::vector<uint32_t> v(triangles * 3), vn(smooth ? triangles * 3 : 0);
+  std::vector<uint32_t> v, vn;
+  reservePopulated(v, triangles * 3);
+  v.resize(triangles * 3);
+  if (smooth) {
+    reservePopulated(vn, triangles * 3);
+    vn.resize(triangles * 3);
+  }
   std::atomic<bool> bad{false};
   tbb::parallel_for(size_t(0), chunks.size(), [&](size_t i) {
     const Chunk& c = chunks[i];
@@ -406,7 +430,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   Mesh& mesh = out.mesh;
   if (!smooth) {
     // The file's vertex buffer is the mesh's: no per-corner work at all.
-    mesh.positions.reserve(vertexCount + 1);
+    reservePopulated(mesh.positions, vertexCount + 1);
     for (const Chunk& c : chunks)
       for (size_t k = 0; k < c.positions.size(); k += 3)
         mesh.positions.emplace_back(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
