@@ -8,14 +8,27 @@
 
 namespace lumina {
 
+// (n.h)^s is skipped, as 0, where it is certainly under kSpecularFloor: since
+// ln x <= x - 1, x^s = e^(s ln x) <= e^(-s (1 - x)), so s (1 - x) > 17 gives x^s < 4.2e-8.
+// Shiny materials (s in the hundreds) skip the pow for most points. The error is under
+// 4.2e-8 * ks * radiance per light: below float's resolution of a pixel value near 1,
+// and far below half's (EXR's default).
+constexpr float kSpecularExponentCut = 17.f;
+constexpr float kSpecularFloor = 4.2e-8f;  // > e^-17
+
+inline float specularPower(float nh, float shininess) {
+  if (!(shininess > 0.f)) return 1.f;
+  if (shininess * (1.f - nh) > kSpecularExponentCut) return 0.f;
+  return std::pow(nh, shininess);
+}
+
 // n, l, v unit; l points toward the light, v toward the viewer.
 inline Color blinnPhong(const Material& m, const Vec3f& n, const Vec3f& l, const Vec3f& v, const Color& radiance) {
   const float nl = dot(n, l);
   if (nl <= 0.f) return Color(0.f);
   const Vec3f h = normalize(l + v);
   const float nh = std::max(0.f, dot(n, h));
-  const float spec = m.shininess > 0.f ? std::pow(nh, m.shininess) : 1.f;
-  return (m.diffuse * nl + m.specular * spec) * radiance;
+  return (m.diffuse * nl + m.specular * specularPower(nh, m.shininess)) * radiance;
 }
 
 }  // namespace lumina

@@ -59,6 +59,31 @@ TEST(BlinnPhong, MatchesTheFormulaForAKnownConfiguration) {
   EXPECT_NEAR(c.z, 2.f * (1.f + 0.5f), 1e-6f);
 }
 
+// The skipped powers are those the bound proves negligible, and only those: on both sides
+// of the cut, for shininess from 1 to 1000, the result is within kSpecularFloor of powf.
+TEST(BlinnPhong, SkippedSpecularPowersAreUnderTheStatedFloor) {
+  int skipped = 0, computed = 0;
+  for (float s : {1.f, 8.f, 48.f, 300.f, 1000.f}) {
+    for (int k = 0; k <= 20000; ++k) {
+      const float nh = float(k) / 20000.f;
+      const float exact = std::pow(nh, s), fast = specularPower(nh, s);
+      EXPECT_LE(std::abs(fast - exact), kSpecularFloor) << "s " << s << " nh " << nh;
+      (fast == 0.f && exact > 0.f ? skipped : computed) += 1;
+      if (fast != 0.f) EXPECT_EQ(fast, exact);
+    }
+  }
+  // The cut does skip work: pows that powf does not underflow to 0 lie below the cut for
+  // nh in (0.11, 0.646) at s = 48, (0.71, 0.943) at 300 and (0.90, 0.983) at 1000: about
+  // 17,000 of the 20,001 steps per exponent.
+  EXPECT_GT(skipped, 15000);
+  EXPECT_GT(computed, 50000);
+  // Just past the cut for s = 300 (1 - 17/300 = 0.94333): skipped, and truly negligible.
+  EXPECT_EQ(specularPower(0.9433f, 300.f), 0.f);
+  EXPECT_LT(std::pow(0.9433f, 300.f), kSpecularFloor);
+  EXPECT_GT(specularPower(0.9434f, 300.f), 0.f);
+  EXPECT_EQ(specularPower(0.5f, 0.f), 1.f);
+}
+
 TEST(BlinnPhong, NothingFromLightsBelowTheSurface) {
   Material m;
   m.specular = Color(1.f);
