@@ -102,6 +102,13 @@ struct LocalFrame {
   bool entering;   // the ray met the surface's front (outside)
 };
 
+// A reflection or refraction ray and what its radiance is worth to its parent.
+struct Branch {
+  Ray ray;
+  float coefficient;  // the parent material's reflect or transmit
+  float weight;       // the cutoff weight the ray carries (see kMinBranchWeight)
+};
+
 template <class Accel>
 class WhittedIntegrator {
  public:
@@ -133,6 +140,16 @@ class WhittedIntegrator {
   // camera's hits in packets): ambient, then reflection and refraction.
   Color shade(const LocalFrame& f, const Hit& hit, int depth, float weight, RayCounts& counts, FirstHit* first,
               const Color& directLight) const {
+    Color result = local(f, hit, first, directLight);
+    Branch next[2];
+    const int n = branches(f, depth, weight, next);
+    for (int k = 0; k < n; ++k) result += trace(next[k].ray, depth + 1, next[k].weight, counts) * next[k].coefficient;
+    return result;
+  }
+
+  // What the surface itself gives: ambient plus the traced direct light. Fills `first`
+  // (the primary hit's AOVs) when non-null.
+  Color local(const LocalFrame& f, const Hit& hit, FirstHit* first, const Color& directLight) const {
     const Material& m = *f.sp.material;
     if (first) {
       first->hit = true;
@@ -141,8 +158,15 @@ class WhittedIntegrator {
       first->albedo = m.diffuse;
       first->objectId = f.sp.objectId;
     }
-    Color result = m.ambient * scene_.ambient + directLight;
-    if (depth >= scene_.render.maxDepth) return result;
+    return m.ambient * scene_.ambient + directLight;
+  }
+
+  // The reflection and refraction rays leaving a surface hit at `depth` by a ray of
+  // cutoff weight `weight`, as many (0 to 2) as the material, the depth and the cutoff
+  // allow; their radiance counts `coefficient` times.
+  int branches(const LocalFrame& f, int depth, float weight, Branch out[2]) const {
+    if (depth >= scene_.render.maxDepth) return 0;
+    const Material& m = *f.sp.material;
     // The weights that decide the cutoff are shared out as if reflect + transmit were at
     // most 1. The format allows more (a material giving out more light than it gets), and
     // without the share a surface with both at 1 would double its rays at every bounce up
@@ -150,9 +174,12 @@ class WhittedIntegrator {
     // leaves.
     const float share = std::max(1.f, m.reflect + m.transmit);
     const float reflectWeight = weight * m.reflect / share, transmitWeight = weight * m.transmit / share;
+    int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
       const Vec3f r = normalize(reflect(f.d, f.nFacing));
-      result += trace(spawnRay(f.sp, r, RayKind::Reflection), depth + 1, reflectWeight, counts) * m.reflect;
+      spawnRayInto(f.sp, r, RayKind::Reflection, out[n].ray);
+      out[n].coefficient = m.reflect;
+      out[n++].weight = reflectWeight;
     }
     if (features_.refraction && m.transmit > 0.f && transmitWeight >= kMinBranchWeight) {
       // Entering goes from air into the material; leaving swaps the indices. The normal
@@ -161,9 +188,11 @@ class WhittedIntegrator {
       const float etaTo = f.entering ? m.ior : 1.f;
       const Refraction tr = refract(f.d, f.nFacing, etaFrom, etaTo);
       const Vec3f dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
-      result += trace(spawnRay(f.sp, dir, RayKind::Refraction), depth + 1, transmitWeight, counts) * m.transmit;
+      spawnRayInto(f.sp, dir, RayKind::Refraction, out[n].ray);
+      out[n].coefficient = m.transmit;
+      out[n++].weight = transmitWeight;
     }
-    return result;
+    return n;
   }
 
   // Light `i`'s Blinn-Phong term at the frame's point (`contribution`) and the shadow

@@ -1,6 +1,7 @@
 #pragma once
 // The tile loop, as a template over the intersector so that every intersector (and the
 // cross-check's recording wrapper) runs the same shading, sampling and tiles.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -90,6 +91,119 @@ struct PixelAccumulator {
   }
 };
 
+constexpr int kLanes = 16;  // a 4x4 block of pixels, one packet
+
+// Frames and traced direct light for a packet of rays and their hits (misses are left
+// alone): the shadow rays go light by light, as packets too.
+template <class Accel>
+void directLight(const WhittedIntegrator<Accel>& integrator, const Ray* rays, const Hit* hits, int n,
+                 LocalFrame* frames, Color* direct, RayCounts& counts) {
+  int hitLanes[kLanes], nh = 0;
+  for (int i = 0; i < n; ++i) {
+    if (hits[i].geomId == UINT32_MAX) continue;
+    integrator.frame(rays[i], hits[i], frames[i]);
+    direct[i] = Color(0.f);
+    hitLanes[nh++] = i;
+  }
+  const size_t lights = integrator.scene().lights.size();
+  for (size_t l = 0; l < lights && nh > 0; ++l) {
+    Ray shadowRays[kLanes];
+    Color contribution[kLanes];
+    bool blocked[kLanes];
+    int lane[kLanes], ns = 0;
+    for (int k = 0; k < nh; ++k) {
+      const int i = hitLanes[k];
+      if (!integrator.shadowTest(frames[i], l, shadowRays[ns], contribution[ns])) continue;
+      lane[ns++] = i;
+    }
+    if (ns == 0) continue;
+    integrator.accel().occluded(shadowRays, blocked, size_t(ns));
+    for (int k = 0; k < ns; ++k) {
+      counts.add(RayKind::Shadow);
+      if (!blocked[k]) direct[lane[k]] += contribution[k];
+    }
+  }
+}
+
+// The reflection and refraction rays of a block at one depth, traced breadth-first as
+// packets (mirror and glass rays of neighbouring pixels stay coherent) instead of one
+// recursion per pixel. Each ray carries its pixel (lane) and `scale`, the product of the
+// coefficients from the camera down to it, so its surface's light adds to the pixel
+// directly. A pixel has at most kPerLane rays in a wave; its further rays are traced by
+// the recursion at once. Both the cap and the order in which a pixel's terms are summed
+// depend on that pixel's own rays alone, so the image does not depend on which pixels
+// share a block.
+struct SecondaryWave {
+  static constexpr int kPerLane = 4, kCapacity = kLanes * kPerLane;
+  struct Item {
+    Ray ray;
+    float scale, weight;
+    int lane, depth;  // depth: of the surface the ray is about to hit
+  };
+  Item items[kCapacity];
+  int count = 0;
+  int perLane[kLanes] = {};
+
+  void clear() {
+    count = 0;
+    std::fill(std::begin(perLane), std::end(perLane), 0);
+  }
+
+  // Queues the branches of a surface at `depth`, reached with cutoff weight `weight` and
+  // worth `scale` to pixel `lane`; a branch over the pixel's cap is traced at once.
+  template <class Accel>
+  void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth, float weight, float scale,
+             int lane, Color* colour, RayCounts& counts) {
+    Branch next[2];
+    const int n = integrator.branches(f, depth, weight, next);
+    for (int k = 0; k < n; ++k) {
+      if (perLane[lane] < kPerLane) {
+        ++perLane[lane];
+        items[count++] = {next[k].ray, scale * next[k].coefficient, next[k].weight, lane, depth + 1};
+      } else {
+        colour[lane] += integrator.trace(next[k].ray, depth + 1, next[k].weight, counts) * (scale * next[k].coefficient);
+      }
+    }
+  }
+};
+
+// Traces waves[0] and the waves it spawns until none is left, adding to each pixel's
+// colour; waves[1] is scratch. (Both live as long as the tile: a wave holds 64 rays.)
+template <class Accel>
+void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Color* colour,
+                RayCounts& counts) {
+  const Scene& scene = integrator.scene();
+  SecondaryWave* wave = &waves[0];
+  SecondaryWave* next = &waves[1];
+  while (wave->count > 0) {
+    next->clear();
+    for (int base = 0; base < wave->count; base += kLanes) {
+      const int n = std::min(kLanes, wave->count - base);
+      const SecondaryWave::Item* item = wave->items + base;
+      Ray rays[kLanes];
+      Hit hits[kLanes];
+      for (int k = 0; k < n; ++k) {
+        rays[k] = item[k].ray;
+        counts.add(rays[k].kind);
+      }
+      integrator.accel().intersect(rays, hits, size_t(n));
+      LocalFrame frames[kLanes];
+      Color direct[kLanes];
+      directLight(integrator, rays, hits, n, frames, direct, counts);
+      for (int k = 0; k < n; ++k) {
+        const SecondaryWave::Item& it = item[k];
+        if (hits[k].geomId == UINT32_MAX) {
+          colour[it.lane] += scene.render.background * it.scale;
+          continue;
+        }
+        colour[it.lane] += integrator.local(frames[k], hits[k], nullptr, direct[k]) * it.scale;
+        next->spawn(integrator, frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts);
+      }
+    }
+    std::swap(wave, next);
+  }
+}
+
 // Returns false if `cancel` was set part-way (checked between 4x4 blocks, so that a
 // signal stops even a render of very slow tiles within a fraction of a second).
 template <class Accel>
@@ -99,8 +213,10 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // Camera rays go to the intersector 4x4 pixels at a time (one sample index across the
   // block): coherent packets, which Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
-  constexpr int kBlock = 4, kLanes = kBlock * kBlock;
+  constexpr int kBlock = 4;
+  static_assert(kBlock * kBlock == kLanes);
   const int spp = scene.render.spp;
+  SecondaryWave waves[2];
   for (int by = tile.y0; by < tile.y1; by += kBlock) {
     for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
       if (cancel && cancel->load(std::memory_order_relaxed)) return false;
@@ -124,40 +240,24 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
           counts.add(RayKind::Primary);
         }
         integrator.accel().intersect(rays, hits, size_t(n));
-        // The block's shadow rays, light by light, also go as packets.
         LocalFrame frames[kLanes];
         Color direct[kLanes];
-        int hitLanes[kLanes], nh = 0;
+        directLight(integrator, rays, hits, n, frames, direct, counts);
+        Color colour[kLanes];
+        FirstHit first[kLanes];
+        SecondaryWave& wave = waves[0];
+        wave.clear();
         for (int i = 0; i < n; ++i) {
-          if (hits[i].geomId == UINT32_MAX) continue;
-          integrator.frame(rays[i], hits[i], frames[i]);
-          direct[i] = Color(0.f);
-          hitLanes[nh++] = i;
-        }
-        for (size_t l = 0; l < scene.lights.size() && nh > 0; ++l) {
-          Ray shadowRays[kLanes];
-          Color contribution[kLanes];
-          bool blocked[kLanes];
-          int lane[kLanes], ns = 0;
-          for (int k = 0; k < nh; ++k) {
-            const int i = hitLanes[k];
-            if (!integrator.shadowTest(frames[i], l, shadowRays[ns], contribution[ns])) continue;
-            lane[ns++] = i;
+          if (hits[i].geomId == UINT32_MAX) {
+            colour[i] = scene.render.background;
+            continue;
           }
-          if (ns == 0) continue;
-          integrator.accel().occluded(shadowRays, blocked, size_t(ns));
-          for (int k = 0; k < ns; ++k) {
-            counts.add(RayKind::Shadow);
-            if (!blocked[k]) direct[lane[k]] += contribution[k];
-          }
+          colour[i] = integrator.local(frames[i], hits[i], &first[i], direct[i]);
+          wave.spawn(integrator, frames[i], 0, 1.f, 1.f, i, colour, counts);
         }
-        for (int i = 0; i < n; ++i) {
-          FirstHit first;
-          const Color c = hits[i].geomId == UINT32_MAX
-                              ? scene.render.background
-                              : integrator.shade(frames[i], hits[i], 0, 1.f, counts, &first, direct[i]);
-          acc[i].add(c, first, first.hit ? first.t * dot(rays[i].dir, camera.forward()) : 0.f, ps[i]);
-        }
+        traceWaves(integrator, waves, colour, counts);
+        for (int i = 0; i < n; ++i)
+          acc[i].add(colour[i], first[i], first[i].hit ? first[i].t * dot(rays[i].dir, camera.forward()) : 0.f, ps[i]);
       }
       for (int i = 0; i < n; ++i) acc[i].store(film, film.index(xs[i], ys[i]), spp);
     }

@@ -1,8 +1,12 @@
 // The tile scheduler and what it renders: determinism, coverage, AOVs, stages skipped.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
+#include "accel/embree_accel.h"
+#include "render/camera.h"
+#include "render/tile_renderer.h"
 #include "scene/load_scene.h"
 #include "scene/scene_json.h"
 #include "support/test_scenes.h"
@@ -40,6 +44,61 @@ TEST(Renderer, ImageIsBitIdenticalForAnyThreadCountAndTileSize) {
   EXPECT_TRUE(sameBits(one.film, two.film));
   EXPECT_TRUE(sameBits(one.film, oddTiles.film));
   EXPECT_EQ(one.rays.total(), two.rays.total());
+}
+
+Scene nestedGlass() {
+  Warnings w;
+  Scene s = loadScene(sourcePath("scenes/stability/nested-glass.json"), w);
+  s.camera.width = 64;
+  s.camera.height = 48;
+  return s;
+}
+
+// Glass inside glass at depth 12 gives pixels more reflection and refraction rays per
+// depth than a wave holds for them (4), so part of their trees is traced by the
+// recursion: the image must still not depend on how pixels are grouped into blocks
+// (tile size 1 puts every pixel alone in its block) or on the thread count.
+TEST(Renderer, SecondaryWavesDoNotDependOnBlocksTilesOrThreads) {
+  Scene s = nestedGlass();
+  s.render.spp = 2;
+  RenderOptions o;
+  o.threads = 2;
+  o.tileSize = 32;
+  const RenderResult a = render(s, o);
+  o.tileSize = 1;
+  const RenderResult b = render(s, o);
+  o.threads = 1;
+  o.tileSize = 5;
+  const RenderResult c = render(s, o);
+  EXPECT_TRUE(sameBits(a.film, b.film));
+  EXPECT_TRUE(sameBits(a.film, c.film));
+  EXPECT_EQ(a.rays.total(), b.rays.total());
+  EXPECT_GT(a.rays[RayKind::Refraction], 8u * 64 * 48);  // deep trees: several per camera ray
+}
+
+// The tile loop traces reflection and refraction breadth-first; the integrator's trace()
+// is the plain Whitted recursion. Both sum the same terms, in another order, so they
+// agree to float rounding: a pixel here sums a few dozen terms, each a product of at most
+// 12 coefficients, so the two orders differ by some tens of ulps (6e-8) at most; 64 ulps
+// is the bound. (Measured: 4e-7.) A wrong scale, depth or cutoff would be off by percents.
+TEST(Renderer, SecondaryWavesSumWhatTheRecursionSums) {
+  Scene s = nestedGlass();
+  s.render.spp = 1;  // every camera ray goes through its pixel's centre
+  const EmbreeAccel accel(s);
+  RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(s, {})};
+  renderTiles(s, accel, RenderOptions{}, r);
+  const WhittedIntegrator<EmbreeAccel> integrator(s, accel, r.features);
+  const PinholeCamera camera(s.camera);
+  double worst = 0;
+  for (int y = 0; y < s.camera.height; ++y)
+    for (int x = 0; x < s.camera.width; ++x) {
+      RayCounts counts;
+      const Color expected = integrator.trace(camera.generate(float(x) + 0.5f, float(y) + 0.5f), 0, 1.f, counts);
+      const Color got = r.film.color[r.film.index(x, y)];
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(double(got[c]) - expected[c]) / std::max(1e-3, double(expected[c])));
+    }
+  EXPECT_LT(worst, 64 * 6e-8);
 }
 
 TEST(Renderer, AWindowHoldsExactlyThoseSamePixelsOfTheFrame) {
