@@ -24,9 +24,12 @@ inline float hitPointErrorScale(const Vec3f& p, const Vec3f& org, float tTimesDi
 }
 
 // Origin for a ray leaving p in direction dir; n is the unit geometric normal (any side).
-inline Vec3f offsetRayOriginUnit(const Vec3f& p, const Vec3f& n, const Vec3f& dir, float errorScale) {
+// Always inlined: it runs for every secondary and shadow ray, and as a call its result
+// comes back through the stack. (p + n * -eps is bit for bit p - n * eps.)
+[[gnu::always_inline]] inline Vec3f offsetRayOriginUnit(const Vec3f& p, const Vec3f& n, const Vec3f& dir,
+                                                        float errorScale) {
   const float eps = SpawnOffset::kRelative * errorScale + SpawnOffset::kAbsolute;
-  return dot(dir, n) >= 0.f ? p + n * eps : p - n * eps;
+  return p + n * (dot(dir, n) >= 0.f ? eps : -eps);
 }
 
 // The same for a geometric normal of any length.

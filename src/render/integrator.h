@@ -33,9 +33,10 @@ struct SurfacePoint {
   uint32_t objectId;
 };
 
-// Resolves a hit into what shading needs. Spheres are geomId == scene.meshes.size().
-inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit& hit) {
-  SurfacePoint sp;
+// Resolves a hit into what shading needs, in place (a SurfacePoint returned by value
+// and copied into a frame costs store-forwarding stalls). Spheres are geomId ==
+// scene.meshes.size().
+inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hit, SurfacePoint& sp) {
   sp.p = ray.org + ray.dir * hit.t;
   sp.errorScale = hitPointErrorScale(sp.p, ray.org, hit.t * length(ray.dir));
   if (hit.geomId == scene.sphereGeom()) {
@@ -43,7 +44,7 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
     sp.ng = sp.n = normalize(sp.p - s.center);
     sp.material = &scene.materials[s.material];
     sp.objectId = s.objectId;
-    return sp;
+    return;
   }
   const Mesh& mesh = scene.meshOf(hit.geomId);
   const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
@@ -71,6 +72,11 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
   }
   sp.material = &scene.materials[mesh.materialOf(hit.primId)];
   sp.objectId = instance ? scene.instanceOf(hit.geomId).objectId : mesh.objectId;
+}
+
+inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit& hit) {
+  SurfacePoint sp;
+  resolveSurfaceInto(scene, ray, hit, sp);
   return sp;
 }
 
@@ -128,7 +134,7 @@ class WhittedIntegrator {
   // Fills `f` in place: the tile loop keeps 16 frames in an array, and building one in a
   // temporary and copying it in costs store-forwarding stalls on every field.
   void frame(const Ray& ray, const Hit& hit, LocalFrame& f) const {
-    f.sp = resolveSurface(scene_, ray, hit);
+    resolveSurfaceInto(scene_, ray, hit, f.sp);
     f.d = normalize(ray.dir);
     f.entering = dot(f.d, f.sp.ng) < 0.f;
     // Shade the side the ray arrived from.
