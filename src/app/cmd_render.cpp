@@ -36,6 +36,7 @@ struct RenderArgs {
   int width = 0, height = 0, spp = 0, maxDepth = -1, threads = 0, tileSize = 0;
   bool fullFloat = false, quiet = false;
   std::string compression = compressionName(kDefaultCompression);
+  int zipLevel = kDefaultZipLevel;
   std::string intersector = "embree";
   std::string quality = "medium";
   bool fast = false, bruteForce = false;
@@ -53,6 +54,7 @@ WriteOptions writeOptionsOf(const RenderArgs& a) {
   WriteOptions wo;
   wo.fullFloat = a.fullFloat;
   wo.compression = parseCompression(a.compression, "--compression");
+  wo.zipLevel = a.zipLevel;
   wo.threads = a.threads;
   return wo;
 }
@@ -252,6 +254,9 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
                   "EXR compression: zip (default: lossless, 16-row blocks), zips, piz, rle, none (fastest, largest), "
                   "or lossy pxr24, b44, b44a, dwaa, dwab")
       ->check(CLI::IsMember(compressionNames()))
+      ->capture_default_str();
+  cmd->add_option("--zip-level", a->zipLevel, "zlib level for zip and zips, 1 (fastest) to 9 (smallest)")
+      ->check(CLI::Range(1, 9))
       ->capture_default_str();
   cmd->add_option("--width", a->width, "Image width (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--height", a->height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));

@@ -65,6 +65,7 @@ void writeExrFile(const std::string& path, const ExrLayout& layout, const std::v
     Imf::Header header(box({0, layout.frameWidth, 0, layout.frameHeight}), box(layout.dataWindow), 1.f,
                        Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::Compression(layout.compression));
     for (const auto& [key, value] : layout.attributes) header.insert(key, Imf::StringAttribute(value));
+    header.zipCompressionLevel() = layout.zipLevel;
     size_t halfChannels = 0;
     for (const ExrChannel& c : channels) {
       header.channels().insert(c.name, Imf::Channel(pixelType(c.type)));

@@ -12,6 +12,9 @@ namespace lumina {
 // OpenEXR's compressions, by the names `exrheader` and OpenImageIO use.
 enum class ExrCompression { None, Rle, Zips, Zip, Piz, Pxr24, B44, B44a, Dwaa, Dwab };
 constexpr ExrCompression kDefaultCompression = ExrCompression::Zip;
+// zlib's level for zip and zips. OpenEXR's own default is 6; on a render's pixels 4 takes
+// half the time for a file about 5% larger (docs/benchmarks.md), so Lumina writes 4.
+constexpr int kDefaultZipLevel = 4;
 
 // "zip" -> Zip; throws InputError naming `what` for an unknown name.
 ExrCompression parseCompression(const std::string& name, const std::string& what);
@@ -34,6 +37,7 @@ struct ExrLayout {
   PixelBounds dataWindow;            // in the frame's pixels
   int frameWidth = 0, frameHeight = 0;  // the display window
   ExrCompression compression = kDefaultCompression;
+  int zipLevel = kDefaultZipLevel;   // 1 (fastest) to 9 (smallest), for zip and zips
   int threads = 0;                   // OpenEXR's pool size for this write; 0 = all cores
   std::vector<std::pair<std::string, std::string>> attributes;  // string attributes
 };

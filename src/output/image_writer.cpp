@@ -94,6 +94,7 @@ void writeExr(const Film& film, const std::string& tmp, const WriteOptions& o) {
   layout.frameWidth = film.frameWidth();
   layout.frameHeight = film.frameHeight();
   layout.compression = o.compression;
+  layout.zipLevel = o.zipLevel;
   layout.threads = o.threads;
   layout.attributes.emplace_back("software", "Lumina");
   if (o.finished)

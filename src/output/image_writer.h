@@ -22,6 +22,7 @@ struct WriteOptions {
   const std::vector<float>* finished = nullptr;
   size_t tilesFinished = 0, tiles = 0;  // recorded in the EXR header of a partial render
   ExrCompression compression = kDefaultCompression;
+  int zipLevel = kDefaultZipLevel;
   int threads = 0;  // compression threads; 0 = all cores
 };
 

@@ -223,6 +223,7 @@ TEST_F(Cli, CompressionIsChosenByName) {
   ASSERT_TRUE(in);
   EXPECT_EQ(in->spec().get_string_attribute("compression"), "dwaa");
   EXPECT_EQ(nlohmann::json::parse(test::slurp(file("d.json")))["compression"], "dwaa");
+  EXPECT_NE(runLumina(base + file("x.exr") + " --zip-level 0").exitCode, 0);
   const auto bad = runLumina(base + file("x.exr") + " --compression zip9");
   EXPECT_NE(bad.exitCode, 0);
   EXPECT_NE(bad.err.find("--compression"), std::string::npos) << bad.err;

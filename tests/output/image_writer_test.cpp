@@ -241,6 +241,21 @@ TEST_F(ImageWriterTest, EveryCompressionIsWrittenAsNamedAndLosslessOnesAreExact)
     EXPECT_EQ(wrong, 0) << name;
   }
   EXPECT_THROW(parseCompression("zip9", "--compression"), InputError);
+
+  // The zip level trades time for size, and every level is lossless.
+  std::vector<uintmax_t> sizes;
+  for (int level : {1, 4, 9}) {
+    const std::string path = (dir / ("zip" + std::to_string(level) + ".exr")).string();
+    WriteOptions o;
+    o.zipLevel = level;
+    writeImage(f, path, o);
+    sizes.push_back(fs::file_size(path));
+    OIIO::ImageBuf buf(path);
+    ASSERT_TRUE(buf.read(0, 0, true, OIIO::TypeDesc::FLOAT));
+    EXPECT_EQ(buf.getchannel(17, 100, 0, buf.spec().channelindex("Z")), f.depth[f.index(17, 100)]);
+  }
+  EXPECT_GT(sizes[0], sizes[1]);
+  EXPECT_GE(sizes[1], sizes[2]);
 }
 
 TEST_F(ImageWriterTest, OurExrReaderGivesBackWhatWasWritten) {
