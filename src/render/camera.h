@@ -1,5 +1,6 @@
 #pragma once
 // Pinhole camera: pixel coordinates (x right, y down from the top row) to world rays.
+#include <algorithm>
 #include <cmath>
 
 #include "math/ray.h"
@@ -35,6 +36,33 @@ class PinholeCamera {
     r.tnear = 0.f;
     r.tfar = INFINITY;
     r.kind = RayKind::Primary;
+  }
+
+  // n rays through (px[i], py[i]), in lanes the compiler can vectorize: sqrt and
+  // divide are correctly rounded in SIMD as in scalar, so each ray is exactly the one
+  // generate(px[i], py[i]) gives.
+  void generate(const float* px, const float* py, int n, Ray* out) const {
+    constexpr int kMax = 16;
+    float dx[kMax], dy[kMax], dz[kMax];
+    for (int i = 0; i < kMax; ++i) {  // all 16 lanes: a fixed count vectorizes cleanly
+      const float sx = 2.f * px[std::min(i, n - 1)] / float(width_) - 1.f;
+      const float sy = 1.f - 2.f * py[std::min(i, n - 1)] / float(height_);
+      const float x = forward_.x + right_.x * sx + up_.x * sy;
+      const float y = forward_.y + right_.y * sx + up_.y * sy;
+      const float z = forward_.z + right_.z * sx + up_.z * sy;
+      const float len = std::sqrt(x * x + y * y + z * z);
+      dx[i] = x / len;
+      dy[i] = y / len;
+      dz[i] = z / len;
+    }
+    for (int i = 0; i < n; ++i) {
+      Ray& r = out[i];
+      r.org = origin_;
+      r.dir = {dx[i], dy[i], dz[i]};
+      r.tnear = 0.f;
+      r.tfar = INFINITY;
+      r.kind = RayKind::Primary;
+    }
   }
 
   const Vec3f& forward() const { return forward_; }

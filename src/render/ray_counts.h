@@ -10,6 +10,7 @@ namespace lumina {
 struct RayCounts {
   uint64_t byKind[size_t(RayKind::Count)] = {};
   void add(RayKind k) { ++byKind[size_t(k)]; }
+  void add(RayKind k, uint64_t n) { byKind[size_t(k)] += n; }
   uint64_t operator[](RayKind k) const { return byKind[size_t(k)]; }
   uint64_t total() const {
     uint64_t t = 0;

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <optional>
@@ -93,34 +94,48 @@ struct PixelAccumulator {
 
 constexpr int kLanes = 16;  // a 4x4 block of pixels, one packet
 
-// Frames and traced direct light for a packet of rays and their hits (misses are left
-// alone): the shadow rays go light by light, as packets too.
+// One packet's rays, what they hit, and the shading frames and direct light of the hits.
+// Kept for the life of a tile: as locals, these arrays of 16 were constructed (zeroed)
+// for every sample, which cost as much as tracing the camera rays of a mostly empty frame.
+struct Packet {
+  Ray rays[kLanes];
+  Hit hits[kLanes];
+  LocalFrame frames[kLanes];
+  Color direct[kLanes];
+};
+
+// The shadow rays of a packet toward one light.
+struct ShadowPacket {
+  Ray rays[kLanes];
+  Color contribution[kLanes];
+  bool blocked[kLanes];
+  int lane[kLanes];
+};
+
+// Frames and traced direct light for the first n rays of a packet and their hits (misses
+// are left alone): the shadow rays go light by light, as packets too.
 template <class Accel>
-void directLight(const WhittedIntegrator<Accel>& integrator, const Ray* rays, const Hit* hits, int n,
-                 LocalFrame* frames, Color* direct, RayCounts& counts) {
+void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts) {
   int hitLanes[kLanes], nh = 0;
   for (int i = 0; i < n; ++i) {
-    if (hits[i].geomId == UINT32_MAX) continue;
-    integrator.frame(rays[i], hits[i], frames[i]);
-    direct[i] = Color(0.f);
+    if (p.hits[i].geomId == UINT32_MAX) continue;
+    integrator.frame(p.rays[i], p.hits[i], p.frames[i]);
+    p.direct[i] = Color(0.f);
     hitLanes[nh++] = i;
   }
   const size_t lights = integrator.scene().lights.size();
   for (size_t l = 0; l < lights && nh > 0; ++l) {
-    Ray shadowRays[kLanes];
-    Color contribution[kLanes];
-    bool blocked[kLanes];
-    int lane[kLanes], ns = 0;
+    int ns = 0;
     for (int k = 0; k < nh; ++k) {
       const int i = hitLanes[k];
-      if (!integrator.shadowTest(frames[i], l, shadowRays[ns], contribution[ns])) continue;
-      lane[ns++] = i;
+      if (!integrator.shadowTest(p.frames[i], l, sh.rays[ns], sh.contribution[ns])) continue;
+      sh.lane[ns++] = i;
     }
     if (ns == 0) continue;
-    integrator.accel().occluded(shadowRays, blocked, size_t(ns));
+    integrator.accel().occluded(sh.rays, sh.blocked, size_t(ns));
     for (int k = 0; k < ns; ++k) {
       counts.add(RayKind::Shadow);
-      if (!blocked[k]) direct[lane[k]] += contribution[k];
+      if (!sh.blocked[k]) p.direct[sh.lane[k]] += sh.contribution[k];
     }
   }
 }
@@ -168,10 +183,10 @@ struct SecondaryWave {
 };
 
 // Traces waves[0] and the waves it spawns until none is left, adding to each pixel's
-// colour; waves[1] is scratch. (Both live as long as the tile: a wave holds 64 rays.)
+// colour; waves[1], p and sh are scratch. (All live as long as the tile.)
 template <class Accel>
-void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Color* colour,
-                RayCounts& counts) {
+void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Packet& p, ShadowPacket& sh,
+                Color* colour, RayCounts& counts) {
   const Scene& scene = integrator.scene();
   SecondaryWave* wave = &waves[0];
   SecondaryWave* next = &waves[1];
@@ -180,24 +195,20 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
     for (int base = 0; base < wave->count; base += kLanes) {
       const int n = std::min(kLanes, wave->count - base);
       const SecondaryWave::Item* item = wave->items + base;
-      Ray rays[kLanes];
-      Hit hits[kLanes];
       for (int k = 0; k < n; ++k) {
-        rays[k] = item[k].ray;
-        counts.add(rays[k].kind);
+        p.rays[k] = item[k].ray;
+        counts.add(p.rays[k].kind);
       }
-      integrator.accel().intersect(rays, hits, size_t(n));
-      LocalFrame frames[kLanes];
-      Color direct[kLanes];
-      directLight(integrator, rays, hits, n, frames, direct, counts);
+      integrator.accel().intersect(p.rays, p.hits, size_t(n));
+      directLight(integrator, p, n, sh, counts);
       for (int k = 0; k < n; ++k) {
         const SecondaryWave::Item& it = item[k];
-        if (hits[k].geomId == UINT32_MAX) {
+        if (p.hits[k].geomId == UINT32_MAX) {
           colour[it.lane] += scene.render.background * it.scale;
           continue;
         }
-        colour[it.lane] += integrator.local(frames[k], hits[k], nullptr, direct[k]) * it.scale;
-        next->spawn(integrator, frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts);
+        colour[it.lane] += integrator.local(p.frames[k], p.hits[k], nullptr, p.direct[k]) * it.scale;
+        next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts);
       }
     }
     std::swap(wave, next);
@@ -216,7 +227,19 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   constexpr int kBlock = 4;
   static_assert(kBlock * kBlock == kLanes);
   const int spp = scene.render.spp;
-  SecondaryWave waves[2];
+  // Everything a sample needs, made once per tile (see Packet).
+  struct Scratch {
+    Packet primary, secondary;
+    ShadowPacket shadow;
+    SecondaryWave waves[2];
+    PixelSample ps[kLanes];
+    float px[kLanes], py[kLanes];
+    Color colour[kLanes];
+    FirstHit first[kLanes];
+  };
+  const std::unique_ptr<Scratch> scratch(new Scratch);  // ~20 KB: off the stack, once per tile
+  Scratch& t = *scratch;
+  Packet& p = t.primary;
   for (int by = tile.y0; by < tile.y1; by += kBlock) {
     for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
       if (cancel && cancel->load(std::memory_order_relaxed)) return false;
@@ -231,33 +254,31 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       PixelAccumulator acc[kLanes];
       for (int i = 0; i < n; ++i) samplers[i].emplace(xs[i], ys[i], spp, scene.render.sampleSeed);
       for (int s = 0; s < spp; ++s) {
-        Ray rays[kLanes];
-        Hit hits[kLanes];
-        PixelSample ps[kLanes];
         for (int i = 0; i < n; ++i) {
-          ps[i] = samplers[i]->sample(s);
-          camera.generate(float(xs[i]) + ps[i].dx, float(ys[i]) + ps[i].dy, rays[i]);
-          counts.add(RayKind::Primary);
+          t.ps[i] = samplers[i]->sample(s);
+          t.px[i] = float(xs[i]) + t.ps[i].dx;
+          t.py[i] = float(ys[i]) + t.ps[i].dy;
         }
-        integrator.accel().intersect(rays, hits, size_t(n));
-        LocalFrame frames[kLanes];
-        Color direct[kLanes];
-        directLight(integrator, rays, hits, n, frames, direct, counts);
-        Color colour[kLanes];
-        FirstHit first[kLanes];
-        SecondaryWave& wave = waves[0];
+        camera.generate(t.px, t.py, n, p.rays);
+        counts.add(RayKind::Primary, uint64_t(n));
+        integrator.accel().intersect(p.rays, p.hits, size_t(n));
+        directLight(integrator, p, n, t.shadow, counts);
+        SecondaryWave& wave = t.waves[0];
         wave.clear();
         for (int i = 0; i < n; ++i) {
-          if (hits[i].geomId == UINT32_MAX) {
-            colour[i] = scene.render.background;
+          t.first[i].hit = false;
+          if (p.hits[i].geomId == UINT32_MAX) {
+            t.colour[i] = scene.render.background;
             continue;
           }
-          colour[i] = integrator.local(frames[i], hits[i], &first[i], direct[i]);
-          wave.spawn(integrator, frames[i], 0, 1.f, 1.f, i, colour, counts);
+          t.colour[i] = integrator.local(p.frames[i], p.hits[i], &t.first[i], p.direct[i]);
+          wave.spawn(integrator, p.frames[i], 0, 1.f, 1.f, i, t.colour, counts);
         }
-        traceWaves(integrator, waves, colour, counts);
-        for (int i = 0; i < n; ++i)
-          acc[i].add(colour[i], first[i], first[i].hit ? first[i].t * dot(rays[i].dir, camera.forward()) : 0.f, ps[i]);
+        traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts);
+        for (int i = 0; i < n; ++i) {
+          const FirstHit& first = t.first[i];
+          acc[i].add(t.colour[i], first, first.hit ? first.t * dot(p.rays[i].dir, camera.forward()) : 0.f, t.ps[i]);
+        }
       }
       for (int i = 0; i < n; ++i) acc[i].store(film, film.index(xs[i], ys[i]), spp);
     }
