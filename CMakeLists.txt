@@ -37,6 +37,10 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
 endforeach()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wformat=2)
+# Lumina never reads errno after maths; with it, every std::sqrt carries a branch to a
+# libm call for negative input, which keeps the compiler from vectorizing the loops that
+# normalize 16 rays at a time. Results are unchanged (sqrt stays correctly rounded).
+add_compile_options(-fno-math-errno)
 
 add_library(lumina_core STATIC
   src/util/error.cpp
