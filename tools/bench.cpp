@@ -541,6 +541,11 @@ int main(int argc, char** argv) {
     if (std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str()) == 0)
       md << "\n![Mrays/s against threads](images/threads.png)\n";
   }
+  // The hand-written part: what the figures mean, the profile and what changed, and the
+  // floor program's source, so that a reader can rerun it.
+  if (std::ifstream notes("tools/bench_notes.md"); notes) md << "\n" << notes.rdbuf();
+  if (std::ifstream floorSource("tools/startup_floor.cpp"); floorSource)
+    md << "\n## The start-up floor program (tools/startup_floor.cpp)\n\n```cpp\n" << floorSource.rdbuf() << "```\n";
   json all = {{"date", date}, {"commit", commit}, {"machine", machineDescription()}, {"headline", head}, {"scenes", scenes}};
   std::printf("%s", md.str().c_str());
   std::ofstream(args.out) << md.str();

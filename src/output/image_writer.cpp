@@ -28,8 +28,16 @@ ImageFormat formatForPath(const std::string& path) {
 }
 
 void checkWritable(const std::string& path) {
-  formatForPath(path);
+  const ImageFormat format = formatForPath(path);
   checkCanCreate(path);
+  if (format != ImageFormat::Jpeg) return;
+  // JPEG goes through the OpenImageIO module: load it now, so that a missing module is
+  // an error before the render, not after it.
+  try {
+    oiio();
+  } catch (const std::exception& e) {
+    throw InputError(path, e.what());
+  }
 }
 
 float linearToSrgb(float linear) {

@@ -15,8 +15,10 @@ namespace fs = std::filesystem;
 constexpr const char* kModuleName = "lumina-oiio.so";
 
 std::vector<fs::path> moduleFolders() {
+  // An explicit folder is the only place looked in (an installation, or a test of the
+  // module's absence); otherwise beside the executable, then the build folder.
+  if (const char* env = std::getenv("LUMINA_MODULE_DIR"); env && *env) return {fs::path(env)};
   std::vector<fs::path> dirs;
-  if (const char* env = std::getenv("LUMINA_MODULE_DIR"); env && *env) dirs.emplace_back(env);
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) dirs.push_back(exe.parent_path());

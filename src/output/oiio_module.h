@@ -29,9 +29,9 @@ struct OiioApi {
                    std::string* error);
 };
 
-// The module's table, loaded on the first call. Looked for in $LUMINA_MODULE_DIR, beside
-// the running executable, then in the build folder it was built in. Throws
-// std::runtime_error saying where it looked when it cannot be loaded.
+// The module's table, loaded on the first call. Looked for in $LUMINA_MODULE_DIR alone
+// when that is set, otherwise beside the running executable, then in the build folder it
+// was built in. Throws std::runtime_error saying where it looked when it cannot be loaded.
 const OiioApi& oiio();
 
 }  // namespace lumina

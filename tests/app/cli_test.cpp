@@ -2,6 +2,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -213,6 +214,21 @@ TEST_F(Cli, OpenImageIOIsLoadedOnlyByRunsThatNeedIt) {
   auto in = OIIO::ImageInput::open(file("a.jpg"));
   ASSERT_TRUE(in);
   EXPECT_EQ(in->spec().width, 16);
+}
+
+// Without the module, EXR and PNG still work, and a JPEG output is refused before the
+// render with one line naming the file and where the module was looked for.
+TEST_F(Cli, AMissingOpenImageIOModuleStopsOnlyTheRunsThatNeedIt) {
+  const std::string env = "LUMINA_MODULE_DIR=" + file("no-modules-here") + " ";
+  const std::string args = " render scenes/fig2-triangle.json --width 16 --height 16 -q -o ";
+  const auto png = test::runCommand(env + LUMINA_BINARY + args + file("a.exr") + " --preview " + file("a.png"));
+  EXPECT_EQ(png.exitCode, 0) << png.err;
+  const auto jpeg = test::runCommand(env + LUMINA_BINARY + args + file("b.jpg"));
+  EXPECT_EQ(jpeg.exitCode, 2);
+  EXPECT_NE(jpeg.err.find("b.jpg"), std::string::npos) << jpeg.err;
+  EXPECT_NE(jpeg.err.find("lumina-oiio.so not found"), std::string::npos) << jpeg.err;
+  EXPECT_EQ(std::count(jpeg.err.begin(), jpeg.err.end(), '\n'), 1) << jpeg.err;
+  EXPECT_FALSE(fs::exists(file("b.jpg")));
 }
 
 TEST_F(Cli, CompressionIsChosenByName) {
