@@ -381,6 +381,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     if (!cluster.isRoot()) return 0;
 
     Stopwatch writeClock;
+    const ReuseFreedBlocks reuse;  // main() set keepLargeAllocationsInTheirOwnMappings()
     const WriteOptions wo = writeOptionsOf(*a);
     std::vector<std::string> written;
     writeImage(result.film, a->output, wo);

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "util/error.h"
+#include "util/memory.h"
 
 namespace lumina {
 
@@ -80,7 +81,9 @@ void writeExrFile(const std::string& path, const ExrLayout& layout, const std::v
     const PixelBounds& dw = layout.dataWindow;
     const size_t w = size_t(dw.width());
     const int bandRows = std::min(dw.height(), rowsPerBand(layout.compression, Imf::globalThreadCount()));
-    std::unique_ptr<half[]> band(new half[size_t(bandRows) * w * std::max<size_t>(halfChannels, 1)]);
+    const size_t bandValues = size_t(bandRows) * w * std::max<size_t>(halfChannels, 1);
+    std::unique_ptr<half[]> band(new half[bandValues]);
+    populateForWrite(band.get(), bandValues * sizeof(half));
     for (int y0 = dw.y0; y0 < dw.y1; y0 += bandRows) {
       const int rows = std::min(bandRows, dw.y1 - y0);
       const size_t skip = size_t(y0 - dw.y0) * w;  // pixels of the data window above the band

@@ -20,7 +20,23 @@ std::string machineDescription() {
   return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
 }
 
-void keepLargeAllocationsInTheirOwnMappings() { mallopt(M_MMAP_THRESHOLD, 128 * 1024); }
+namespace {
+constexpr int kOwnMappingBytes = 128 * 1024;
+constexpr int kGlibcDefaultTrimBytes = 128 * 1024;
+}  // namespace
+
+void keepLargeAllocationsInTheirOwnMappings() { mallopt(M_MMAP_THRESHOLD, kOwnMappingBytes); }
+
+ReuseFreedBlocks::ReuseFreedBlocks() {
+  mallopt(M_MMAP_THRESHOLD, 4 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 64 * 1024 * 1024);
+}
+
+ReuseFreedBlocks::~ReuseFreedBlocks() {
+  mallopt(M_MMAP_THRESHOLD, kOwnMappingBytes);
+  mallopt(M_TRIM_THRESHOLD, kGlibcDefaultTrimBytes);
+  malloc_trim(0);
+}
 
 uint64_t peakRssBytes() {
   rusage usage{};

@@ -18,6 +18,20 @@ uint64_t peakRssBytes();
 // which then keeps growing render after render (about 70 KB per showcase render).
 void keepLargeAllocationsInTheirOwnMappings();
 
+// While it lives, lets freed blocks of up to a few MB stay in the heap for reuse, then
+// goes back to keepLargeAllocationsInTheirOwnMappings()'s policy and returns what the heap
+// holds free to the system. For the image write, which runs after the render: zlib
+// allocates about 300 KB of state for every 16-row block it compresses, and with each
+// piece a fresh mapping every page of it faults in again (on this VM the faults cost
+// as much as the compression). Only for processes that use the policy above.
+class ReuseFreedBlocks {
+ public:
+  ReuseFreedBlocks();
+  ~ReuseFreedBlocks();
+  ReuseFreedBlocks(const ReuseFreedBlocks&) = delete;
+  ReuseFreedBlocks& operator=(const ReuseFreedBlocks&) = delete;
+};
+
 class Stopwatch {
  public:
   Stopwatch() : start_(std::chrono::steady_clock::now()) {}
