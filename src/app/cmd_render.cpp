@@ -168,6 +168,13 @@ void printSummary(const nlohmann::json& j, const std::vector<std::string>& writt
     for (const auto& r : j["ranks"]) tiles += (tiles.empty() ? "" : " / ") + std::to_string(r["tiles"].get<uint64_t>());
     std::printf("ranks        %zu MPI ranks, tiles per rank %s\n", j["ranks"].size(), tiles.c_str());
   }
+  std::printf("write        %.3f s", j["write_seconds"].get<double>());
+  if (!written.empty() && formatForPath(written.front()) == ImageFormat::Exr)
+    std::printf("  (EXR %s", j["compression"].get<std::string>().c_str());
+  else
+    std::printf("  (%s", written.empty() ? "" : written.front().c_str());
+  if (j["preview_write_seconds"].get<double>() > 0) std::printf("; preview %.3f s", j["preview_write_seconds"].get<double>());
+  std::printf(")\n");
   std::printf("speed        %.2f Mrays/s\n", j["mrays_per_second"].get<double>());
   std::printf("peak memory  %.1f MB\n", double(j["peak_rss_bytes"].get<uint64_t>()) / 1e6);
   if (j.contains("reference_image")) {
