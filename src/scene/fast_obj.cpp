@@ -114,6 +114,7 @@ class ChunkParser {
     if (out.capacity() == 0) out.reserve(bytes_ * 3 / 8 + 3);
     float x, y, z;
     if (number(p, end, x, key) && number(p, end, y, key) && number(p, end, z, key)) out.insert(out.end(), {x, y, z});
+    (&out == &c_.positions ? aheadPositions_ : aheadNormals_)(out);
   }
 
   // One index field of a corner; count is the number of elements seen so far in this chunk.
@@ -195,6 +196,8 @@ class ChunkParser {
       c_.v.insert(c_.v.end(), {cv[0], cv[k], cv[k + 1]});
       c_.vn.insert(c_.vn.end(), {cn[0], cn[k], cn[k + 1]});
     }
+    aheadV_(c_.v);
+    aheadVn_(c_.vn);
   }
 
   void line(const char* p, const char* end) {
@@ -223,6 +226,7 @@ class ChunkParser {
 
   Chunk& c_;
   size_t bytes_ = 0;  // the chunk's size, which bounds what its lines can add
+  PopulateAhead aheadPositions_, aheadNormals_, aheadV_, aheadVn_;
 };
 
 class File {
@@ -307,7 +311,10 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
     for (size_t i = r.begin(); i != r.end(); ++i) {
       Chunk& c = chunks[i];
       const size_t n = c.end - c.begin;
-      if (n > capacity) text.reset(new char[capacity = n]);
+      if (n > capacity) {
+        text.reset(new char[capacity = n]);
+        populateForWrite(text.get(), n);  // pread would fault it in a page at a time
+      }
       if (!file.read(c.begin, n, text.get())) {
         readFailed = true;
         return;

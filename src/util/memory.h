@@ -4,6 +4,7 @@
 // kernel to populate a whole range costs under 1 us a page: a 10M-triangle OBJ took
 // 300,000 faults, seconds of its load. Buffers whose final size is known are reserved
 // and populated before they are filled.
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -20,5 +21,33 @@ void reservePopulated(std::vector<T>& v, size_t n) {
   v.reserve(n);
   populateForWrite(v.data() + v.size(), (v.capacity() - v.size()) * sizeof(T));
 }
+
+// For a vector that grows into storage reserved ahead of time (an upper bound, mostly
+// never touched): keeps the next kWindow bytes past its end populated, so that it
+// faults in a megabyte at a time instead of a page at a time, and never more than a
+// megabyte past what it holds.
+class PopulateAhead {
+ public:
+  static constexpr size_t kWindow = 1 << 20;
+
+  template <class T>
+  void operator()(std::vector<T>& v) {
+    const char* end = reinterpret_cast<const char*>(v.data() + v.size());
+    const char* base = reinterpret_cast<const char*>(v.data());
+    if (base != base_) {  // first call, or the vector moved: start over at its end
+      base_ = base;
+      populatedTo_ = size_t(end - base);
+    }
+    if (size_t(end - base) < populatedTo_) return;
+    const size_t capacityBytes = v.capacity() * sizeof(T);
+    const size_t bytes = std::min(kWindow, capacityBytes - populatedTo_);
+    populateForWrite(const_cast<char*>(base) + populatedTo_, bytes);
+    populatedTo_ += std::max<size_t>(bytes, 1);
+  }
+
+ private:
+  const char* base_ = nullptr;
+  size_t populatedTo_ = 0;
+};
 
 }  // namespace lumina
