@@ -237,8 +237,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     Color colour[kLanes];
     FirstHit first[kLanes];
   };
-  const std::unique_ptr<Scratch> scratch(new Scratch);  // ~20 KB: off the stack, once per tile
-  Scratch& t = *scratch;
+  Scratch t;  // ~20 KB of stack, no allocation (TBB's workers have megabytes of stack)
   Packet& p = t.primary;
   for (int by = tile.y0; by < tile.y1; by += kBlock) {
     for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
