@@ -10,6 +10,7 @@ add_executable(lumina_tests
   render/integrator_test.cpp
   render/renderer_test.cpp
   render/sampler_test.cpp
+  render/camera_test.cpp
   scene/scene_json_test.cpp
   scene/obj_mesh_test.cpp
   scene/fast_obj_test.cpp

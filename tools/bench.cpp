@@ -129,19 +129,27 @@ double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& log
   return median(t);
 }
 
+std::string tempFile(const std::string& name) { return (fs::temp_directory_path() / name).string(); }
+
+// A whole lumina process (the command plus -q and --stats-json): its summary, and its
+// wall time in `wall` when asked.
+json runLuminaStats(const std::vector<std::string>& cmd, double* wall = nullptr) {
+  std::vector<std::string> full = cmd;
+  full.insert(full.end(), {"-q", "--stats-json", tempFile("lumina-bench-stats.json")});
+  const ProcessResult r = runProcess(full);
+  if (r.status != 0) throw std::runtime_error("lumina failed: " + r.output);
+  if (wall) *wall = r.seconds;
+  std::ifstream in(tempFile("lumina-bench-stats.json"));
+  return json::parse(in);
+}
+
 SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   SceneFigures f;
   f.name = spec.name;
   // Whole process, as a user runs it: parse, build, render, write.
-  std::vector<std::string> cmd = {args.lumina, "render", spec.path, "-q", "-o",
-                                  (fs::temp_directory_path() / "lumina-bench.exr").string(), "--stats-json",
-                                  (fs::temp_directory_path() / "lumina-bench.json").string()};
+  std::vector<std::string> cmd = {args.lumina, "render", spec.path, "-o", tempFile("lumina-bench.exr")};
   if (spec.width) cmd.insert(cmd.end(), {"--width", std::to_string(spec.width), "--height", std::to_string(spec.height)});
-  const ProcessResult whole = runProcess(cmd);
-  if (whole.status != 0) throw std::runtime_error(spec.name + ": lumina failed: " + whole.output);
-  std::ifstream statsIn(fs::temp_directory_path() / "lumina-bench.json");
-  const json stats = json::parse(statsIn);
-  f.wholeSeconds = whole.seconds;
+  const json stats = runLuminaStats(cmd, &f.wholeSeconds);
   f.peakRss = stats["peak_rss_bytes"].get<uint64_t>();
   f.parseSeconds = stats["load_seconds"].get<double>();
   f.parseMBps = double(sceneFileBytes(spec.path)) / 1e6 / f.parseSeconds;
@@ -240,18 +248,6 @@ double viewerMrays(const Scene& s, const std::string& obj, int width, int height
 }
 
 
-std::string tempFile(const std::string& name) { return (fs::temp_directory_path() / name).string(); }
-
-json runLuminaStats(const std::vector<std::string>& cmd, double* wall = nullptr) {
-  std::vector<std::string> full = cmd;
-  full.insert(full.end(), {"-q", "--stats-json", tempFile("lumina-bench-stats.json")});
-  const ProcessResult r = runProcess(full);
-  if (r.status != 0) throw std::runtime_error("lumina failed: " + r.output);
-  if (wall) *wall = r.seconds;
-  std::ifstream in(tempFile("lumina-bench-stats.json"));
-  return json::parse(in);
-}
-
 // A tiny frame as a whole process against the floor program (tools/startup_floor.cpp):
 // the cost of starting Lumina, beyond what Embree, TBB and OpenEXR cost anyway.
 struct StartupFigures {
@@ -272,25 +268,23 @@ StartupFigures measureStartup(const Args& args, int rounds) {
 // The write against the render, from the summary of whole runs of the showcase.
 struct WriteFigures {
   double fraction = 0, fractionAll = 0, fractionAllZip = 0;
-  double seconds = 0, secondsAll = 0, secondsAllZip = 0;
 };
 WriteFigures measureWrites(const Args& args, int rounds) {
   const std::vector<std::string> base = {args.lumina, "render", "scenes/showcase.json", "-o",
                                          tempFile("lumina-bench-write.exr")};
-  std::vector<double> f, fa, fz, t, ta, tz;
-  const auto one = [&](std::vector<std::string> extra, std::vector<double>& frac, std::vector<double>& sec) {
+  std::vector<double> f, fa, fz;
+  const auto one = [&](std::vector<std::string> extra, std::vector<double>& frac) {
     std::vector<std::string> cmd = base;
     cmd.insert(cmd.end(), extra.begin(), extra.end());
     const json j = runLuminaStats(cmd);
-    sec.push_back(j["write_seconds"].get<double>());
-    frac.push_back(sec.back() / j["render_seconds"].get<double>());
+    frac.push_back(j["write_seconds"].get<double>() / j["render_seconds"].get<double>());
   };
   for (int k = 0; k < rounds; ++k) {
-    one({}, f, t);
-    one({"--aov", "all", "--float", "--compression", "none"}, fa, ta);
-    one({"--aov", "all", "--float"}, fz, tz);
+    one({}, f);
+    one({"--aov", "all", "--float", "--compression", "none"}, fa);
+    one({"--aov", "all", "--float"}, fz);
   }
-  return {median(f), median(fa), median(fz), median(t), median(ta), median(tz)};
+  return {median(f), median(fa), median(fz)};
 }
 
 // POV-Ray 3.7 and Lumina on the same Whitted frame (the showcase at 1024x768, 1 spp,

@@ -32,9 +32,4 @@ inline float hitPointErrorScale(const Vec3f& p, const Vec3f& org, float tTimesDi
   return p + n * (dot(dir, n) >= 0.f ? eps : -eps);
 }
 
-// The same for a geometric normal of any length.
-inline Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& ng, const Vec3f& dir, float errorScale) {
-  return offsetRayOriginUnit(p, normalize(ng), dir, errorScale);
-}
-
 }  // namespace lumina

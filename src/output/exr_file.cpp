@@ -113,42 +113,74 @@ void writeExrFile(const std::string& path, const ExrLayout& layout, const std::v
   }
 }
 
-int ExrPlanes::channelIndex(const std::string& name) const {
+int ExrInfo::channelIndex(const std::string& name) const {
   const auto it = std::find(names.begin(), names.end(), name);
   return it == names.end() ? -1 : int(it - names.begin());
 }
 
-ExrPlanes readExrFile(const std::string& path, const std::vector<std::string>& only) {
+namespace {
+
+// Runs `read` and turns OpenEXR's exceptions into one InputError naming `path`.
+template <class Read>
+auto readingExr(const std::string& path, Read&& read) {
   try {
-    Imf::InputFile in(path.c_str(), Imf::globalThreadCount());
-    const Imf::Header& h = in.header();
-    const Imath::Box2i dw = h.dataWindow(), disp = h.displayWindow();
-    ExrPlanes p;
-    p.dataWindow = {dw.min.x, dw.max.x + 1, dw.min.y, dw.max.y + 1};
-    p.frameWidth = disp.max.x - disp.min.x + 1;
-    p.frameHeight = disp.max.y - disp.min.y + 1;
-    p.displayAtOrigin = disp.min.x == 0 && disp.min.y == 0;
-    p.compression = ExrCompression(std::min(int(h.compression()), int(ExrCompression::Dwab)));
-    for (auto a = h.begin(); a != h.end(); ++a)
-      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a.attribute())) p.attributes.emplace_back(a.name(), s->value());
-    Imf::FrameBuffer fb;
-    for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
-      if (!only.empty() && std::find(only.begin(), only.end(), c.name()) == only.end()) continue;
-      if (c.channel().type == Imf::UINT) throw InputError(path, std::string("channel ") + c.name() + " is unsigned int");
-      p.names.emplace_back(c.name());
-      p.types.push_back(c.channel().type == Imf::HALF ? ExrType::Half : ExrType::Float);
-      p.planes.emplace_back(p.dataWindow.area());
-      fb.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, p.planes.back().data(), dw, sizeof(float),
-                                           sizeof(float) * size_t(p.dataWindow.width())));
-    }
-    in.setFrameBuffer(fb);
-    in.readPixels(dw.min.y, dw.max.y);
-    return p;
+    return read();
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
     throw InputError(path, std::string("cannot read EXR: ") + e.what());
   }
+}
+
+}  // namespace
+
+ExrInfo readExrInfo(const std::string& path, const std::vector<std::string>& only) {
+  return readingExr(path, [&] {
+    const Imf::InputFile in(path.c_str());
+    const Imf::Header& h = in.header();
+    const Imath::Box2i dw = h.dataWindow(), disp = h.displayWindow();
+    ExrInfo info;
+    info.dataWindow = {dw.min.x, dw.max.x + 1, dw.min.y, dw.max.y + 1};
+    info.frameWidth = disp.max.x - disp.min.x + 1;
+    info.frameHeight = disp.max.y - disp.min.y + 1;
+    info.displayAtOrigin = disp.min.x == 0 && disp.min.y == 0;
+    info.compression = ExrCompression(std::min(int(h.compression()), int(ExrCompression::Dwab)));
+    for (auto a = h.begin(); a != h.end(); ++a)
+      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a.attribute()))
+        info.attributes.emplace_back(a.name(), s->value());
+    for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
+      if (!only.empty() && std::find(only.begin(), only.end(), c.name()) == only.end()) continue;
+      if (c.channel().type == Imf::UINT) throw InputError(path, std::string("channel ") + c.name() + " is unsigned int");
+      info.names.emplace_back(c.name());
+      info.types.push_back(c.channel().type == Imf::HALF ? ExrType::Half : ExrType::Float);
+    }
+    return info;
+  });
+}
+
+void readExrChannels(const std::string& path, const ExrInfo& info, const std::vector<float*>& planes,
+                     size_t rowFloats) {
+  readingExr(path, [&] {
+    Imf::InputFile in(path.c_str(), Imf::globalThreadCount());
+    Imf::FrameBuffer fb;
+    const PixelBounds& dw = info.dataWindow;
+    for (size_t c = 0; c < info.names.size(); ++c)
+      fb.insert(info.names[c], Imf::Slice::Make(Imf::FLOAT, planes[c], Imath::V2i(dw.x0, dw.y0), dw.width(),
+                                                dw.height(), sizeof(float), sizeof(float) * rowFloats));
+    in.setFrameBuffer(fb);
+    in.readPixels(info.dataWindow.y0, info.dataWindow.y1 - 1);
+    return 0;
+  });
+}
+
+ExrPlanes readExrFile(const std::string& path, const std::vector<std::string>& only) {
+  ExrPlanes p;
+  static_cast<ExrInfo&>(p) = readExrInfo(path, only);
+  const PixelBounds& dw = p.dataWindow;
+  std::vector<float*> planes;
+  for (size_t c = 0; c < p.names.size(); ++c) planes.push_back(p.planes.emplace_back(dw.area()).data());
+  readExrChannels(path, p, planes, size_t(dw.width()));
+  return p;
 }
 
 }  // namespace lumina

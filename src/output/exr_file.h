@@ -46,20 +46,32 @@ struct ExrLayout {
 // Throws InputError naming `path` when OpenEXR fails (disk full, file-size limit).
 void writeExrFile(const std::string& path, const ExrLayout& layout, const std::vector<ExrChannel>& channels);
 
-// An EXR read back as float planes, every channel as stored (half widens exactly).
-struct ExrPlanes {
+// What an EXR's header says, for reading it.
+struct ExrInfo {
   PixelBounds dataWindow;
   int frameWidth = 0, frameHeight = 0;
   bool displayAtOrigin = true;  // the display window starts at (0, 0)
   std::vector<std::string> names;  // OpenEXR's order (sorted by name)
   std::vector<ExrType> types;
-  std::vector<std::vector<float>> planes;  // one per channel, dataWindow.area() values
   std::vector<std::pair<std::string, std::string>> attributes;  // string attributes
   ExrCompression compression = kDefaultCompression;
   int channelIndex(const std::string& name) const;
 };
 
-// Reads every channel (or, with `only`, just those named). Throws InputError naming `path`.
+// An EXR read back as float planes, every channel as stored (half widens exactly).
+struct ExrPlanes : ExrInfo {
+  std::vector<std::vector<float>> planes;  // one per channel, dataWindow.area() values
+};
+
+// The header alone (every channel, or with `only`, just those named). Throws InputError
+// naming `path`.
+ExrInfo readExrInfo(const std::string& path, const std::vector<std::string>& only = {});
+// Reads every channel of `info` (which readExrInfo gave for `path`) into planes that may
+// be wider than the data window: channel c's first data-window pixel goes to
+// planes[c][0], and each row rowFloats values after the one above it.
+void readExrChannels(const std::string& path, const ExrInfo& info, const std::vector<float*>& planes,
+                     size_t rowFloats);
+// Header and pixels, the planes holding just the data window.
 ExrPlanes readExrFile(const std::string& path, const std::vector<std::string>& only = {});
 
 }  // namespace lumina

@@ -1,7 +1,5 @@
 #include "output/exr_merge.h"
 
-#include <algorithm>
-
 #include "output/atomic_file.h"
 #include "output/exr_file.h"
 #include "output/film.h"
@@ -12,9 +10,11 @@ namespace lumina {
 
 namespace {
 
+// A part's header; its pixels are read only once every part has been checked, straight
+// into the merged frame.
 struct Part {
   std::string path;
-  ExrPlanes exr;
+  ExrInfo exr;
   const PixelBounds& window() const { return exr.dataWindow; }
 };
 
@@ -23,7 +23,7 @@ std::string describe(const PixelBounds& b) {
          std::to_string(b.y1) + ")";
 }
 
-std::string channelList(const ExrPlanes& p) {
+std::string channelList(const ExrInfo& p) {
   std::string out;
   for (size_t c = 0; c < p.names.size(); ++c)
     out += (c ? "," : "") + p.names[c] + ":" + (p.types[c] == ExrType::Half ? "half" : "float");
@@ -32,7 +32,7 @@ std::string channelList(const ExrPlanes& p) {
 
 Part openPart(const std::string& path) {
   if (formatForPath(path) != ImageFormat::Exr) throw InputError(path, "parts must be .exr files");
-  Part p{path, readExrFile(path)};
+  Part p{path, readExrInfo(path)};
   if (!p.exr.displayAtOrigin) throw InputError(path, "display window does not start at (0, 0)");
   if (!PixelBounds{0, p.exr.frameWidth, 0, p.exr.frameHeight}.contains(p.window()))
     throw InputError(path, "data window " + describe(p.window()) + " lies outside the display window");
@@ -64,7 +64,7 @@ MergeSummary mergeExrParts(const std::vector<std::string>& paths, const std::str
         throw InputError(path, "its " + describe(parts.back().window()) + " overlaps " + parts[i].path + "'s " +
                                    describe(parts[i].window()));
   }
-  const ExrPlanes& first = parts.front().exr;
+  const ExrInfo& first = parts.front().exr;
   const int w = first.frameWidth, h = first.frameHeight;
   const size_t nc = first.names.size();
   size_t covered = 0;
@@ -84,11 +84,12 @@ MergeSummary mergeExrParts(const std::vector<std::string>& paths, const std::str
 
   // Halves widen to float and narrow back exactly, so every value survives as stored.
   std::vector<std::vector<float>> planes(nc, std::vector<float>(size_t(w) * size_t(h)));
-  for (const Part& p : parts)
-    for (size_t c = 0; c < nc; ++c)
-      for (int y = p.window().y0; y < p.window().y1; ++y)
-        std::copy_n(&p.exr.planes[c][size_t(y - p.window().y0) * size_t(p.window().width())],
-                    size_t(p.window().width()), &planes[c][size_t(y) * size_t(w) + size_t(p.window().x0)]);
+  for (const Part& p : parts) {
+    std::vector<float*> at;
+    for (std::vector<float>& plane : planes)
+      at.push_back(plane.data() + size_t(p.window().y0) * size_t(w) + size_t(p.window().x0));
+    readExrChannels(p.path, p.exr, at, size_t(w));
+  }
 
   ExrLayout layout;
   layout.dataWindow = {0, w, 0, h};

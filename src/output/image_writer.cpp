@@ -1,6 +1,5 @@
 #include "output/image_writer.h"
 
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -18,9 +17,28 @@ namespace lumina {
 
 namespace fs = std::filesystem;
 
-ImageFormat formatForPath(const std::string& path) {
+namespace {
+
+std::string lowerExtension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+// The OpenImageIO module for work on `path`; a module that cannot be loaded is an
+// InputError naming the file.
+const OiioApi& oiioFor(const std::string& path) {
+  try {
+    return oiio();
+  } catch (const std::exception& e) {
+    throw InputError(path, e.what());
+  }
+}
+
+}  // namespace
+
+ImageFormat formatForPath(const std::string& path) {
+  const std::string ext = lowerExtension(path);
   if (ext == ".exr") return ImageFormat::Exr;
   if (ext == ".png") return ImageFormat::Png;
   if (ext == ".jpg" || ext == ".jpeg") return ImageFormat::Jpeg;
@@ -30,14 +48,9 @@ ImageFormat formatForPath(const std::string& path) {
 void checkWritable(const std::string& path) {
   const ImageFormat format = formatForPath(path);
   checkCanCreate(path);
-  if (format != ImageFormat::Jpeg) return;
   // JPEG goes through the OpenImageIO module: load it now, so that a missing module is
   // an error before the render, not after it.
-  try {
-    oiio();
-  } catch (const std::exception& e) {
-    throw InputError(path, e.what());
-  }
+  if (format == ImageFormat::Jpeg) oiioFor(path);
 }
 
 float linearToSrgb(float linear) {
@@ -143,13 +156,13 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
 }
 
 Film readColorImage(const std::string& path) {
-  const std::string ext = fs::path(path).extension().string();
+  const std::string ext = lowerExtension(path);
   const auto filmOf = [](int w, int h, auto&& channel) {
     Film film(w, h, {});
     for (size_t i = 0; i < film.color.size(); ++i) film.color[i] = {channel(i, 0), channel(i, 1), channel(i, 2)};
     return film;
   };
-  if (ext == ".exr" || ext == ".EXR") {
+  if (ext == ".exr") {
     const ExrPlanes p = readExrFile(path, {"R", "G", "B"});
     const int r = p.channelIndex("R"), g = p.channelIndex("G"), b = p.channelIndex("B");
     if (r < 0 || g < 0 || b < 0) throw InputError(path, "image has no R, G and B channels");
@@ -157,19 +170,14 @@ Film readColorImage(const std::string& path) {
     return filmOf(p.dataWindow.width(), p.dataWindow.height(),
                   [&](size_t i, int c) { return p.planes[size_t(k[c])][i]; });
   }
-  if (ext == ".png" || ext == ".PNG") {
+  if (ext == ".png") {
     const Rgb8Image img = readPngRgb8(path);
     return filmOf(img.width, img.height, [&](size_t i, int c) { return srgbToLinear(img.rgb[3 * i + size_t(c)] / 255.f); });
   }
   int w = 0, h = 0;
   std::vector<float> rgb;
   std::string error;
-  try {
-    if (!oiio().readLinearRgb(path, &w, &h, &rgb, &error)) throw InputError(path, error);
-  } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const InputError*>(&e)) throw;
-    throw InputError(path, e.what());
-  }
+  if (!oiioFor(path).readLinearRgb(path, &w, &h, &rgb, &error)) throw InputError(path, error);
   return filmOf(w, h, [&](size_t i, int c) { return rgb[3 * i + size_t(c)]; });
 }
 

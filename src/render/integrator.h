@@ -81,7 +81,7 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
 }
 
 // A secondary ray leaving sp in direction dir, offset by the one rule in math/spawn.h.
-// sp.ng is unit already, so the offset skips offsetRayOrigin's normalization.
+// sp.ng is unit already (resolveSurfaceInto normalizes it).
 inline void spawnRayInto(const SurfacePoint& sp, const Vec3f& dir, RayKind kind, Ray& r) {
   r.org = offsetRayOriginUnit(sp.p, sp.ng, dir, sp.errorScale);
   r.dir = dir;

@@ -107,14 +107,14 @@ class ChunkParser {
     return true;
   }
 
-  void vec3(const char* p, const char* end, std::vector<float>& out, const char* key) {
+  void vec3(const char* p, const char* end, std::vector<float>& out, PopulateAhead& ahead, const char* key) {
     // "v 1 2 3\n" is the shortest vertex line: at most 3 floats per 8 bytes. Reserving
     // that bound costs address space only, and the vector never reallocates (each
     // reallocation of a multi-megabyte buffer faults every page in again).
     if (out.capacity() == 0) out.reserve(bytes_ * 3 / 8 + 3);
     float x, y, z;
     if (number(p, end, x, key) && number(p, end, y, key) && number(p, end, z, key)) out.insert(out.end(), {x, y, z});
-    (&out == &c_.positions ? aheadPositions_ : aheadNormals_)(out);
+    ahead(out);
   }
 
   // One index field of a corner; count is the number of elements seen so far in this chunk.
@@ -205,9 +205,9 @@ class ChunkParser {
     if (p >= end || *p == '#') return;
     const char* ke = tokenEnd(p, end);
     const size_t len = size_t(ke - p);
-    if (len == 1 && *p == 'v') return vec3(ke, end, c_.positions, "v");
+    if (len == 1 && *p == 'v') return vec3(ke, end, c_.positions, aheadPositions_, "v");
     if (len == 1 && *p == 'f') return face(ke, end);
-    if (len == 2 && p[0] == 'v' && p[1] == 'n') return vec3(ke, end, c_.normals, "vn");
+    if (len == 2 && p[0] == 'v' && p[1] == 'n') return vec3(ke, end, c_.normals, aheadNormals_, "vn");
     if (len == 6 && std::memcmp(p, "usemtl", 6) == 0) {
       const char* a = skipSpace(ke, end);
       c_.usemtl.emplace_back(c_.v.size() / 3, std::string(a, tokenEnd(a, end)));

@@ -76,6 +76,37 @@ TEST(Renderer, SecondaryWavesDoNotDependOnBlocksTilesOrThreads) {
   EXPECT_GT(a.rays[RayKind::Refraction], 8u * 64 * 48);  // deep trees: several per camera ray
 }
 
+// The cap that keeps the image independent of blocks, checked directly: a pixel gets at
+// most kPerLane rays into a wave, the rest are traced at once by the recursion (their
+// light is in the pixel already), and another pixel's cap is its own.
+TEST(Renderer, AWaveTakesAtMostFourRaysAPixelAndTracesTheRestAtOnce) {
+  const Scene s = nestedGlass();
+  const EmbreeAccel accel(s);
+  const Features features = analyzeFeatures(s, {});
+  const WhittedIntegrator<EmbreeAccel> integrator(s, accel, features);
+  const Ray centre = PinholeCamera(s.camera).generate(0.5f * float(s.camera.width), 0.5f * float(s.camera.height));
+  Hit hit;
+  ASSERT_TRUE(accel.intersect(centre, hit));
+  LocalFrame glass;
+  integrator.frame(centre, hit, glass);
+  Branch both[2];
+  ASSERT_EQ(integrator.branches(glass, 0, 1.f, both), 2);  // reflect 0.1 and transmit 0.9
+
+  detail::SecondaryWave wave;
+  wave.clear();
+  Color colour[detail::kLanes] = {};
+  RayCounts counts;
+  for (int k = 0; k < 3; ++k) wave.spawn(integrator, glass, 0, 1.f, 1.f, 5, colour, counts);  // 6 branches
+  EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane);
+  EXPECT_EQ(wave.perLane[5], detail::SecondaryWave::kPerLane);
+  EXPECT_GT(counts.total(), 0u);                   // the two over the cap were traced...
+  EXPECT_GT(colour[5].x + colour[5].y + colour[5].z, 0.f);  // ...and their light added
+  EXPECT_EQ(colour[4], Color(0.f));
+  wave.spawn(integrator, glass, 0, 1.f, 1.f, 6, colour, counts);
+  EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane + 2);
+  for (int k = 0; k < wave.count; ++k) EXPECT_EQ(wave.items[k].depth, 1);
+}
+
 // The tile loop traces reflection and refraction breadth-first; the integrator's trace()
 // is the plain Whitted recursion. Both sum the same terms, in another order, so they
 // agree to float rounding: a pixel here sums a few dozen terms, each a product of at most

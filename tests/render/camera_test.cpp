@@ -1,0 +1,44 @@
+// The camera: its 16-lane generator must give the very rays the scalar one does, since
+// the tile loop uses one and the checks and stability suite the other.
+#include "render/camera.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace lumina {
+namespace {
+
+TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
+  Camera c;
+  c.position = {0.3f, 1.7f, 5.6f};
+  c.lookAt = {0.f, 0.75f, 0.f};
+  c.fovDegrees = 38.f;
+  c.width = 1024;
+  c.height = 768;
+  const PinholeCamera camera(c);
+  long differ = 0, lanes = 0;
+  // Full blocks and partial ones (n < 16 repeats the last lane), over the whole frame with
+  // jittered positions, so that every rounding of the divide and the sqrt is compared.
+  for (int n : {16, 7, 1}) {
+    for (int y = 0; y < c.height; y += 13) {
+      float px[16], py[16];
+      for (int i = 0; i < n; ++i) {
+        px[i] = float((y * 31 + i * 67) % c.width) + 0.1234567f * float(i % 8);
+        py[i] = float(y) + 0.7654321f * float(i % 5) / 5.f;
+      }
+      Ray rays[16];
+      camera.generate(px, py, n, rays);
+      for (int i = 0; i < n; ++i, ++lanes) {
+        const Ray one = camera.generate(px[i], py[i]);
+        differ += std::memcmp(&one.org, &rays[i].org, sizeof one.org) != 0 ||
+                  std::memcmp(&one.dir, &rays[i].dir, sizeof one.dir) != 0 || one.tnear != rays[i].tnear ||
+                  one.tfar != rays[i].tfar || one.kind != rays[i].kind;
+      }
+    }
+  }
+  EXPECT_EQ(differ, 0) << "of " << lanes;
+}
+
+}  // namespace
+}  // namespace lumina
