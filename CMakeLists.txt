@@ -52,6 +52,7 @@ add_library(lumina_core STATIC
   src/scene/scene.cpp
   src/scene/scene_json.cpp
   src/scene/obj_mesh.cpp
+  src/scene/mtl.cpp
   src/scene/fast_obj.cpp
   src/scene/bare_obj.cpp
   src/scene/load_scene.cpp
@@ -61,6 +62,7 @@ add_library(lumina_core STATIC
   src/accel/reference_accel.cpp
   src/render/features.cpp
   src/render/renderer.cpp
+  src/render/texture.cpp
   src/render/memory_estimate.cpp
   src/check/cross_check.cpp
   src/check/image_compare.cpp

@@ -11,8 +11,10 @@ add_executable(lumina_tests
   render/renderer_test.cpp
   render/sampler_test.cpp
   render/camera_test.cpp
+  render/texture_test.cpp
   scene/scene_json_test.cpp
   scene/obj_mesh_test.cpp
+  scene/mtl_test.cpp
   scene/fast_obj_test.cpp
   scene/sandbox_test.cpp
   output/image_writer_test.cpp

@@ -103,6 +103,17 @@ void collectFilter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+// Cut-outs: a hit the test calls a hole is rejected, and traversal goes on as if the
+// triangle were not there (for closest hits and occlusion alike).
+void cutoutFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* b = static_cast<const EmbreeCutout*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+    if (b->test.hole(b->test.context, *b->mesh, RTCHitN_primID(args->hit, args->N, i), u, v)) args->valid[i] = 0;
+  }
+}
+
 }  // namespace
 
 // A NaN or infinite origin or direction is traced as a miss: Embree's robust traversal
@@ -132,7 +143,7 @@ RTCRay toRtc(const Ray& r) {
 
 }  // namespace
 
-EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scene_(scene) {
+EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scene_(scene), cutout_(options.cutout) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw std::runtime_error("Embree: cannot create device");
   rtcSetDeviceErrorFunction(device_, recordDeviceError, &deviceError_);
@@ -224,6 +235,12 @@ void EmbreeAccel::attachMesh(RTCScene target, const Mesh& mesh, unsigned id, RTC
   rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(), 0,
                              3 * sizeof(uint32_t), mesh.triangleCount());
   rtcSetGeometryBuildQuality(geom, quality);
+  if (cutout_ && scene_.meshCuts(mesh)) {  // only meshes that cut pay for the filter
+    cutouts_.push_back(std::make_unique<EmbreeCutout>(EmbreeCutout{cutout_, &mesh}));
+    rtcSetGeometryUserData(geom, cutouts_.back().get());
+    rtcSetGeometryIntersectFilterFunction(geom, cutoutFilter);
+    rtcSetGeometryOccludedFilterFunction(geom, cutoutFilter);
+  }
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(target, geom, id);
   rtcReleaseGeometry(geom);

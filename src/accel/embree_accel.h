@@ -4,6 +4,7 @@
 // as refraction needs).
 #include <embree3/rtcore.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,12 @@
 #include "scene/scene.h"
 
 namespace lumina {
+
+// A mesh's cut-out filter's user data.
+struct EmbreeCutout {
+  CutoutTest test;
+  const Mesh* mesh;
+};
 
 class EmbreeAccel {
  public:
@@ -41,6 +48,9 @@ class EmbreeAccel {
   uint32_t sphereGeomId_;
   std::vector<std::vector<Vec3f>> paddedVertices_;
   std::vector<RTCScene> prototypeScenes_;  // only for meshes lacking SIMD padding
+  // What the cut-out filter of each mesh that has one reads (stable addresses).
+  std::vector<std::unique_ptr<struct EmbreeCutout>> cutouts_;
+  CutoutTest cutout_;
   std::string deviceError_;
   bool allHitsEnabled_ = false;
   bool packets_ = true;

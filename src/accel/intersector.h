@@ -29,6 +29,17 @@ struct Hit {
   uint32_t primId = UINT32_MAX;
 };
 
+// Decides whether a hit on a triangle of a cut-out material (a map_d) is a hole, which
+// every ray passes as if nothing were there. Intersectors call it only for meshes that
+// have a cut-out material (Scene::meshCuts), so other scenes pay nothing; render/
+// texture.h supplies it. Empty: no cut-outs.
+struct CutoutTest {
+  const void* context = nullptr;
+  // u, v: the barycentric weights of the triangle's 2nd and 3rd vertex.
+  bool (*hole)(const void* context, const struct Mesh& mesh, uint32_t primId, float u, float v) = nullptr;
+  explicit operator bool() const { return hole != nullptr; }
+};
+
 // Which intersector traces the rays: Embree (the default), or the reference in double
 // or float precision.
 enum class IntersectorKind { Embree, Reference, ReferenceFloat };
@@ -52,6 +63,7 @@ struct AccelOptions {
   bool compact = false;
   static constexpr size_t kCompactTriangles = 2000000;
   bool progress = false;  // Embree only: a progress bar on stderr while the BVH builds
+  CutoutTest cutout;
 };
 
 }  // namespace lumina

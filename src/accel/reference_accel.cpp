@@ -49,6 +49,8 @@ struct ReferenceAccel<T>::PreparedRay {
 template <typename T>
 ReferenceAccel<T>::ReferenceAccel(const Scene& scene, const ReferenceOptions& options)
     : scene_(scene), options_(options), sphereGeom_(uint32_t(scene.meshes.size())) {
+  if (options.cutout)
+    for (const Mesh& m : scene.meshes) meshCuts_.push_back(scene.meshCuts(m));
   std::vector<Bounds3<double>> bounds;
   std::vector<Vec3d> centroids;
   for (uint32_t g = 0; g < scene.meshes.size(); ++g)
@@ -78,7 +80,7 @@ ReferenceAccel<T>::ReferenceAccel(const Scene& scene, const ReferenceOptions& op
   prototypeScenes_.reserve(scene.prototypes.size());
   for (const Mesh& proto : scene.prototypes) {
     Scene one;
-    one.materials = {defaultMaterial()};
+    one.materials = scene.materials;  // the cut-out test reads the prototype's materials
     one.meshes = {proto};
     prototypeScenes_.push_back(std::move(one));
   }
@@ -168,6 +170,9 @@ bool ReferenceAccel<T>::testPrim(const Prim& p, const PreparedRay& r, T& tfar, H
   const Vec3<T> a(m.positions[idx[0]]), b(m.positions[idx[1]]), c(m.positions[idx[2]]);
   TriangleHit<T> th;
   if (!intersectTriangleCramer(r.org, r.dir, a, b, c, r.tnear, tfar, th)) return false;
+  if (!meshCuts_.empty() && meshCuts_[p.geomId] &&
+      options_.cutout.hole(options_.cutout.context, m, p.primId, float(th.beta), float(th.gamma)))
+    return false;  // a hole: the ray goes on as if the triangle were not there
   tfar = th.t;
   if (hit) *hit = {float(th.t), Vec3f(cross(b - a, c - a)), float(th.beta), float(th.gamma), p.geomId, p.primId};
   return true;

@@ -15,6 +15,7 @@ namespace lumina {
 struct ReferenceOptions {
   bool bruteForce = false;  // test every primitive for every ray
   size_t maxLeafSize = 4;
+  CutoutTest cutout;  // honoured as Embree honours it (see intersector.h)
 };
 
 template <typename T>
@@ -63,6 +64,7 @@ class ReferenceAccel {
   std::vector<Scene> prototypeScenes_;
   std::vector<std::unique_ptr<ReferenceAccel<T>>> prototypes_;
   std::vector<Transform> toObject_;
+  std::vector<uint8_t> meshCuts_;  // per mesh: hits go through options_.cutout
   std::vector<Prim> prims_;
   std::vector<Node> nodes_;
 };

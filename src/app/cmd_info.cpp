@@ -2,6 +2,7 @@
 
 #include "app/commands.h"
 #include "render/features.h"
+#include "render/texture.h"
 #include "scene/load_scene.h"
 
 namespace lumina {
@@ -24,6 +25,7 @@ Command addInfoCommand(CLI::App& app) {
     Warnings warnings;
     const Scene scene = loadScene(args->scene, warnings);
     for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
+    warnings.lines.clear();
     const Features f = analyzeFeatures(scene, parseAovList(args->aovs));
     const Bounds3f b = scene.bounds();
     std::printf("scene               %s%s\n", args->scene.c_str(), scene.autoFramed ? " (bare OBJ, auto-framed)" : "");
@@ -33,6 +35,15 @@ Command addInfoCommand(CLI::App& app) {
     std::printf("instances           %zu (of %zu prototypes, placing %zu triangles)\n", scene.instances.size(),
                 scene.prototypes.size(), scene.instancedTriangleCount());
     std::printf("materials           %zu\n", scene.materials.size());
+    if (scene.hasMaps()) {
+      // Opening the maps reads their headers only, and says which are unusable.
+      const Textures textures(scene, TextureOptions{}, warnings);
+      for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
+      size_t cutouts = 0;
+      for (uint32_t m = 0; m < scene.materials.size(); ++m) cutouts += textures.cuts(m);
+      std::printf("texture maps        %zu usable (%zu cut-out materials); cache at most %d MB\n",
+                  textures.usableMaps(), cutouts, textures.maxMemoryMB());
+    }
     std::printf("lights              %zu\n", scene.lights.size());
     const Vec3d lo = Vec3d(b.lo) + scene.origin, hi = Vec3d(b.hi) + scene.origin;
     std::printf("bounds              [%.9g %.9g %.9g] - [%.9g %.9g %.9g]\n", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);

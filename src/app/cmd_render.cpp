@@ -13,6 +13,7 @@
 #include "output/image_writer.h"
 #include "render/memory_estimate.h"
 #include "render/renderer.h"
+#include "render/texture.h"
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
 #include "scene/scene_json.h"
@@ -48,6 +49,7 @@ struct RenderArgs {
   double partialEvery = 0;        // seconds; > 0 implies partial
   std::string memoryLimit;        // empty: what the machine has available
   bool sandbox = false;
+  int textureMemoryMB = TextureOptions{}.maxMemoryMB;
 };
 
 WriteOptions writeOptionsOf(const RenderArgs& a) {
@@ -106,6 +108,8 @@ struct Summary {
   double loadSeconds, writeSeconds, previewSeconds;  // writeSeconds includes the preview's
   int threads;
   std::string compression;
+  size_t textureMaps;
+  Textures::Memory textureMemory;
 };
 
 nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summary& s) {
@@ -127,6 +131,8 @@ nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summar
           {"write_seconds", s.writeSeconds},
           {"preview_write_seconds", s.previewSeconds},
           {"compression", s.compression},
+          {"textures", {{"maps", s.textureMaps}, {"cache_used_mb", s.textureMemory.usedMB},
+                        {"cache_limit_mb", s.textureMemory.limitMB}}},
           {"rays",
            {{"primary", r.rays[RayKind::Primary]},
             {"shadow", r.rays[RayKind::Shadow]},
@@ -155,6 +161,9 @@ void printSummary(const nlohmann::json& j, const std::vector<std::string>& writt
   std::printf("render       %.3f s  (%dx%d, %d spp, %llu tiles, %d threads)\n", j["render_seconds"].get<double>(),
               j["width"].get<int>(), j["height"].get<int>(), j["spp"].get<int>(),
               j["tiles"].get<unsigned long long>(), j["threads"].get<int>());
+  if (const auto& t = j["textures"]; t["maps"].get<size_t>() > 0)
+    std::printf("textures     %zu maps, cache %.1f MB of %.0f MB\n", t["maps"].get<size_t>(),
+                t["cache_used_mb"].get<double>(), t["cache_limit_mb"].get<double>());
   const auto& w = j["window"];
   if (w[0] != 0 || w[1] != j["width"] || w[2] != 0 || w[3] != j["height"])
     std::printf("window       x [%d, %d)  y [%d, %d) of the frame\n", w[0].get<int>(), w[1].get<int>(), w[2].get<int>(),
@@ -313,6 +322,10 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
   cmd->add_flag("--sandbox", a->sandbox,
                 "Untrusted scenes: refuse any file the scene or its OBJs name outside the scene file's folder "
                 "(absolute paths, .., symlinks out)");
+  cmd->add_option("--texture-memory", a->textureMemoryMB,
+                  "Most memory the texture cache may hold, in MB (OpenImageIO's max_memory_MB; default " +
+                      std::to_string(a->textureMemoryMB) + ")")
+      ->check(CLI::Range(1, 1 << 20));
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
   return [a, &cluster]() {
@@ -331,8 +344,14 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     if (cluster.isRoot())
       for (const std::string& w : p.warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
     const Scene& scene = p.scene;
+    // Maps are opened now (headers only), so that a missing one warns before the render.
+    Warnings textureWarnings;
+    const Textures textures(scene, TextureOptions{a->textureMemoryMB}, textureWarnings);
+    if (cluster.isRoot())
+      for (const std::string& w : textureWarnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
 
     RenderOptions options;
+    options.textures = &textures;
     options.threads = a->threads;
     options.tileSize = a->tileSize;
     options.aovs = p.aovs;
@@ -399,7 +418,8 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       written.push_back(a->preview);
     }
     const Summary s{p.loadSeconds, writeClock.seconds(), a->preview.empty() ? 0.0 : previewClock.seconds(),
-                    a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency()), a->compression};
+                    a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency()), a->compression,
+                    textures.usableMaps(), textures.memory()};
     nlohmann::json j = statsJson(scene, result, s);
     if (cluster.distributed()) j["ranks"] = rankStatsJson(ranks);
     if (p.reference) {

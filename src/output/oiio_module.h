@@ -14,8 +14,23 @@
 
 namespace lumina {
 
+// One filtered texture lookup (OpenImageIO's TextureSystem): s, t in OpenImageIO's
+// convention (t = 0 is the image's top row) with their screen-space derivatives.
+struct TextureQuery {
+  float s, t, dsdx, dtdx, dsdy, dtdy;
+  bool clamp;    // clamp outside [0, 1] instead of repeating
+  bool closest;  // one texel of the finest level, unfiltered (cut-out tests)
+  int firstChannel, channels;
+};
+
+struct TextureFileInfo {
+  int width = 0, height = 0, channels = 0;
+  bool integer = false;  // stored as integers (8- or 16-bit): display-referred sRGB
+  bool mipmapped = false;  // the file has its own MIP levels (maketx); else made on load
+};
+
 struct OiioApi {
-  static constexpr int kVersion = 1;
+  static constexpr int kVersion = 2;
   int version;
   // Writes interleaved 8-bit sRGB pixels in the format of `path`'s extension.
   bool (*write8)(const std::string& path, int width, int height, int channels, const uint8_t* px, int quality,
@@ -27,6 +42,16 @@ struct OiioApi {
   // Maps values in [0, 1] through a named OpenImageIO colour map ("inferno") to RGB.
   bool (*colorMap)(const std::vector<float>& values, int width, int height, const char* map, std::vector<float>* rgb,
                    std::string* error);
+  // A TextureSystem of its own (not the shared one) whose cache holds at most
+  // maxMemoryMB; destroyed with textureSystemDestroy.
+  void* (*textureSystemCreate)(int maxMemoryMB);
+  void (*textureSystemDestroy)(void* ts);
+  // An opened texture's handle (nullptr, with *error, when it cannot be read).
+  void* (*textureHandle)(void* ts, const std::string& path, TextureFileInfo* info, std::string* error);
+  // Filtered values of q.channels channels into out; false on a read error.
+  bool (*texture)(void* ts, void* handle, const TextureQuery& q, float* out);
+  // What the cache holds now and the most it may hold, in MB.
+  void (*textureMemory)(void* ts, double* usedMB, double* limitMB);
 };
 
 // The module's table, loaded on the first call. Looked for in $LUMINA_MODULE_DIR alone

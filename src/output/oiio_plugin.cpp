@@ -3,6 +3,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/texture.h>
 
 #include "output/oiio_module.h"
 
@@ -62,7 +63,66 @@ bool colorMap(const std::vector<float>& values, int width, int height, const cha
   return true;
 }
 
-constexpr lumina::OiioApi kApi{lumina::OiioApi::kVersion, write8, readLinearRgb, colorMap};
+void* textureSystemCreate(int maxMemoryMB) {
+  OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
+  ts->attribute("max_memory_MB", float(maxMemoryMB));
+  ts->attribute("gray_to_rgb", 1);      // a grey map gives the same value in R, G and B
+  ts->attribute("automip", 1);          // plain PNG/JPEG files get MIP levels on load
+  ts->attribute("autotile", 64);
+  ts->attribute("accept_untiled", 1);
+  ts->attribute("max_open_files", 100);
+  return ts;
+}
+
+void textureSystemDestroy(void* ts) { OIIO::TextureSystem::destroy(static_cast<OIIO::TextureSystem*>(ts)); }
+
+void* textureHandle(void* tsPtr, const std::string& path, lumina::TextureFileInfo* info, std::string* error) {
+  auto* ts = static_cast<OIIO::TextureSystem*>(tsPtr);
+  OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(OIIO::ustring(path));
+  const OIIO::ImageSpec* spec = h ? ts->imagespec(h, nullptr, 0) : nullptr;
+  if (!spec) {
+    std::string why = ts->geterror();
+    *error = why.empty() ? "cannot read the file" : why.substr(0, why.find('\n'));
+    return nullptr;
+  }
+  info->width = spec->width;
+  info->height = spec->height;
+  info->channels = spec->nchannels;
+  info->integer = !spec->format.is_floating_point();
+  int levels = 0;
+  ts->get_texture_info(h, nullptr, 0, OIIO::ustring("miplevels"), OIIO::TypeInt, &levels);
+  info->mipmapped = levels > 1;
+  return h;
+}
+
+bool texture(void* tsPtr, void* handle, const lumina::TextureQuery& q, float* out) {
+  auto* ts = static_cast<OIIO::TextureSystem*>(tsPtr);
+  OIIO::TextureOpt opt;
+  opt.firstchannel = q.firstChannel;
+  opt.swrap = opt.twrap = q.clamp ? OIIO::TextureOpt::WrapClamp : OIIO::TextureOpt::WrapPeriodic;
+  // Bilinear within a level (trilinear across them): a texel's centre gives that texel.
+  // OpenImageIO's default, "smart bicubic", blurs a magnified map over 4x4 texels.
+  opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+  if (q.closest) {
+    opt.interpmode = OIIO::TextureOpt::InterpClosest;
+    opt.mipmode = OIIO::TextureOpt::MipModeNoMIP;
+  }
+  return ts->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(handle), nullptr, opt, q.s, q.t, q.dsdx, q.dtdx,
+                     q.dsdy, q.dtdy, q.channels, out);
+}
+
+void textureMemory(void* tsPtr, double* usedMB, double* limitMB) {
+  auto* ts = static_cast<OIIO::TextureSystem*>(tsPtr);
+  long long used = 0;
+  float limit = 0.f;
+  ts->getattribute("stat:cache_memory_used", OIIO::TypeInt64, &used);  // passed on to its ImageCache
+  ts->getattribute("max_memory_MB", OIIO::TypeFloat, &limit);
+  *usedMB = double(used) / (1024.0 * 1024.0);
+  *limitMB = double(limit);
+}
+
+constexpr lumina::OiioApi kApi{lumina::OiioApi::kVersion, write8, readLinearRgb, colorMap, textureSystemCreate,
+                               textureSystemDestroy, textureHandle, texture, textureMemory};
 
 }  // namespace
 

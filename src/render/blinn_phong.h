@@ -23,7 +23,7 @@ inline float specularPower(float nh, float shininess) {
 }
 
 // n, l, v unit; l points toward the light, v toward the viewer.
-inline Color blinnPhong(const Material& m, const Vec3f& n, const Vec3f& l, const Vec3f& v, const Color& radiance) {
+inline Color blinnPhong(const ShadingValues& m, const Vec3f& n, const Vec3f& l, const Vec3f& v, const Color& radiance) {
   const float nl = dot(n, l);
   if (nl <= 0.f) return Color(0.f);
   const Vec3f h = normalize(l + v);

@@ -8,6 +8,17 @@
 
 namespace lumina {
 
+// How a camera ray's direction changes from one pixel to the next (for texture
+// filtering): the unnormalized direction forward + x right + y up is linear in the pixel,
+// so its steps are constant. Lookups take the footprint of one sample of spp (scaled as
+// pbrt does, by 1 / sqrt(spp), at least 1/8 of a pixel).
+struct PixelSteps {
+  Vec3f dDdx, dDdy;
+  Vec3f forward;
+  float scale = 1.f;
+};
+
+
 class PinholeCamera {
  public:
   explicit PinholeCamera(const Camera& c) : origin_(c.position), width_(c.width), height_(c.height) {
@@ -66,6 +77,17 @@ class PinholeCamera {
   }
 
   const Vec3f& forward() const { return forward_; }
+
+  // The unnormalized direction forward + sx right + sy up changes by these per pixel
+  // (sx grows 2/width per pixel, sy falls 2/height); see PixelSteps.
+  PixelSteps pixelSteps(int spp) const {
+    PixelSteps s;
+    s.dDdx = right_ * (2.f / float(width_));
+    s.dDdy = up_ * (-2.f / float(height_));
+    s.forward = forward_;
+    s.scale = std::max(0.125f, 1.f / std::sqrt(float(std::max(1, spp))));
+    return s;
+  }
 
  private:
   Vec3f origin_, forward_, right_, up_;

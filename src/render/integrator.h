@@ -6,9 +6,11 @@
 
 #include "math/spawn.h"
 #include "render/blinn_phong.h"
+#include "render/camera.h"
 #include "render/features.h"
 #include "render/optics.h"
 #include "render/ray_counts.h"
+#include "render/texture.h"
 #include "scene/scene.h"
 #include "accel/intersector.h"
 
@@ -31,6 +33,12 @@ struct SurfacePoint {
   float errorScale;
   const Material* material;
   uint32_t objectId;
+  uint32_t materialIndex;
+  bool usesTextured;       // `textured` holds the material's values at this point
+  ShadingValues textured;  // filled only for materials with maps (render/texture.h)
+
+  // What shading reads: the material's own values, or its textures' here.
+  const ShadingValues& values() const { return usesTextured ? textured : *material; }
 };
 
 // Resolves a hit into what shading needs, in place (a SurfacePoint returned by value
@@ -42,7 +50,9 @@ inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hi
   if (hit.geomId == scene.sphereGeom()) {
     const Sphere& s = scene.spheres[hit.primId];
     sp.ng = sp.n = normalize(sp.p - s.center);
+    sp.materialIndex = s.material;
     sp.material = &scene.materials[s.material];
+    sp.usesTextured = false;
     sp.objectId = s.objectId;
     return;
   }
@@ -70,7 +80,9 @@ inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hi
     // Degenerate or zero normals in the file fall back to the geometric normal.
     if (len > 0.f && std::isfinite(len)) sp.n = dot(ns, sp.ng) >= 0.f ? ns / len : -ns / len;
   }
-  sp.material = &scene.materials[mesh.materialOf(hit.primId)];
+  sp.materialIndex = mesh.materialOf(hit.primId);
+  sp.material = &scene.materials[sp.materialIndex];
+  sp.usesTextured = false;
   sp.objectId = instance ? scene.instanceOf(hit.geomId).objectId : mesh.objectId;
 }
 
@@ -111,15 +123,24 @@ struct LocalFrame {
 // A reflection or refraction ray and what its radiance is worth to its parent.
 struct Branch {
   Ray ray;
-  float coefficient;  // the parent material's reflect or transmit
+  Color coefficient;  // the parent material's reflect, or transmit times its filter
   float weight;       // the cutoff weight the ray carries (see kMinBranchWeight)
 };
+
+// Schlick's approximation of the Fresnel reflectance at cosine `cosi` for F0.
+inline float schlick(float f0, float cosi) {
+  const float m = std::clamp(1.f - cosi, 0.f, 1.f);
+  const float m2 = m * m;
+  return f0 + (1.f - f0) * m2 * m2 * m;
+}
 
 template <class Accel>
 class WhittedIntegrator {
  public:
-  WhittedIntegrator(const Scene& scene, const Accel& accel, const Features& features)
-      : scene_(scene), accel_(accel), features_(features) {}
+  WhittedIntegrator(const Scene& scene, const Accel& accel, const Features& features,
+                    const Textures* textures = nullptr, const PixelSteps* steps = nullptr)
+      : scene_(scene), accel_(accel), features_(features),
+        textures_(textures && textures->any() ? textures : nullptr), steps_(steps) {}
 
   // Radiance along `ray`; fills `first` for primary rays when non-null.
   Color trace(const Ray& ray, int depth, float weight, RayCounts& counts, FirstHit* first = nullptr) const {
@@ -140,6 +161,7 @@ class WhittedIntegrator {
     // Shade the side the ray arrived from.
     f.ngFacing = f.entering ? f.sp.ng : -f.sp.ng;
     f.nFacing = f.entering ? f.sp.n : -f.sp.n;
+    if (textures_ && textures_->shades(f.sp.materialIndex)) applyTextures(ray, hit, f);
   }
 
   // Everything but the direct light, which the caller traced (singly, or for the
@@ -156,7 +178,7 @@ class WhittedIntegrator {
   // What the surface itself gives: ambient plus the traced direct light. Fills `first`
   // (the primary hit's AOVs) when non-null.
   Color local(const LocalFrame& f, const Hit& hit, FirstHit* first, const Color& directLight) const {
-    const Material& m = *f.sp.material;
+    const ShadingValues& m = f.sp.values();
     if (first) {
       first->hit = true;
       first->t = hit.t;
@@ -164,6 +186,7 @@ class WhittedIntegrator {
       first->albedo = m.diffuse;
       first->objectId = f.sp.objectId;
     }
+    if (f.sp.material->unlit) return m.diffuse;  // MTL illum 0: colour only
     return m.ambient * scene_.ambient + directLight;
   }
 
@@ -172,19 +195,27 @@ class WhittedIntegrator {
   // allow; their radiance counts `coefficient` times.
   int branches(const LocalFrame& f, int depth, float weight, Branch out[2]) const {
     if (depth >= scene_.render.maxDepth) return 0;
-    const Material& m = *f.sp.material;
+    const ShadingValues& m = f.sp.values();
     // The weights that decide the cutoff are shared out as if reflect + transmit were at
     // most 1. The format allows more (a material giving out more light than it gets), and
     // without the share a surface with both at 1 would double its rays at every bounce up
     // to the depth cap: 2^64 rays. With it, a ray's tree has at most 1 / kMinBranchWeight
     // leaves.
     const float share = std::max(1.f, m.reflect + m.transmit);
-    const float reflectWeight = weight * m.reflect / share, transmitWeight = weight * m.transmit / share;
+    float reflectWeight = weight * m.reflect / share, transmitWeight = weight * m.transmit / share;
+    float kr = m.reflect, kt = m.transmit;
+    if (m.fresnelF0 >= 0.f) {  // MTL illum 5 and 7: Schlick's weights at this angle
+      const float fr = schlick(m.fresnelF0, -dot(f.d, f.nFacing));
+      kr *= fr;
+      kt *= 1.f - fr;
+      reflectWeight *= fr;
+      transmitWeight *= 1.f - fr;
+    }
     int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
       const Vec3f r = normalize(reflect(f.d, f.nFacing));
       spawnRayInto(f.sp, r, RayKind::Reflection, out[n].ray);
-      out[n].coefficient = m.reflect;
+      out[n].coefficient = Color(kr);
       out[n++].weight = reflectWeight;
     }
     if (features_.refraction && m.transmit > 0.f && transmitWeight >= kMinBranchWeight) {
@@ -195,7 +226,7 @@ class WhittedIntegrator {
       const Refraction tr = refract(f.d, f.nFacing, etaFrom, etaTo);
       const Vec3f dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
       spawnRayInto(f.sp, dir, RayKind::Refraction, out[n].ray);
-      out[n].coefficient = m.transmit;
+      out[n].coefficient = m.filter * kt;
       out[n++].weight = transmitWeight;
     }
     return n;
@@ -223,7 +254,7 @@ class WhittedIntegrator {
       radiance = radiance * (1.f / (k.x + k.y * distance + k.z * distance * distance));
     }
     if (dot(f.ngFacing, l) <= 0.f) return false;
-    contribution = blinnPhong(*f.sp.material, f.nFacing, l, -f.d, radiance);
+    contribution = blinnPhong(f.sp.values(), f.nFacing, l, -f.d, radiance);
     if (contribution.x <= 0.f && contribution.y <= 0.f && contribution.z <= 0.f) return false;
     spawnRayInto(f.sp, l, RayKind::Shadow, ray);
     ray.tfar = distance;  // the shadow ray ends at the light itself (lights are not geometry)
@@ -246,9 +277,38 @@ class WhittedIntegrator {
     return sum;
   }
 
+  // The material's values at the hit from its maps, filtered over the pixel's footprint
+  // for camera rays (secondary rays look up the finest level).
+  void applyTextures(const Ray& ray, const Hit& hit, LocalFrame& f) const {
+    Vec2f uv;
+    Vec3f dpdu, dpdv;
+    if (!surfaceUv(scene_, hit, f.sp.p, uv, dpdu, dpdv)) return;
+    UvFootprint fp;
+    if (steps_ && ray.kind == RayKind::Primary && textures_->filters()) {
+      // The neighbouring pixels' rays meet the tangent plane at p + dpdx, p + dpdy.
+      const float along = dot(f.d, steps_->forward);
+      if (along > 0.f) {
+        const Vec3f D = f.d * (1.f / along);  // the unnormalized direction of this ray
+        const Vec3f& n = f.sp.ng;
+        auto onPlane = [&](const Vec3f& step) {
+          const Vec3f dir = D + step * steps_->scale;
+          const float dn = dot(n, dir);
+          if (dn == 0.f) return Vec3f(0.f);
+          const float t = dot(n, f.sp.p - ray.org) / dn;
+          return ray.org + dir * t - f.sp.p;
+        };
+        fp = uvFootprint(dpdu, dpdv, onPlane(steps_->dDdx), onPlane(steps_->dDdy));
+      }
+    }
+    textures_->shade(f.sp.materialIndex, uv, fp, f.sp.textured);
+    f.sp.usesTextured = true;
+  }
+
   const Scene& scene_;
   const Accel& accel_;
   const Features& features_;
+  const Textures* textures_;
+  const PixelSteps* steps_;
 };
 
 }  // namespace lumina

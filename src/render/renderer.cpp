@@ -7,6 +7,7 @@
 
 #include "accel/embree_accel.h"
 #include "accel/reference_accel.h"
+#include "render/texture.h"
 #include "render/memory_estimate.h"
 #include "render/tile_renderer.h"
 #include "scene/scene_json.h"
@@ -103,27 +104,37 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   const int threads = options.threads > 0 ? options.threads : all;
   // global_control caps TBB for Embree's build as well as for our tiles.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  // Maps: the caller's, or opened here when the scene has some (see RenderOptions).
+  std::unique_ptr<Textures> ownTextures;
+  RenderOptions opts = options;
+  if (!opts.textures && scene.hasMaps()) {
+    Warnings dropped;
+    ownTextures = std::make_unique<Textures>(scene, TextureOptions{}, dropped);
+    opts.textures = ownTextures.get();
+  }
+  if (opts.textures) opts.accel.cutout = opts.textures->cutoutTest();
   const auto body = [&] {
     Stopwatch build;
     ReferenceOptions ref;
-    ref.bruteForce = options.accel.bruteForce;
-    switch (options.intersector) {
+    ref.bruteForce = opts.accel.bruteForce;
+    ref.cutout = opts.accel.cutout;
+    switch (opts.intersector) {
       case IntersectorKind::Embree: {
-        const EmbreeAccel accel(scene, options.accel);
+        const EmbreeAccel accel(scene, opts.accel);
         result.buildSeconds = build.seconds();
-        renderTiles(scene, accel, options, result);
+        renderTiles(scene, accel, opts, result);
         break;
       }
       case IntersectorKind::Reference: {
         const ReferenceAccel<double> accel(scene, ref);
         result.buildSeconds = build.seconds();
-        renderTiles(scene, accel, options, result);
+        renderTiles(scene, accel, opts, result);
         break;
       }
       case IntersectorKind::ReferenceFloat: {
         const ReferenceAccel<float> accel(scene, ref);
         result.buildSeconds = build.seconds();
-        renderTiles(scene, accel, options, result);
+        renderTiles(scene, accel, opts, result);
         break;
       }
     }

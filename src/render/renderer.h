@@ -17,6 +17,7 @@ namespace lumina {
 
 struct RenderResult;
 class ProgressBar;
+class Textures;
 
 // The tiles covering a window of the frame, numbered row by row.
 struct TileGrid {
@@ -70,6 +71,10 @@ struct RenderOptions {
   const std::atomic<bool>* cancel = nullptr;  // tiles not yet started are skipped once set
   PixelBounds window;  // part of the frame to render (--crop, --pixel-bounds); empty: all of it
   TileDriver driver;   // empty: render every tile in this process
+  // The scene's texture maps (render/texture.h), made by the caller, who reports their
+  // warnings. Null: render() opens them itself when the scene has maps (and drops the
+  // warnings); renderTiles then renders the plain colours.
+  const Textures* textures = nullptr;
   // Called every checkpointSeconds (if > 0) from a thread of its own while tiles render,
   // with the result so far (see finishedTiles); for --partial-every.
   // Memory the render may use in all (bytes). 0: what the machine has available now,

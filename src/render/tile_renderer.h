@@ -152,7 +152,8 @@ struct SecondaryWave {
   static constexpr int kPerLane = 4, kCapacity = kLanes * kPerLane;
   struct Item {
     Ray ray;
-    float scale, weight;
+    Color scale;
+    float weight;
     int lane, depth;  // depth: of the surface the ray is about to hit
   };
   Item items[kCapacity];
@@ -167,7 +168,7 @@ struct SecondaryWave {
   // Queues the branches of a surface at `depth`, reached with cutoff weight `weight` and
   // worth `scale` to pixel `lane`; a branch over the pixel's cap is traced at once.
   template <class Accel>
-  void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth, float weight, float scale,
+  void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth, float weight, const Color& scale,
              int lane, Color* colour, RayCounts& counts) {
     Branch next[2];
     const int n = integrator.branches(f, depth, weight, next);
@@ -271,7 +272,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
             continue;
           }
           t.colour[i] = integrator.local(p.frames[i], p.hits[i], &t.first[i], p.direct[i]);
-          wave.spawn(integrator, p.frames[i], 0, 1.f, 1.f, i, t.colour, counts);
+          wave.spawn(integrator, p.frames[i], 0, 1.f, Color(1.f), i, t.colour, counts);
         }
         traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts);
         for (int i = 0; i < n; ++i) {
@@ -290,7 +291,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
 template <class Accel>
 void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& options, RenderResult& result) {
   const PinholeCamera camera(scene.camera);
-  const WhittedIntegrator<Accel> integrator(scene, accel, result.features);
+  const PixelSteps steps = camera.pixelSteps(scene.render.spp);
+  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps);
   const TileGrid grid(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
   result.tiles = grid.count();
   result.grid = grid;

@@ -4,7 +4,6 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <tbb/parallel_for.h>
-#include <tiny_obj_loader.h>
 #include <unistd.h>
 
 #include <charconv>
@@ -37,8 +36,12 @@ struct Chunk {
   size_t begin = 0, end = 0;  // byte range
   size_t lines = 0;
   std::vector<float> positions, normals;  // xyz triples
+  std::vector<float> uvs;                 // uv pairs
   std::vector<uint32_t> v, vn;           // per triangle corner; vn empty or parallel
+  std::vector<uint32_t> vt;              // empty until a corner names a vt, then parallel
   bool anyCornerWithoutNormal = false, anyCornerWithNormal = false;
+  bool anyCornerWithoutUv = false, anyCornerWithUv = false;
+  bool anyVt = false;  // vt is kept (parallel to v) from the first corner naming one
   std::vector<std::pair<size_t, std::string>> usemtl;  // (first triangle in chunk, name)
   std::vector<std::string> mtllibs;
   std::vector<ChunkError> warnings;
@@ -117,6 +120,15 @@ class ChunkParser {
     ahead(out);
   }
 
+  // "vt u [v [w]]": v defaults to 0, w is not used.
+  void vt(const char* p, const char* end) {
+    float u, v = 0.f, w;
+    if (!number(p, end, u, "vt")) return;
+    if (skipSpace(p, end) < end && !number(p, end, v, "vt")) return;
+    if (skipSpace(p, end) < end && !number(p, end, w, "vt")) return;
+    c_.uvs.insert(c_.uvs.end(), {u, v});
+  }
+
   // One index field of a corner; count is the number of elements seen so far in this chunk.
   bool index(const char*& p, const char* end, size_t count, uint32_t& out) {
     long long v = 0;
@@ -151,7 +163,7 @@ class ChunkParser {
   }
 
   void face(const char* p, const char* end) {
-    uint32_t cv[256], cn[256];
+    uint32_t cv[256], cn[256], ct[256];
     int n = 0;
     while (true) {
       p = skipSpace(p, end);
@@ -160,13 +172,12 @@ class ChunkParser {
         fail("face has more than 255 vertices");
         return;
       }
-      uint32_t vi, ni = kNone;
+      uint32_t vi, ni = kNone, ti = kNone;
       if (!index(p, end, c_.positions.size() / 3, vi)) return;
       if (p < end && *p == '/') {
         ++p;
-        if (p < end && *p != '/') {  // texture coordinate: read and ignored
-          uint32_t ignored;
-          if (!index(p, end, 0, ignored)) return;
+        if (p < end && *p != '/') {
+          if (!index(p, end, c_.uvs.size() / 2, ti)) return;
         }
         if (p < end && *p == '/') {
           ++p;
@@ -179,6 +190,7 @@ class ChunkParser {
       }
       cv[n] = vi;
       cn[n] = ni;
+      ct[n] = ti;
       ++n;
     }
     if (n < 3) {
@@ -186,6 +198,16 @@ class ChunkParser {
       return;
     }
     for (int k = 0; k < n; ++k) (cn[k] == kNone ? c_.anyCornerWithoutNormal : c_.anyCornerWithNormal) = true;
+    bool withUv = false;
+    for (int k = 0; k < n; ++k) {
+      (ct[k] == kNone ? c_.anyCornerWithoutUv : c_.anyCornerWithUv) = true;
+      withUv = withUv || ct[k] != kNone;
+    }
+    // Files without texture coordinates keep no per-corner array for them.
+    if (withUv && !c_.anyVt) {
+      c_.vt.assign(c_.v.size(), kNone);
+      c_.anyVt = true;
+    }
     if (c_.v.capacity() == 0) {
       // "f 1 2 3\n" gives 3 corners in 8 bytes and each further " 4" 3 more in 2 bytes:
       // at most 1.5 corners per byte (address space only, as in vec3).
@@ -195,6 +217,7 @@ class ChunkParser {
     for (int k = 1; k + 1 < n; ++k) {  // fan triangulation, as the tinyobjloader path does
       c_.v.insert(c_.v.end(), {cv[0], cv[k], cv[k + 1]});
       c_.vn.insert(c_.vn.end(), {cn[0], cn[k], cn[k + 1]});
+      if (c_.anyVt) c_.vt.insert(c_.vt.end(), {ct[0], ct[k], ct[k + 1]});
     }
     aheadV_(c_.v);
     aheadVn_(c_.vn);
@@ -208,6 +231,7 @@ class ChunkParser {
     if (len == 1 && *p == 'v') return vec3(ke, end, c_.positions, aheadPositions_, "v");
     if (len == 1 && *p == 'f') return face(ke, end);
     if (len == 2 && p[0] == 'v' && p[1] == 'n') return vec3(ke, end, c_.normals, aheadNormals_, "vn");
+    if (len == 2 && p[0] == 'v' && p[1] == 't') return vt(ke, end);
     if (len == 6 && std::memcmp(p, "usemtl", 6) == 0) {
       const char* a = skipSpace(ke, end);
       c_.usemtl.emplace_back(c_.v.size() / 3, std::string(a, tokenEnd(a, end)));
@@ -221,7 +245,7 @@ class ChunkParser {
         a = skipSpace(e, end);
       }
     }
-    // vt, o, g, s, l, p and anything else: not needed for rendering.
+    // o, g, s, l, p and anything else: not needed for rendering.
   }
 
   Chunk& c_;
@@ -327,60 +351,53 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   if (readFailed) throw InputError(path, "read error");
 
   // Line numbers, vertex offsets and the first error, in file order.
-  size_t lineBase = 0, vBase = 0, nBase = 0, triangles = 0;
-  std::vector<size_t> vOffset(chunks.size()), nOffset(chunks.size()), tOffset(chunks.size());
-  bool anyWithout = false, anyWith = false;
+  size_t lineBase = 0, vBase = 0, nBase = 0, uvBase = 0, triangles = 0;
+  std::vector<size_t> vOffset(chunks.size()), nOffset(chunks.size()), uvOffset(chunks.size()), tOffset(chunks.size());
+  bool anyWithout = false, anyWith = false, anyWithoutUv = false, anyWithUv = false;
   for (size_t i = 0; i < chunks.size(); ++i) {
     const Chunk& c = chunks[i];
     for (const ChunkError& w : c.warnings) warnings.add(path + ":" + std::to_string(lineBase + w.line), w.message);
     if (c.failed) throw InputError(path + ":" + std::to_string(lineBase + c.error.line), c.error.message);
     vOffset[i] = vBase;
     nOffset[i] = nBase;
+    uvOffset[i] = uvBase;
     tOffset[i] = triangles;
     lineBase += c.lines;
     vBase += c.positions.size() / 3;
     nBase += c.normals.size() / 3;
+    uvBase += c.uvs.size() / 2;
     triangles += c.v.size() / 3;
     anyWithout = anyWithout || c.anyCornerWithoutNormal;
     anyWith = anyWith || c.anyCornerWithNormal;
+    anyWithoutUv = anyWithoutUv || c.anyCornerWithoutUv;
+    anyWithUv = anyWithUv || c.anyCornerWithUv;
   }
 
   ObjData out;
-  // Materials: every mtllib, read by tinyobjloader, relative to the OBJ's folder.
-  std::map<std::string, int> materialIds;
-  std::vector<tinyobj::material_t> mtl;
+  // Materials: every mtllib, relative to the OBJ's folder (scene/mtl.h).
+  MtlLibrary lib;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   for (const Chunk& c : chunks)
-    for (const std::string& lib : c.mtllibs) {
-      const std::string refused = sandboxViolation(lib, dir, options.sandboxRoot);
+    for (const std::string& name : c.mtllibs) {
+      const std::string refused = sandboxViolation(name, dir, options.sandboxRoot);
       if (!refused.empty()) throw InputError(path, "mtllib " + refused);
-      std::ifstream in(dir / lib);
-      if (!in) {
-        warnings.add(path, "material file \"" + lib + "\" not found");
-        continue;
-      }
-      std::string warn, err;
-      tinyobj::LoadMtl(&materialIds, &mtl, &in, &warn, &err);
-      if (!err.empty()) warnings.add((dir / lib).string(), err.substr(0, err.find('\n')));
+      readMtlFile(dir / name, path, MtlOptions{options.sandboxRoot}, lib, warnings);
     }
-  for (const tinyobj::material_t& mt : mtl) {
-    MtlValues v{{mt.ambient[0], mt.ambient[1], mt.ambient[2]},
-                {mt.diffuse[0], mt.diffuse[1], mt.diffuse[2]},
-                {mt.specular[0], mt.specular[1], mt.specular[2]},
-                mt.shininess, mt.ior, mt.dissolve, mt.illum};
-    out.materials.push_back(materialFromMtl(mt.name, v));
-  }
+  const std::map<std::string, uint32_t> materialIds = lib.index;
+  out.materials = std::move(lib.materials);
 
   // Resolve indices (relative ones against their chunk's start) and check their range.
-  const size_t vertexCount = vBase, normalCount = nBase;
+  const size_t vertexCount = vBase, normalCount = nBase, uvCount = uvBase;
   const bool smooth = anyWith && !anyWithout;  // as the tinyobjloader path: all corners or none
-  std::vector<uint32_t> v, vn;
+  const bool textured = anyWithUv && !anyWithoutUv;
+  std::vector<uint32_t> v, vn, vt;
   reservePopulated(v, triangles * 3);
   v.resize(triangles * 3);
   if (smooth) {
     reservePopulated(vn, triangles * 3);
     vn.resize(triangles * 3);
   }
+  if (textured) vt.resize(triangles * 3);
   std::atomic<bool> bad{false};
   tbb::parallel_for(size_t(0), chunks.size(), [&](size_t i) {
     const Chunk& c = chunks[i];
@@ -397,12 +414,17 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
         if (b < 0 || size_t(b) >= normalCount) bad = true;
         vn[3 * tOffset[i] + k] = uint32_t(b);
       }
+      if (textured) {
+        const int64_t b = resolve(c.vt[k], uvOffset[i]);
+        if (b < 0 || size_t(b) >= uvCount) bad = true;
+        vt[3 * tOffset[i] + k] = uint32_t(b);
+      }
     }
   });
   if (bad) {  // find the first offending face for the message (rare path, serial)
     std::ifstream in(path);
     std::string text;
-    size_t lineNo = 0, seenV = 0, seenN = 0;
+    size_t lineNo = 0, seenV = 0, seenN = 0, seenT = 0;
     while (getObjLine(in, text)) {
       ++lineNo;
       const char* p = skipSpace(text.data(), text.data() + text.size());
@@ -411,6 +433,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
       const std::string key(p, ke);
       if (key == "v") ++seenV;
       if (key == "vn") ++seenN;
+      if (key == "vt") ++seenT;
       if (key != "f") continue;
       for (const char* q = skipSpace(ke, e); q < e; q = skipSpace(tokenEnd(q, e), e)) {
         long long a = 0, b = 0;
@@ -420,6 +443,14 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
           throw InputError(path + ":" + std::to_string(lineNo),
                            "face refers to vertex out of range (file has " + std::to_string(vertexCount) + " vertices)");
         const char* s = std::find(q, tokenEnd(q, e), '/');
+        long long t = 0;
+        if (textured && s < e && s + 1 < e && std::from_chars(s + 1, e, t).ec == std::errc()) {
+          const long long tb = t < 0 ? (long long)seenT + t : t - 1;
+          if (tb < 0 || tb >= (long long)uvCount)
+            throw InputError(path + ":" + std::to_string(lineNo),
+                             "face refers to texture coordinate out of range (file has " + std::to_string(uvCount) +
+                                 " texture coordinates)");
+        }
         if (smooth && s < e && s + 1 < e) {
           const char* s2 = std::find(s + 1, tokenEnd(q, e), '/');
           if (s2 < tokenEnd(q, e) && std::from_chars(s2 + 1, e, b).ec == std::errc()) {
@@ -435,7 +466,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   }
 
   Mesh& mesh = out.mesh;
-  if (!smooth) {
+  if (!smooth && !textured) {
     // The file's vertex buffer is the mesh's: no per-corner work at all.
     reservePopulated(mesh.positions, vertexCount + 1);
     for (const Chunk& c : chunks)
@@ -443,25 +474,48 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
         mesh.positions.emplace_back(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
     mesh.indices = std::move(v);
   } else {
-    // One vertex per distinct (position, normal) pair, in first-use order.
-    std::vector<float> allPos, allNrm;
+    // One vertex per distinct (position, normal, uv) corner, in first-use order.
+    std::vector<float> allPos, allNrm, allUv;
     allPos.reserve(vertexCount * 3);
-    allNrm.reserve(normalCount * 3);
+    allNrm.reserve(smooth ? normalCount * 3 : 0);
+    allUv.reserve(textured ? uvCount * 2 : 0);
     for (const Chunk& c : chunks) {
       allPos.insert(allPos.end(), c.positions.begin(), c.positions.end());
-      allNrm.insert(allNrm.end(), c.normals.begin(), c.normals.end());
+      if (smooth) allNrm.insert(allNrm.end(), c.normals.begin(), c.normals.end());
+      if (textured) allUv.insert(allUv.end(), c.uvs.begin(), c.uvs.end());
     }
-    std::unordered_map<uint64_t, uint32_t> ids;
-    ids.reserve(vertexCount);
+    auto addVertex = [&](size_t k) {
+      mesh.positions.emplace_back(allPos[3 * v[k]], allPos[3 * v[k] + 1], allPos[3 * v[k] + 2]);
+      if (smooth) mesh.normals.emplace_back(allNrm[3 * vn[k]], allNrm[3 * vn[k] + 1], allNrm[3 * vn[k] + 2]);
+      if (textured) mesh.uvs.push_back({allUv[2 * vt[k]], allUv[2 * vt[k] + 1]});
+    };
     mesh.indices.resize(v.size());
-    for (size_t k = 0; k < v.size(); ++k) {
-      const uint64_t key = (uint64_t(v[k]) << 32) | vn[k];
-      auto [it, inserted] = ids.emplace(key, uint32_t(mesh.positions.size()));
-      if (inserted) {
-        mesh.positions.emplace_back(allPos[3 * v[k]], allPos[3 * v[k] + 1], allPos[3 * v[k] + 2]);
-        mesh.normals.emplace_back(allNrm[3 * vn[k]], allNrm[3 * vn[k] + 1], allNrm[3 * vn[k] + 2]);
+    if (smooth != textured) {  // a pair: one 64-bit key
+      const std::vector<uint32_t>& second = smooth ? vn : vt;
+      std::unordered_map<uint64_t, uint32_t> ids;
+      ids.reserve(vertexCount);
+      for (size_t k = 0; k < v.size(); ++k) {
+        auto [it, inserted] = ids.emplace((uint64_t(v[k]) << 32) | second[k], uint32_t(mesh.positions.size()));
+        if (inserted) addVertex(k);
+        mesh.indices[k] = it->second;
       }
-      mesh.indices[k] = it->second;
+    } else {
+      struct Key {
+        uint32_t v, vt, vn;
+        bool operator==(const Key& o) const { return v == o.v && vt == o.vt && vn == o.vn; }
+      };
+      struct KeyHash {
+        size_t operator()(const Key& k) const {
+          return std::hash<uint64_t>()((uint64_t(k.v) << 32) | k.vn) ^ (uint64_t(k.vt) * 0x9e3779b97f4a7c15ull);
+        }
+      };
+      std::unordered_map<Key, uint32_t, KeyHash> ids;
+      ids.reserve(vertexCount);
+      for (size_t k = 0; k < v.size(); ++k) {
+        auto [it, inserted] = ids.emplace(Key{v[k], vt[k], vn[k]}, uint32_t(mesh.positions.size()));
+        if (inserted) addVertex(k);
+        mesh.indices[k] = it->second;
+      }
     }
   }
 
@@ -479,7 +533,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
       for (const auto& [first, name] : c.usemtl) {
         for (; t < first; ++t) mesh.triangleMaterials[tOffset[i] + t] = current;
         const auto it = materialIds.find(name);
-        current = it == materialIds.end() ? UINT32_MAX : uint32_t(it->second);
+        current = it == materialIds.end() ? UINT32_MAX : it->second;
         if (it == materialIds.end() && !warned[name]) {
           warned[name] = true;
           warnings.add(path, "material [ '" + name + "' ] not found in .mtl");

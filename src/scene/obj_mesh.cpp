@@ -123,12 +123,13 @@ bool isBinary(const std::string& path) {
 }
 
 struct VertexKey {
-  int v, vn;
-  bool operator==(const VertexKey& o) const { return v == o.v && vn == o.vn; }
+  int v, vt, vn;
+  bool operator==(const VertexKey& o) const { return v == o.v && vt == o.vt && vn == o.vn; }
 };
 struct VertexKeyHash {
   size_t operator()(const VertexKey& k) const {
-    return std::hash<uint64_t>()((uint64_t(uint32_t(k.v)) << 32) | uint32_t(k.vn));
+    return std::hash<uint64_t>()((uint64_t(uint32_t(k.v)) << 32) | uint32_t(k.vn)) ^
+           (std::hash<uint32_t>()(uint32_t(k.vt)) * 0x9e3779b97f4a7c15ull);
   }
 };
 
@@ -149,24 +150,7 @@ bool getObjLine(std::istream& in, std::string& line) {
   }
 }
 
-Material materialFromMtl(const std::string& name, const MtlValues& v) {
-  Material m;
-  m.name = name;
-  m.ambient = {v.ka[0], v.ka[1], v.ka[2]};
-  m.diffuse = {v.kd[0], v.kd[1], v.kd[2]};
-  m.specular = {v.ks[0], v.ks[1], v.ks[2]};
-  m.shininess = v.ns > 0 ? v.ns : 1.f;
-  m.ior = v.ni > 0 ? v.ni : 1.f;
-  // illum 3, 5 and 7 turn on ray-traced reflection; Ks is then the mirror colour, and
-  // its largest component is the (scalar) reflection weight.
-  if (v.illum == 3 || v.illum == 5 || v.illum == 7)
-    m.reflect = std::max(v.ks[0], std::max(v.ks[1], v.ks[2]));
-  // d is opacity; what is not opaque transmits.
-  if (v.dissolve < 1.f) m.transmit = std::clamp(1.f - v.dissolve, 0.f, 1.f);
-  return m;
-}
-
-ObjData loadObj(const std::string& path, Warnings& warnings) {
+ObjData loadObj(const std::string& path, Warnings& warnings, const std::filesystem::path& sandboxRoot) {
   {
     std::ifstream probe(path);
     if (!probe) throw InputError(path, "cannot open file");
@@ -174,11 +158,33 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
   if (isBinary(path)) throw InputError(path, "not a text OBJ file (binary data)");
   checkCoordinatesAreNumbers(path);
 
+  // Materials come from Lumina's own MTL reader (scene/mtl.h). tinyobjloader is given a
+  // library of the same names in the same order instead of the files, so its material
+  // ids are positions in ours.
+  MtlLibrary lib;
+  std::string objText;
+  {
+    std::ifstream in(path, std::ios::binary);
+    objText.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    std::istringstream lines(objText);
+    std::string line;
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    while (getObjLine(lines, line)) {
+      std::istringstream tokens(line);
+      std::string keyword, name;
+      tokens >> keyword;
+      if (keyword != "mtllib") continue;
+      while (tokens >> name) readMtlFile(dir / name, path, MtlOptions{sandboxRoot}, lib, warnings);
+    }
+  }
+  std::string names;
+  for (const Material& m : lib.materials) names += "newmtl " + m.name + "\n";
+
   tinyobj::ObjReaderConfig config;
   config.triangulate = false;  // we fan-triangulate ourselves to keep face numbers for errors
   config.vertex_color = false;
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, config)) {
+  if (!reader.ParseFromString(objText, names, config)) {
     if (reader.Error().empty()) throw InputError(path, "cannot parse OBJ");
     throw parseErrorFrom(path, reader.Error());
   }
@@ -192,6 +198,7 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
   const tinyobj::attrib_t& attrib = reader.GetAttrib();
   const size_t vertexCount = attrib.vertices.size() / 3;
   const size_t normalCount = attrib.normals.size() / 3;
+  const size_t uvCount = attrib.texcoords.size() / 2;
   for (size_t i = 0; i < attrib.vertices.size(); ++i) {
     if (!std::isfinite(attrib.vertices[i])) {
       throw InputError(at(path, lineOfNth(path, "v", i / 3)),
@@ -206,13 +213,7 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
   }
 
   ObjData out;
-  for (const tinyobj::material_t& mt : reader.GetMaterials()) {
-    MtlValues v{{mt.ambient[0], mt.ambient[1], mt.ambient[2]},
-                {mt.diffuse[0], mt.diffuse[1], mt.diffuse[2]},
-                {mt.specular[0], mt.specular[1], mt.specular[2]},
-                mt.shininess, mt.ior, mt.dissolve, mt.illum};
-    out.materials.push_back(materialFromMtl(mt.name, v));
-  }
+  out.materials = std::move(lib.materials);
 
   // Smooth shading only when every face corner names a normal; a mesh that mixes
   // corners with and without normals is shaded with geometric normals throughout.
@@ -220,6 +221,11 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
   for (const tinyobj::shape_t& shape : reader.GetShapes())
     for (const tinyobj::index_t& idx : shape.mesh.indices)
       if (idx.normal_index < 0) allCornersHaveNormals = false;
+  // Texture coordinates by the same rule.
+  bool allCornersHaveUvs = uvCount > 0;
+  for (const tinyobj::shape_t& shape : reader.GetShapes())
+    for (const tinyobj::index_t& idx : shape.mesh.indices)
+      if (idx.texcoord_index < 0) allCornersHaveUvs = false;
 
   for (const tinyobj::shape_t& shape : reader.GetShapes()) {
     size_t corners = 0;
@@ -252,7 +258,13 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
                            "face refers to normal out of range (file has " +
                                std::to_string(normalCount) + " normals)");
         }
-        const VertexKey key{idx.vertex_index, allCornersHaveNormals ? idx.normal_index : -1};
+        if (idx.texcoord_index >= 0 && size_t(idx.texcoord_index) >= uvCount) {
+          throw InputError(at(path, lineOfNth(path, "f", faceOrdinal, 3)),
+                           "face refers to texture coordinate out of range (file has " +
+                               std::to_string(uvCount) + " texture coordinates)");
+        }
+        const VertexKey key{idx.vertex_index, allCornersHaveUvs ? idx.texcoord_index : -1,
+                            allCornersHaveNormals ? idx.normal_index : -1};
         auto [it, inserted] = vertexOf.emplace(key, uint32_t(mesh.positions.size()));
         if (inserted) {
           const float* p = &attrib.vertices[3 * size_t(key.v)];
@@ -260,6 +272,10 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
           if (key.vn >= 0) {
             const float* q = &attrib.normals[3 * size_t(key.vn)];
             mesh.normals.emplace_back(q[0], q[1], q[2]);
+          }
+          if (key.vt >= 0) {
+            const float* q = &attrib.texcoords[2 * size_t(key.vt)];
+            mesh.uvs.push_back({q[0], q[1]});
           }
         }
         local[k] = it->second;
@@ -272,8 +288,9 @@ ObjData loadObj(const std::string& path, Warnings& warnings) {
       }
       for (size_t k = 1; k + 1 < n; ++k) {  // fan triangulation
         mesh.indices.insert(mesh.indices.end(), {local[0], local[k], local[k + 1]});
-        mesh.triangleMaterials.push_back(materialId < 0 ? UINT32_MAX : uint32_t(materialId));
-        anyMaterial = anyMaterial || materialId >= 0;
+        const uint32_t id = materialId < 0 ? UINT32_MAX : uint32_t(materialId);
+        mesh.triangleMaterials.push_back(id);
+        anyMaterial = anyMaterial || id != UINT32_MAX;
       }
     }
   }
@@ -328,7 +345,7 @@ ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& 
         }
       }
     }
-    return loadObj(path, warnings);
+    return loadObj(path, warnings, options.sandboxRoot);
   }
   FastObjOptions fast;
   fast.progress = options.progress;

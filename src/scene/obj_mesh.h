@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "math/transform.h"
+#include "scene/mtl.h"
 #include "scene/scene.h"
 #include "util/error.h"
 
@@ -22,7 +23,8 @@ struct ObjData {
 
 // Throws InputError naming the file and line for anything unusable.
 // This is the tinyobjloader path; readObj below picks the parser.
-ObjData loadObj(const std::string& path, Warnings& warnings);
+// Texture names in its MTL files must lie in sandboxRoot when that is not empty.
+ObjData loadObj(const std::string& path, Warnings& warnings, const std::filesystem::path& sandboxRoot = {});
 
 // How scene files and OBJs are read.
 struct LoadOptions {
@@ -51,13 +53,5 @@ bool getObjLine(std::istream& in, std::string& line);
 size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
                      const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings,
                      bool asPrototype = false);
-
-// Maps one MTL material onto Lumina's Blinn-Phong + Whitted model (see docs/scene-format.md).
-struct MtlValues {
-  float ka[3], kd[3], ks[3];
-  float ns, ni, dissolve;
-  int illum;
-};
-Material materialFromMtl(const std::string& name, const MtlValues& v);
 
 }  // namespace lumina

@@ -16,6 +16,24 @@ Material defaultMaterial() {
   return m;
 }
 
+bool Scene::hasMaps() const {
+  for (const Material& m : materials)
+    for (const TextureMap& map : m.maps)
+      if (!map.empty()) return true;
+  return false;
+}
+
+bool Scene::meshCuts(const Mesh& mesh) const {
+  if (mesh.triangleMaterials.empty()) return materials[mesh.material].cutout();
+  std::vector<uint8_t> seen(materials.size(), 0);
+  for (uint32_t m : mesh.triangleMaterials) {
+    if (seen[m]) continue;
+    seen[m] = 1;
+    if (materials[m].cutout()) return true;
+  }
+  return false;
+}
+
 size_t Scene::triangleCount() const {
   size_t n = 0;
   for (const Mesh& m : meshes) n += m.triangleCount();

@@ -41,9 +41,9 @@ struct Light {
   Color radiance() const { return color * intensity; }
 };
 
-// Blinn-Phong plus the Whitted recursion weights.
-struct Material {
-  std::string name;
+// The values shading reads at a point: a material's own, or those its textures give
+// there (render/texture.h).
+struct ShadingValues {
   Color ambient{0, 0, 0};
   Color diffuse{0.7f, 0.7f, 0.7f};
   Color specular{0, 0, 0};
@@ -51,6 +51,47 @@ struct Material {
   float reflect = 0.f;   // kr
   float transmit = 0.f;  // kt
   float ior = 1.f;
+  Color filter{1, 1, 1};  // MTL Tf: transmitted light is multiplied by it
+  // Schlick's Fresnel (MTL illum 5 and 7): when >= 0, the reflection counts F(cos) and
+  // the transmission 1 - F, with this F0 at normal incidence. Negative: constant weights.
+  float fresnelF0 = -1.f;
+};
+
+// One texture map of a material (an MTL map_* statement or a JSON *_map key).
+struct TextureMap {
+  std::string file;  // resolved path; empty when the material has no such map
+  // MTL -o and -s: the lookup is at uv * scale + offset.
+  float offset[2] = {0.f, 0.f};
+  float scale[2] = {1.f, 1.f};
+  bool clamp = false;        // -clamp on: no wrapping outside [0, 1]
+  int channel = -1;          // -imfchan r, g, b, m (matte/alpha) or l/z (luminance): -1 = all/luminance
+  float bumpMultiplier = 1.f;  // -bm (bump maps)
+  bool empty() const { return file.empty(); }
+};
+
+// The maps a material can carry. Colour maps multiply their colour; map_Ns replaces the
+// exponent by its value times Ns; map_d multiplies the opacity (d), which makes a cut-out.
+enum class MapSlot : uint8_t { Ambient, Diffuse, Specular, Shininess, Opacity, Count };
+constexpr size_t kMapSlots = size_t(MapSlot::Count);
+const char* mapSlotName(MapSlot slot);  // "map_Kd", ...
+
+// Blinn-Phong plus the Whitted recursion weights, and the maps that vary them.
+struct Material : ShadingValues {
+  std::string name;
+  float opacity = 1.f;  // MTL d; with map_d it scales the map (a cut-out)
+  bool unlit = false;   // MTL illum 0: the diffuse colour as it is, no lights
+  TextureMap maps[kMapSlots];
+
+  const TextureMap& map(MapSlot s) const { return maps[size_t(s)]; }
+  TextureMap& map(MapSlot s) { return maps[size_t(s)]; }
+  // Any map that changes the shading values (not the opacity).
+  bool textured() const {
+    for (size_t i = 0; i < kMapSlots; ++i)
+      if (MapSlot(i) != MapSlot::Opacity && !maps[i].empty()) return true;
+    return false;
+  }
+  // Parts of the surface are holes: every ray passes them as if nothing were there.
+  bool cutout() const { return !map(MapSlot::Opacity).empty(); }
 };
 
 struct Sphere {
@@ -60,12 +101,18 @@ struct Sphere {
   uint32_t objectId = 0;  // 1-based position in the scene's objects; 0 is the background
 };
 
-// Triangles sharing one vertex buffer. normals is empty or parallel to positions.
+struct Vec2f {
+  float u = 0.f, v = 0.f;
+};
+
+// Triangles sharing one vertex buffer. normals and uvs are each empty or parallel to
+// positions.
 // materials is empty (every triangle uses `material`) or one index per triangle.
 struct Mesh {
   std::string name;
   std::vector<Vec3f> positions;
   std::vector<Vec3f> normals;
+  std::vector<Vec2f> uvs;  // OBJ vt: v up
   std::vector<uint32_t> indices;  // 3 per triangle
   std::vector<uint32_t> triangleMaterials;
   uint32_t material = 0;
@@ -119,6 +166,10 @@ struct Scene {
     return isInstance(geomId) ? prototypes[instanceOf(geomId).prototype] : meshes[geomId];
   }
   void triangle(uint32_t geomId, uint32_t primId, Vec3f out[3]) const;
+  // Some material names a texture map.
+  bool hasMaps() const;
+  // Some triangle of the mesh has a cut-out material (see accel/intersector.h).
+  bool meshCuts(const Mesh& mesh) const;
 };
 
 // The neutral grey Blinn-Phong material used when nothing else is given.

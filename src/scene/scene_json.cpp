@@ -207,9 +207,46 @@ Light parseLight(const Node& n) {
   return l;
 }
 
-Material parseMaterial(const Node& n, const std::string& name) {
+// A map key's value: a file name, or {"file", "scale": [u,v], "offset": [u,v], "clamp",
+// "channel"}. `resolve` checks the name (sandbox, printable) and makes it a path.
+template <typename Resolve>
+TextureMap parseTextureMap(const Node& v, Resolve&& resolve) {
+  TextureMap map;
+  if (v.value().is_string()) {
+    map.file = resolve(v);
+    return map;
+  }
+  v.expectObject();
+  v.warnUnknownKeys({"file", "scale", "offset", "clamp", "channel"});
+  if (!v.has("file")) v.fail("a texture map needs \"file\"");
+  map.file = resolve(v["file"]);
+  auto pair = [](const Node& n, float* out) {
+    if (!n.value().is_array() || n.size() != 2) n.fail("expected an array of 2 numbers");
+    out[0] = n[size_t(0)].single();
+    out[1] = n[1].single();
+  };
+  ifHas(v, "scale", [&](const Node& n) { pair(n, map.scale); });
+  ifHas(v, "offset", [&](const Node& n) { pair(n, map.offset); });
+  ifHas(v, "clamp", [&](const Node& n) {
+    if (!n.value().is_boolean()) n.fail("expected true or false");
+    map.clamp = n.value().get<bool>();
+  });
+  ifHas(v, "channel", [&](const Node& n) {
+    const std::string c = n.string();
+    if (c == "r") map.channel = 0;
+    else if (c == "g") map.channel = 1;
+    else if (c == "b") map.channel = 2;
+    else if (c == "a") map.channel = 3;
+    else if (c != "luminance") n.fail("channel must be r, g, b, a or luminance");
+  });
+  return map;
+}
+
+template <typename Resolve>
+Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve) {
   n.expectObject();
-  n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior"});
+  n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior", "filter", "opacity",
+                     "ambient_map", "diffuse_map", "specular_map", "shininess_map", "opacity_map"});
   Material m;
   m.name = name;
   m.ambient = m.diffuse = Color(0.7f);  // overridden below; ambient follows diffuse by default
@@ -221,6 +258,14 @@ Material parseMaterial(const Node& n, const std::string& name) {
   ifHas(n, "reflect", [&](const Node& v) { m.reflect = float(v.number(0.0, 1.0)); });
   ifHas(n, "transmit", [&](const Node& v) { m.transmit = float(v.number(0.0, 1.0)); });
   ifHas(n, "ior", [&](const Node& v) { m.ior = float(v.number(1e-3, 100.0)); });
+  ifHas(n, "filter", [&](const Node& v) { m.filter = v.color(); });
+  ifHas(n, "opacity", [&](const Node& v) { m.opacity = float(v.number(0.0, 1.0)); });
+  const std::pair<const char*, MapSlot> maps[] = {{"ambient_map", MapSlot::Ambient},
+                                                  {"diffuse_map", MapSlot::Diffuse},
+                                                  {"specular_map", MapSlot::Specular},
+                                                  {"shininess_map", MapSlot::Shininess},
+                                                  {"opacity_map", MapSlot::Opacity}};
+  for (const auto& [key, slot] : maps) ifHas(n, key, [&](const Node& v) { m.map(slot) = parseTextureMap(v, resolve); });
   return m;
 }
 
@@ -263,7 +308,9 @@ class SceneParser {
       for (auto it = v.value().begin(); it != v.value().end(); ++it) {
         const std::string name = it.key();
         namedMaterials_[name] = uint32_t(scene.materials.size());
-        scene.materials.push_back(parseMaterial(v.member(name), name));
+        scene.materials.push_back(parseMaterial(v.member(name), name, [&](const Node& f) {
+          return (baseDir_ / fileName(f)).lexically_normal().string();
+        }));
       }
     });
     if (!n.has("objects")) n.fail("missing \"objects\": a scene needs geometry");
@@ -314,6 +361,18 @@ class SceneParser {
         nv.fail("expected one normal per vertex");
       for (size_t k = 0; k < nv.size(); ++k) mesh.normals.push_back(nv[k].vec3());
     }
+    if (obj.has("uvs")) {
+      const Node uv = obj["uvs"];
+      if (!uv.value().is_array() || uv.size() != mesh.positions.size())
+        uv.fail("expected one [u, v] per vertex");
+      for (size_t k = 0; k < uv.size(); ++k) {
+        const Node c = uv[k];
+        if (!c.value().is_array() || c.size() != 2) c.fail("expected an array of 2 numbers");
+        mesh.uvs.push_back({c[size_t(0)].single(), c[1].single()});
+      }
+    } else if (mesh.positions.size() == 4) {
+      mesh.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};  // a quad's corners, in order: the unit square
+    }
     const size_t removed = removeDegenerateTriangles(mesh);
     if (removed) {
       warnings_.add(obj.where(), "zero-area triangle skipped");
@@ -348,10 +407,10 @@ class SceneParser {
       s.objectId = objectId;
       scene.spheres.push_back(s);
     } else if (type == "triangle") {
-      obj.warnUnknownKeys({"type", "vertices", "normals", "material"});
+      obj.warnUnknownKeys({"type", "vertices", "normals", "uvs", "material"});
       addTriangles(obj, vertexList(obj, 3), objectId, scene);
     } else if (type == "quad") {
-      obj.warnUnknownKeys({"type", "vertices", "normals", "material"});
+      obj.warnUnknownKeys({"type", "vertices", "normals", "uvs", "material"});
       addTriangles(obj, vertexList(obj, 4), objectId, scene);
     } else if (type == "mesh") {
       obj.warnUnknownKeys({"type", "file", "translate", "scale", "rotate", "material"});

@@ -96,13 +96,13 @@ TEST(Renderer, AWaveTakesAtMostFourRaysAPixelAndTracesTheRestAtOnce) {
   wave.clear();
   Color colour[detail::kLanes] = {};
   RayCounts counts;
-  for (int k = 0; k < 3; ++k) wave.spawn(integrator, glass, 0, 1.f, 1.f, 5, colour, counts);  // 6 branches
+  for (int k = 0; k < 3; ++k) wave.spawn(integrator, glass, 0, 1.f, Color(1.f), 5, colour, counts);  // 6 branches
   EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane);
   EXPECT_EQ(wave.perLane[5], detail::SecondaryWave::kPerLane);
   EXPECT_GT(counts.total(), 0u);                   // the two over the cap were traced...
   EXPECT_GT(colour[5].x + colour[5].y + colour[5].z, 0.f);  // ...and their light added
   EXPECT_EQ(colour[4], Color(0.f));
-  wave.spawn(integrator, glass, 0, 1.f, 1.f, 6, colour, counts);
+  wave.spawn(integrator, glass, 0, 1.f, Color(1.f), 6, colour, counts);
   EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane + 2);
   for (int k = 0; k < wave.count; ++k) EXPECT_EQ(wave.items[k].depth, 1);
 }

@@ -35,8 +35,11 @@ TEST(ObjMesh, MapsMtlOntoTheMaterialModel) {
   EXPECT_EQ(m.specular, Color(0.7f, 0.8f, 0.9f));
   EXPECT_EQ(m.shininess, 77.f);
   EXPECT_EQ(m.ior, 1.45f);
-  EXPECT_EQ(m.transmit, 0.75f);  // 1 - d
-  EXPECT_EQ(m.reflect, 0.9f);    // illum 7 turns on mirror reflection, weight max(Ks)
+  EXPECT_EQ(m.transmit, 0.75f);  // glass (illum 7) that is not wholly opaque: 1 - d
+  // illum 7: reflection and refraction weighted by Schlick's Fresnel, F0 from Ni.
+  EXPECT_EQ(m.reflect, 1.f);
+  EXPECT_FLOAT_EQ(m.fresnelF0, (0.45f / 2.45f) * (0.45f / 2.45f));
+  EXPECT_EQ(m.filter, Color(1.f));  // no Tf: nothing filtered
   ASSERT_EQ(d.mesh.triangleMaterials.size(), 3u);
   EXPECT_EQ(d.mesh.triangleMaterials[0], 0u);
 }
@@ -88,6 +91,14 @@ TEST(ObjMesh, EdgeCaseCorpus) {
       {"invalid-relative-vertex-index.obj", 0, ":1: face refers to vertex out of range"},
       {"issue-140-zero-face-idx.obj", 0, ":16: face index 0 is not allowed"},
       {"test-nan.obj", 0, ":12: 'v' coordinate \"nan\" is not a finite number"},
+      // The MTL texture cases: their maps are missing, so they warn and load.
+      {"texture-options-issue-85.obj", 1, nullptr},
+      {"texture-filename-with-whitespace.obj", 12, nullptr},
+      {"tr-and-d-issue-43.obj", 400, nullptr},
+      {"norm-texopt.obj", 1, nullptr},
+      {"map-bump.obj", 400, nullptr},
+      {"pbr-mat-ext.obj", 2, nullptr},
+      {"issue-246-usemtl-whitespace.obj", 1, nullptr},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.file);

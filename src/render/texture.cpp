@@ -1,0 +1,214 @@
+#include "render/texture.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "output/oiio_module.h"
+
+namespace lumina {
+
+namespace {
+
+bool isColourSlot(MapSlot s) { return s == MapSlot::Ambient || s == MapSlot::Diffuse || s == MapSlot::Specular; }
+
+// The sRGB transfer function's inverse (IEC 61966-2-1), per channel.
+float srgbToLinear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+constexpr float kCutoutThreshold = 0.5f;
+
+bool holeAt(const void* context, const Mesh& mesh, uint32_t primId, float u, float v) {
+  const auto* t = static_cast<const Textures*>(context);
+  const uint32_t m = mesh.materialOf(primId);
+  if (!t->cuts(m) || mesh.uvs.empty()) return false;
+  const uint32_t* idx = &mesh.indices[3 * size_t(primId)];
+  const float w = 1.f - u - v;
+  const Vec2f uv{mesh.uvs[idx[0]].u * w + mesh.uvs[idx[1]].u * u + mesh.uvs[idx[2]].u * v,
+                 mesh.uvs[idx[0]].v * w + mesh.uvs[idx[1]].v * u + mesh.uvs[idx[2]].v * v};
+  return !t->opaque(m, uv);
+}
+
+}  // namespace
+
+Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& warnings)
+    : scene_(scene), maxMemoryMB_(options.maxMemoryMB), filter_(options.filter) {
+  slots_.resize(scene.materials.size());
+  flags_.assign(scene.materials.size(), 0);
+  bool anyMap = false;
+  for (const Material& m : scene.materials)
+    for (const TextureMap& map : m.maps) anyMap = anyMap || !map.empty();
+  if (!anyMap) return;
+  try {
+    api_ = &oiio();
+  } catch (const std::exception& e) {
+    warnings.add("textures", std::string(e.what()) + "; every material keeps its plain colour");
+    return;
+  }
+  system_ = api_->textureSystemCreate(options.maxMemoryMB);
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    for (size_t k = 0; k < kMapSlots; ++k) {
+      const TextureMap& map = m.maps[k];
+      if (map.empty()) continue;
+      const MapSlot slot = MapSlot(k);
+      TextureFileInfo info;
+      std::string error;
+      void* h = api_->textureHandle(system_, map.file, &info, &error);
+      const std::string what = std::string(mapSlotName(slot)) + " of material \"" + m.name + "\"";
+      if (!h) {
+        warnings.add(map.file, what + ": " + error + "; the plain colour is used");
+        continue;
+      }
+      Slot& s = slots_[i][k];
+      s.handle = h;
+      s.map = &map;
+      s.srgb = isColourSlot(slot) && info.integer;
+      int channel = map.channel;
+      if (channel >= info.channels) {
+        warnings.add(map.file, what + ": has no channel " + std::to_string(channel) + "; its first is used");
+        channel = 0;
+      }
+      if (isColourSlot(slot)) {
+        s.firstChannel = channel >= 0 ? channel : 0;  // one channel: grey_to_rgb repeats it
+      } else if (channel >= 0) {
+        s.firstChannel = channel;
+      } else if (slot == MapSlot::Opacity && (info.channels == 2 || info.channels == 4)) {
+        s.firstChannel = info.channels - 1;  // the alpha channel
+      } else {
+        s.luminance = info.channels >= 3;
+      }
+      flags_[i] |= slot == MapSlot::Opacity ? kCuts : kShades;
+      ++usable_;
+    }
+  }
+}
+
+Textures::~Textures() {
+  if (system_) api_->textureSystemDestroy(system_);
+}
+
+bool Textures::lookup(const Slot& s, Vec2f uv, const UvFootprint& fp, bool closest, int channels, float* out) const {
+  const TextureMap& map = *s.map;
+  TextureQuery q;
+  q.s = uv.u * map.scale[0] + map.offset[0];
+  q.t = 1.f - (uv.v * map.scale[1] + map.offset[1]);  // vt has v up; t = 0 is the top row
+  q.dsdx = fp.dudx * map.scale[0];
+  q.dsdy = fp.dudy * map.scale[0];
+  q.dtdx = -fp.dvdx * map.scale[1];
+  q.dtdy = -fp.dvdy * map.scale[1];
+  q.clamp = map.clamp;
+  q.closest = closest;
+  q.firstChannel = s.firstChannel;
+  q.channels = channels;
+  return api_->texture(system_, s.handle, q, out);
+}
+
+float Textures::scalar(const Slot& s, Vec2f uv, const UvFootprint& fp, bool closest) const {
+  float c[3] = {0.f, 0.f, 0.f};
+  if (!lookup(s, uv, fp, closest, s.luminance ? 3 : 1, c)) return 1.f;
+  return s.luminance ? 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2] : c[0];
+}
+
+void Textures::shade(uint32_t m, Vec2f uv, const UvFootprint& fp, ShadingValues& out) const {
+  const Material& mat = scene_.materials[m];
+  out = mat;
+  const auto& slots = slots_[m];
+  auto colour = [&](MapSlot slot, Color& target) {
+    const Slot& s = slots[size_t(slot)];
+    if (!s.handle) return;
+    float c[3];
+    if (!lookup(s, uv, fp, false, 3, c)) return;
+    if (s.map->channel >= 0) c[1] = c[2] = c[0];  // -imfchan: one channel as grey
+    if (s.srgb)
+      for (float& x : c) x = srgbToLinear(std::clamp(x, 0.f, 1.f));
+    target = {target.x * c[0], target.y * c[1], target.z * c[2]};
+  };
+  colour(MapSlot::Ambient, out.ambient);
+  colour(MapSlot::Diffuse, out.diffuse);
+  colour(MapSlot::Specular, out.specular);
+  if (const Slot& s = slots[size_t(MapSlot::Shininess)]; s.handle)
+    out.shininess = std::max(0.f, mat.shininess * scalar(s, uv, fp, false));
+}
+
+bool Textures::opaque(uint32_t m, Vec2f uv) const {
+  const Slot& s = slots_[m][size_t(MapSlot::Opacity)];
+  if (!s.handle) return true;
+  return scene_.materials[m].opacity * scalar(s, uv, UvFootprint{}, true) >= kCutoutThreshold;
+}
+
+CutoutTest Textures::cutoutTest() const {
+  for (uint8_t f : flags_)
+    if (f & kCuts) return CutoutTest{this, holeAt};
+  return {};
+}
+
+Textures::Memory Textures::memory() const {
+  Memory m;
+  m.limitMB = maxMemoryMB_;
+  if (system_) api_->textureMemory(system_, &m.usedMB, &m.limitMB);
+  return m;
+}
+
+bool surfaceUv(const Scene& scene, const Hit& hit, const Vec3f& p, Vec2f& uv, Vec3f& dpdu, Vec3f& dpdv) {
+  if (hit.geomId == scene.sphereGeom()) {
+    // Longitude around +y from +x, latitude from the south pole: v = 1 at the top, as a
+    // map's top row.
+    const Sphere& s = scene.spheres[hit.primId];
+    const Vec3f d = p - s.center;
+    const float r = s.radius;
+    const float rho = std::sqrt(d.x * d.x + d.z * d.z);
+    const float phi = std::atan2(d.z, d.x);
+    const float theta = std::acos(std::clamp(d.y / r, -1.f, 1.f));
+    uv = {float(phi / (2.0 * M_PI) + 0.5), float(1.0 - theta / M_PI)};
+    const float twoPi = float(2.0 * M_PI), pi = float(M_PI);
+    dpdu = Vec3f(-d.z, 0.f, d.x) * twoPi;
+    // dp/dtheta = (y x / rho, -rho, y z / rho); v = 1 - theta / pi.
+    dpdv = rho > 0.f ? Vec3f(d.y * d.x / rho, -rho, d.y * d.z / rho) * -pi : Vec3f(0.f);
+    return true;
+  }
+  const Mesh& mesh = scene.meshOf(hit.geomId);
+  if (mesh.uvs.empty()) return false;
+  const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
+  const Vec2f& a = mesh.uvs[idx[0]];
+  const Vec2f& b = mesh.uvs[idx[1]];
+  const Vec2f& c = mesh.uvs[idx[2]];
+  const float w = 1.f - hit.u - hit.v;
+  uv = {a.u * w + b.u * hit.u + c.u * hit.v, a.v * w + b.v * hit.u + c.v * hit.v};
+  Vec3f v[3];
+  scene.triangle(hit.geomId, hit.primId, v);
+  // dp = dpdu du + dpdv dv along two edges (pbrt's triangle derivatives).
+  const float du02 = a.u - c.u, dv02 = a.v - c.v, du12 = b.u - c.u, dv12 = b.v - c.v;
+  const Vec3f dp02 = v[0] - v[2], dp12 = v[1] - v[2];
+  const float det = du02 * dv12 - dv02 * du12;
+  if (!(std::fabs(det) > 1e-12f)) {
+    dpdu = dpdv = Vec3f(0.f);  // degenerate uvs: no footprint
+    return true;
+  }
+  const float inv = 1.f / det;
+  dpdu = (dp02 * dv12 - dp12 * dv02) * inv;
+  dpdv = (dp12 * du02 - dp02 * du12) * inv;
+  return true;
+}
+
+UvFootprint uvFootprint(const Vec3f& dpdu, const Vec3f& dpdv, const Vec3f& dpdx, const Vec3f& dpdy) {
+  const float a00 = dot(dpdu, dpdu), a01 = dot(dpdu, dpdv), a11 = dot(dpdv, dpdv);
+  const float det = a00 * a11 - a01 * a01;
+  UvFootprint f;
+  if (!(det > 0.f) || !std::isfinite(det)) return f;
+  const float inv = 1.f / det;
+  const float bx0 = dot(dpdu, dpdx), bx1 = dot(dpdv, dpdx), by0 = dot(dpdu, dpdy), by1 = dot(dpdv, dpdy);
+  f.dudx = (a11 * bx0 - a01 * bx1) * inv;
+  f.dvdx = (a00 * bx1 - a01 * bx0) * inv;
+  f.dudy = (a11 * by0 - a01 * by1) * inv;
+  f.dvdy = (a00 * by1 - a01 * by0) * inv;
+  // A footprint beyond the whole map is as good as the whole map.
+  auto bound = [](float& x) { x = std::isfinite(x) ? std::clamp(x, -1e3f, 1e3f) : 0.f; };
+  bound(f.dudx);
+  bound(f.dvdx);
+  bound(f.dudy);
+  bound(f.dvdy);
+  return f;
+}
+
+}  // namespace lumina
