@@ -1,5 +1,7 @@
 #include "check/cross_check.h"
 
+#include "render/texture.h"
+
 #include "check/compare_rays.h"
 #include "check/recording_accel.h"
 
@@ -66,16 +68,23 @@ template CrossCheckReport compareRays(const Scene&, const ReferenceAccel<float>&
 CrossCheckReport crossCheck(const Scene& scene, const CheckOptions& options) {
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  // Maps and cut-outs, for both intersectors alike (the app reported their warnings).
+  Warnings textureWarnings;
+  const Textures textures(scene, TextureOptions{}, textureWarnings);
   AccelOptions ao;
   ao.robust = options.robust;
+  ao.cutout = textures.cutoutTest();
+  ReferenceOptions refOptions;
+  refOptions.cutout = ao.cutout;
   const EmbreeAccel embree(scene, ao);
-  const ReferenceAccel<double> reference(scene);
+  const ReferenceAccel<double> reference(scene, refOptions);
 
   // The rays a 1-spp render traces: camera rays and every ray they spawn.
   Scene oneSample = scene;
   oneSample.render.spp = 1;
   RenderOptions ro;
   ro.threads = threads;
+  ro.textures = &textures;
   RenderResult recorded{Film(scene.camera.width, scene.camera.height, {}), {}, analyzeFeatures(oneSample, {})};
   const RecordingAccel<EmbreeAccel> recorder(embree);
   renderTiles(oneSample, recorder, ro, recorded);
