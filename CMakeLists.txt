@@ -63,6 +63,7 @@ add_library(lumina_core STATIC
   src/render/features.cpp
   src/render/renderer.cpp
   src/render/texture.cpp
+  src/render/emitters.cpp
   src/render/memory_estimate.cpp
   src/check/cross_check.cpp
   src/check/image_compare.cpp

@@ -12,6 +12,7 @@ add_executable(lumina_tests
   render/sampler_test.cpp
   render/camera_test.cpp
   render/texture_test.cpp
+  render/emitters_test.cpp
   scene/scene_json_test.cpp
   scene/obj_mesh_test.cpp
   scene/mtl_test.cpp

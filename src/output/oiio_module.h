@@ -30,7 +30,7 @@ struct TextureFileInfo {
 };
 
 struct OiioApi {
-  static constexpr int kVersion = 2;
+  static constexpr int kVersion = 3;
   int version;
   // Writes interleaved 8-bit sRGB pixels in the format of `path`'s extension.
   bool (*write8)(const std::string& path, int width, int height, int channels, const uint8_t* px, int quality,
@@ -46,10 +46,16 @@ struct OiioApi {
   // maxMemoryMB; destroyed with textureSystemDestroy.
   void* (*textureSystemCreate)(int maxMemoryMB);
   void (*textureSystemDestroy)(void* ts);
+  // Per-thread state, made and destroyed explicitly by its one thread's user: with the
+  // implicit per-thread state, TBB's long-lived workers kept the tiles of a destroyed
+  // TextureSystem alive (and could reuse its stale state on a new one).
+  void* (*textureThreadCreate)(void* ts);
+  void (*textureThreadDestroy)(void* ts, void* thread);
   // An opened texture's handle (nullptr, with *error, when it cannot be read).
-  void* (*textureHandle)(void* ts, const std::string& path, TextureFileInfo* info, std::string* error);
+  void* (*textureHandle)(void* ts, void* thread, const std::string& path, TextureFileInfo* info,
+                         std::string* error);
   // Filtered values of q.channels channels into out; false on a read error.
-  bool (*texture)(void* ts, void* handle, const TextureQuery& q, float* out);
+  bool (*texture)(void* ts, void* thread, void* handle, const TextureQuery& q, float* out);
   // What the cache holds now and the most it may hold, in MB.
   void (*textureMemory)(void* ts, double* usedMB, double* limitMB);
 };

@@ -64,7 +64,7 @@ bool colorMap(const std::vector<float>& values, int width, int height, const cha
 }
 
 void* textureSystemCreate(int maxMemoryMB) {
-  OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
+  OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
   ts->attribute("max_memory_MB", float(maxMemoryMB));
   ts->attribute("gray_to_rgb", 1);      // a grey map gives the same value in R, G and B
   ts->attribute("automip", 1);          // plain PNG/JPEG files get MIP levels on load
@@ -74,12 +74,22 @@ void* textureSystemCreate(int maxMemoryMB) {
   return ts;
 }
 
-void textureSystemDestroy(void* ts) { OIIO::TextureSystem::destroy(static_cast<OIIO::TextureSystem*>(ts)); }
+void textureSystemDestroy(void* ts) { OIIO::TextureSystem::destroy(static_cast<OIIO::TextureSystem*>(ts), false); }
 
-void* textureHandle(void* tsPtr, const std::string& path, lumina::TextureFileInfo* info, std::string* error) {
+using Perthread = OIIO::TextureSystem::Perthread;
+
+void* textureThreadCreate(void* ts) { return static_cast<OIIO::TextureSystem*>(ts)->create_thread_info(); }
+
+void textureThreadDestroy(void* ts, void* thread) {
+  static_cast<OIIO::TextureSystem*>(ts)->destroy_thread_info(static_cast<Perthread*>(thread));
+}
+
+void* textureHandle(void* tsPtr, void* thread, const std::string& path, lumina::TextureFileInfo* info,
+                    std::string* error) {
   auto* ts = static_cast<OIIO::TextureSystem*>(tsPtr);
-  OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(OIIO::ustring(path));
-  const OIIO::ImageSpec* spec = h ? ts->imagespec(h, nullptr, 0) : nullptr;
+  auto* pt = static_cast<Perthread*>(thread);
+  OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(OIIO::ustring(path), pt);
+  const OIIO::ImageSpec* spec = h ? ts->imagespec(h, pt, 0) : nullptr;
   if (!spec) {
     std::string why = ts->geterror();
     *error = why.empty() ? "cannot read the file" : why.substr(0, why.find('\n'));
@@ -90,12 +100,12 @@ void* textureHandle(void* tsPtr, const std::string& path, lumina::TextureFileInf
   info->channels = spec->nchannels;
   info->integer = !spec->format.is_floating_point();
   int levels = 0;
-  ts->get_texture_info(h, nullptr, 0, OIIO::ustring("miplevels"), OIIO::TypeInt, &levels);
+  ts->get_texture_info(h, pt, 0, OIIO::ustring("miplevels"), OIIO::TypeInt, &levels);
   info->mipmapped = levels > 1;
   return h;
 }
 
-bool texture(void* tsPtr, void* handle, const lumina::TextureQuery& q, float* out) {
+bool texture(void* tsPtr, void* thread, void* handle, const lumina::TextureQuery& q, float* out) {
   auto* ts = static_cast<OIIO::TextureSystem*>(tsPtr);
   OIIO::TextureOpt opt;
   opt.firstchannel = q.firstChannel;
@@ -107,7 +117,8 @@ bool texture(void* tsPtr, void* handle, const lumina::TextureQuery& q, float* ou
     opt.interpmode = OIIO::TextureOpt::InterpClosest;
     opt.mipmode = OIIO::TextureOpt::MipModeNoMIP;
   }
-  return ts->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(handle), nullptr, opt, q.s, q.t, q.dsdx, q.dtdx,
+  return ts->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(handle), static_cast<Perthread*>(thread), opt,
+                     q.s, q.t, q.dsdx, q.dtdx,
                      q.dsdy, q.dtdy, q.channels, out);
 }
 
@@ -122,7 +133,8 @@ void textureMemory(void* tsPtr, double* usedMB, double* limitMB) {
 }
 
 constexpr lumina::OiioApi kApi{lumina::OiioApi::kVersion, write8, readLinearRgb, colorMap, textureSystemCreate,
-                               textureSystemDestroy, textureHandle, texture, textureMemory};
+                               textureSystemDestroy, textureThreadCreate, textureThreadDestroy, textureHandle,
+                               texture, textureMemory};
 
 }  // namespace
 

@@ -1,5 +1,7 @@
 #include "render/features.h"
 
+#include "render/emitters.h"
+
 namespace lumina {
 
 namespace {
@@ -29,7 +31,10 @@ Features analyzeFeatures(const Scene& scene, const AovSet& aovs) {
     f.reflection = f.reflection || (recurse && m.reflect > 0.f);
     f.refraction = f.refraction || (recurse && m.transmit > 0.f);
     anyLit = anyLit || !isBlack(m.diffuse) || !isBlack(m.specular);
+    f.cutouts = f.cutouts || m.cutout();
+    f.textures = f.textures || m.textured() || m.cutout();
   }
+  if (anyLit) f.emitterTriangles = Emitters(scene).triangles();
   for (const Light& l : scene.lights) {
     const bool active = anyLit && l.intensity > 0.f && !isBlack(l.color);
     f.lightActive.push_back(active);
@@ -44,6 +49,11 @@ std::vector<std::string> Features::describe(const Scene& scene) const {
   lines.push_back(std::string("primary rays        on "));
   lines.push_back(std::string("shadow rays         ") + onOff(shadows()) + "  (" + std::to_string(activeLights) +
                   " of " + std::to_string(scene.lights.size()) + " lights can contribute)");
+  lines.push_back(std::string("emitter rays        ") + onOff(emitterTriangles > 0) + "  (" +
+                  std::to_string(emitterTriangles) + " emitting triangles, " +
+                  std::to_string(scene.render.emitterSamples) + " samples per shading point)");
+  lines.push_back(std::string("texture lookups     ") + onOff(textures) +
+                  (cutouts ? "  (with cut-outs: Embree filter functions on their meshes)" : ""));
   lines.push_back(std::string("reflection rays     ") + onOff(reflection) +
                   (reflection ? "" : "  (no material reflects, or max_depth is 0)"));
   lines.push_back(std::string("refraction rays     ") + onOff(refraction) +

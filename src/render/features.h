@@ -13,9 +13,12 @@ struct Features {
   bool refraction = false;   // some material has transmit > 0 and max_depth > 0
   std::vector<uint8_t> lightActive;  // per light: non-zero radiance and something to light
   size_t activeLights = 0;
+  size_t emitterTriangles = 0;  // mesh triangles that emit: area lights (render/emitters.h)
+  bool textures = false;        // some material has a map
+  bool cutouts = false;         // some material has an opacity map (Embree filter functions)
   AovSet aovs;
 
-  bool shadows() const { return activeLights > 0; }
+  bool shadows() const { return activeLights > 0 || emitterTriangles > 0; }
   // Lines for `lumina info`: stage, on/off and why.
   std::vector<std::string> describe(const Scene& scene) const;
 };

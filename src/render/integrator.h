@@ -7,6 +7,7 @@
 #include "math/spawn.h"
 #include "render/blinn_phong.h"
 #include "render/camera.h"
+#include "render/emitters.h"
 #include "render/features.h"
 #include "render/optics.h"
 #include "render/ray_counts.h"
@@ -138,9 +139,16 @@ template <class Accel>
 class WhittedIntegrator {
  public:
   WhittedIntegrator(const Scene& scene, const Accel& accel, const Features& features,
-                    const Textures* textures = nullptr, const PixelSteps* steps = nullptr)
+                    const Textures* textures = nullptr, const PixelSteps* steps = nullptr,
+                    const Emitters* emitters = nullptr)
       : scene_(scene), accel_(accel), features_(features),
-        textures_(textures && textures->any() ? textures : nullptr), steps_(steps) {}
+        textures_(textures && textures->any() ? textures : nullptr), steps_(steps),
+        emitters_(emitters && !emitters->empty() && features.emitterTriangles > 0 ? emitters : nullptr),
+        emitterSamples_(emitters_ ? size_t(std::max(1, scene.render.emitterSamples)) : 0),
+        pattern_(scene.render.emitterSamples) {}
+
+  // Shadow-ray slots per shading point: one per light, then the emitter samples.
+  size_t lightSlots() const { return scene_.lights.size() + emitterSamples_; }
 
   // Radiance along `ray`; fills `first` for primary rays when non-null.
   Color trace(const Ray& ray, int depth, float weight, RayCounts& counts, FirstHit* first = nullptr) const {
@@ -186,8 +194,9 @@ class WhittedIntegrator {
       first->albedo = m.diffuse;
       first->objectId = f.sp.objectId;
     }
-    if (f.sp.material->unlit) return m.diffuse;  // MTL illum 0: colour only
-    return m.ambient * scene_.ambient + directLight;
+    const Material& mat = *f.sp.material;
+    if (mat.unlit) return m.diffuse + mat.emission;  // MTL illum 0: colour only
+    return mat.emission + m.ambient * scene_.ambient + directLight;
   }
 
   // The reflection and refraction rays leaving a surface hit at `depth` by a ray of
@@ -237,6 +246,7 @@ class WhittedIntegrator {
   // contribute there (inactive, below the geometric surface, or a zero shading term),
   // so that no shadow ray is spent on it.
   bool shadowTest(const LocalFrame& f, size_t i, Ray& ray, Color& contribution) const {
+    if (i >= scene_.lights.size()) return emitterTest(f, i - scene_.lights.size(), ray, contribution);
     if (!features_.lightActive[i]) return false;
     const Light& light = scene_.lights[i];
     Vec3f l;
@@ -269,13 +279,42 @@ class WhittedIntegrator {
     Color sum(0.f);
     Ray ray;
     Color contribution;
-    for (size_t i = 0; i < scene_.lights.size(); ++i) {
+    for (size_t i = 0; i < lightSlots(); ++i) {
       if (!shadowTest(f, i, ray, contribution)) continue;
       counts.add(RayKind::Shadow);
       if (!accel_.occluded(ray)) sum += contribution;
     }
     return sum;
   }
+
+  // Emitter sample k of the point: a stratum of the emitters' power, a point in it, and
+  // the Blinn-Phong term of its light. The estimate of the emitters' light is
+  // Le cos_e / (d^2 pdf) per sample, averaged, and divided by pi so that an emitter of
+  // radiance L filling the hemisphere lights a diffuse surface as a light of radiance L
+  // straight above it would (docs/scene-format.md).
+  bool emitterTest(const LocalFrame& f, size_t k, Ray& ray, Color& contribution) const {
+    if (f.sp.material->unlit) return false;
+    float u[3];
+    pattern_.uniforms(f.sp.p, uint32_t(k), u);
+    EmitterPoint e;
+    emitters_->sample(u[0], u[1], u[2], e);
+    const Vec3f toLight = e.p - f.sp.p;
+    const float d2 = dot(toLight, toLight);
+    if (!(d2 > 0.f)) return false;
+    const float distance = std::sqrt(d2);
+    const Vec3f l = toLight / distance;
+    if (dot(f.ngFacing, l) <= 0.f) return false;
+    const float cosE = std::fabs(dot(e.n, l));
+    if (!(cosE > 0.f) || !(e.pdfArea > 0.f)) return false;
+    const float g = cosE / (d2 * e.pdfArea * float(emitterSamples_) * float(M_PI));
+    contribution = blinnPhong(f.sp.values(), f.nFacing, l, -f.d, e.radiance * g);
+    if (contribution.x <= 0.f && contribution.y <= 0.f && contribution.z <= 0.f) return false;
+    spawnRayInto(f.sp, l, RayKind::Shadow, ray);
+    // The ray stops short of the emitter it aims at: the point lies on it exactly.
+    ray.tfar = distance * (1.f - kEmitterGap);
+    return true;
+  }
+  static constexpr float kEmitterGap = 1e-4f;
 
   // The material's values at the hit from its maps, filtered over the pixel's footprint
   // for camera rays (secondary rays look up the finest level).
@@ -309,6 +348,9 @@ class WhittedIntegrator {
   const Features& features_;
   const Textures* textures_;
   const PixelSteps* steps_;
+  const Emitters* emitters_;
+  size_t emitterSamples_;
+  EmitterPattern pattern_;
 };
 
 }  // namespace lumina

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include "output/oiio_module.h"
 
 namespace lumina {
@@ -31,6 +33,16 @@ bool holeAt(const void* context, const Mesh& mesh, uint32_t primId, float u, flo
 
 }  // namespace
 
+struct Textures::ThreadInfos {
+  tbb::enumerable_thread_specific<void*> perThread{nullptr};
+};
+
+void* Textures::threadInfo() const {
+  void*& info = threads_->perThread.local();
+  if (!info) info = api_->textureThreadCreate(system_);
+  return info;
+}
+
 Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& warnings)
     : scene_(scene), maxMemoryMB_(options.maxMemoryMB), filter_(options.filter) {
   slots_.resize(scene.materials.size());
@@ -46,6 +58,7 @@ Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& 
     return;
   }
   system_ = api_->textureSystemCreate(options.maxMemoryMB);
+  threads_ = std::make_unique<ThreadInfos>();
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     const Material& m = scene.materials[i];
     for (size_t k = 0; k < kMapSlots; ++k) {
@@ -54,7 +67,7 @@ Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& 
       const MapSlot slot = MapSlot(k);
       TextureFileInfo info;
       std::string error;
-      void* h = api_->textureHandle(system_, map.file, &info, &error);
+      void* h = api_->textureHandle(system_, threadInfo(), map.file, &info, &error);
       const std::string what = std::string(mapSlotName(slot)) + " of material \"" + m.name + "\"";
       if (!h) {
         warnings.add(map.file, what + ": " + error + "; the plain colour is used");
@@ -85,7 +98,10 @@ Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& 
 }
 
 Textures::~Textures() {
-  if (system_) api_->textureSystemDestroy(system_);
+  if (!system_) return;
+  for (void* info : threads_->perThread)
+    if (info) api_->textureThreadDestroy(system_, info);
+  api_->textureSystemDestroy(system_);
 }
 
 bool Textures::lookup(const Slot& s, Vec2f uv, const UvFootprint& fp, bool closest, int channels, float* out) const {
@@ -101,7 +117,7 @@ bool Textures::lookup(const Slot& s, Vec2f uv, const UvFootprint& fp, bool close
   q.closest = closest;
   q.firstChannel = s.firstChannel;
   q.channels = channels;
-  return api_->texture(system_, s.handle, q, out);
+  return api_->texture(system_, threadInfo(), s.handle, q, out);
 }
 
 float Textures::scalar(const Slot& s, Vec2f uv, const UvFootprint& fp, bool closest) const {

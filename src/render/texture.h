@@ -9,6 +9,7 @@
 // are used as stored.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -77,12 +78,15 @@ class Textures {
   };
   enum : uint8_t { kShades = 1, kCuts = 2 };
 
+  void* threadInfo() const;  // this thread's OpenImageIO state, made on first use
   bool lookup(const Slot& s, Vec2f uv, const UvFootprint& fp, bool closest, int channels, float* out) const;
   float scalar(const Slot& s, Vec2f uv, const UvFootprint& fp, bool closest) const;
 
   const Scene& scene_;
   const OiioApi* api_ = nullptr;
   void* system_ = nullptr;
+  struct ThreadInfos;
+  std::unique_ptr<ThreadInfos> threads_;
   std::vector<std::array<Slot, kMapSlots>> slots_;  // per material
   std::vector<uint8_t> flags_;
   size_t usable_ = 0;

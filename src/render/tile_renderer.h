@@ -123,7 +123,7 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     p.direct[i] = Color(0.f);
     hitLanes[nh++] = i;
   }
-  const size_t lights = integrator.scene().lights.size();
+  const size_t lights = integrator.lightSlots();
   for (size_t l = 0; l < lights && nh > 0; ++l) {
     int ns = 0;
     for (int k = 0; k < nh; ++k) {
@@ -292,7 +292,8 @@ template <class Accel>
 void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& options, RenderResult& result) {
   const PinholeCamera camera(scene.camera);
   const PixelSteps steps = camera.pixelSteps(scene.render.spp);
-  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps);
+  const Emitters emitters(scene);
+  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters);
   const TileGrid grid(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
   result.tiles = grid.count();
   result.grid = grid;

@@ -56,7 +56,8 @@ Scene loadBareObj(const std::string& path, Warnings& warnings, const LoadOptions
   addObjToScene(readObj(path, warnings, options), path, std::nullopt, Transform(), 1, scene, warnings);
   frameBounds(scene.bounds(), scene.camera);
   scene.autoFramed = true;
-  scene.lights = defaultLightRig(scene.camera);
+  // The key-and-fill rig only for a model that does not light itself (MTL Ke).
+  if (!scene.hasEmitters()) scene.lights = defaultLightRig(scene.camera);
   return scene;
 }
 

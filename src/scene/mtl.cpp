@@ -148,6 +148,7 @@ Material materialFromMtl(const std::string& name, const MtlValues& v) {
   m.shininess = v.ns > 0 ? v.ns : 1.f;
   m.ior = v.ni > 0 ? v.ni : 1.f;
   m.opacity = std::clamp(v.dissolve, 0.f, 1.f);
+  m.emission = {std::max(0.f, v.ke[0]), std::max(0.f, v.ke[1]), std::max(0.f, v.ke[2])};
   const float ksMax = std::max(v.ks[0], std::max(v.ks[1], v.ks[2]));
   const bool glass = v.illum == 4 || v.illum == 6 || v.illum == 7 || v.illum == 9;
   switch (v.illum) {
@@ -260,6 +261,7 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
     else if (key == "Kd") colour(cur.v.kd);
     else if (key == "Ks") colour(cur.v.ks);
     else if (key == "Tf" || key == "Kt") colour(cur.v.tf);
+    else if (key == "Ke") colour(cur.v.ke);
     else if (key == "Ns") cur.v.ns = numbers(1, 1)[0];
     else if (key == "Ni") cur.v.ni = numbers(1, 1)[0];
     else if (key == "d") {
@@ -288,7 +290,7 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
                key == "map_Ps") {
       (void)parseTextureArguments(rest, where, dir, options);  // checked; not used yet (docs)
     }
-    // Ke, the PBR extension (Pr, Pm, Ps, Pc, Pcr, aniso, anisor) and anything else: not
+    // The PBR extension (Pr, Pm, Ps, Pc, Pcr, aniso, anisor) and anything else: not
     // part of the Whitted model.
   }
   finish();

@@ -35,7 +35,7 @@ void readMtlFile(const std::filesystem::path& path, const std::string& reference
 
 // The numbers of one MTL material, before they are mapped onto Lumina's model.
 struct MtlValues {
-  float ka[3] = {0, 0, 0}, kd[3] = {0.8f, 0.8f, 0.8f}, ks[3] = {0, 0, 0}, tf[3] = {1, 1, 1};
+  float ka[3] = {0, 0, 0}, kd[3] = {0, 0, 0}, ks[3] = {0, 0, 0}, tf[3] = {1, 1, 1}, ke[3] = {0, 0, 0};
   float ns = 0.f, ni = 1.f, dissolve = 1.f;
   int illum = 2;
 };

@@ -23,6 +23,19 @@ bool Scene::hasMaps() const {
   return false;
 }
 
+bool Scene::hasEmitters() const {
+  std::vector<uint8_t> emits(materials.size());
+  bool any = false;
+  for (size_t i = 0; i < materials.size(); ++i) any = any || (emits[i] = materials[i].emits());
+  if (!any) return false;
+  for (const Mesh& m : meshes) {
+    if (m.triangleMaterials.empty() ? emits[m.material] : false) return true;
+    for (uint32_t t : m.triangleMaterials)
+      if (emits[t]) return true;
+  }
+  return false;
+}
+
 bool Scene::meshCuts(const Mesh& mesh) const {
   if (mesh.triangleMaterials.empty()) return materials[mesh.material].cutout();
   std::vector<uint8_t> seen(materials.size(), 0);

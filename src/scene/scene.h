@@ -24,6 +24,9 @@ struct RenderSettings {
   Color background{0, 0, 0};
   int tileSize = 32;
   uint32_t sampleSeed = 0;  // decorrelates sample positions between renders (speed-vs-error)
+  // Shadow rays toward emitters (MTL Ke, JSON emission) per shading point, at stratified
+  // points spread over the emitters by power (render/emitters.h).
+  int emitterSamples = 4;
 };
 
 enum class LightType { Point, Directional };
@@ -80,6 +83,8 @@ struct Material : ShadingValues {
   std::string name;
   float opacity = 1.f;  // MTL d; with map_d it scales the map (a cut-out)
   bool unlit = false;   // MTL illum 0: the diffuse colour as it is, no lights
+  Color emission{0, 0, 0};  // MTL Ke: radiance leaving both sides of the surface
+  bool emits() const { return emission.x > 0.f || emission.y > 0.f || emission.z > 0.f; }
   TextureMap maps[kMapSlots];
 
   const TextureMap& map(MapSlot s) const { return maps[size_t(s)]; }
@@ -168,6 +173,8 @@ struct Scene {
   void triangle(uint32_t geomId, uint32_t primId, Vec3f out[3]) const;
   // Some material names a texture map.
   bool hasMaps() const;
+  // Some triangle's material emits (spheres do not light the scene, see docs).
+  bool hasEmitters() const;
   // Some triangle of the mesh has a cut-out material (see accel/intersector.h).
   bool meshCuts(const Mesh& mesh) const;
 };

@@ -156,7 +156,8 @@ void parseCamera(const Node& n, Camera& cam) {
 
 void parseRender(const Node& n, RenderSettings& r, Warnings& warnings) {
   n.expectObject();
-  n.warnUnknownKeys({"spp", "max_depth", "background", "tile_size"});
+  n.warnUnknownKeys({"spp", "max_depth", "background", "tile_size", "emitter_samples"});
+  ifHas(n, "emitter_samples", [&](const Node& v) { r.emitterSamples = int(v.integer(1, 4096)); });
   ifHas(n, "spp", [&](const Node& v) { r.spp = int(v.integer(1, SceneLimits::kMaxSpp)); });
   ifHas(n, "max_depth", [&](const Node& v) {
     r.maxDepth = int(v.integer(0, 1000000));
@@ -245,7 +246,7 @@ TextureMap parseTextureMap(const Node& v, Resolve&& resolve) {
 template <typename Resolve>
 Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve) {
   n.expectObject();
-  n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior", "filter", "opacity",
+  n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior", "filter", "opacity", "emission",
                      "ambient_map", "diffuse_map", "specular_map", "shininess_map", "opacity_map"});
   Material m;
   m.name = name;
@@ -260,6 +261,7 @@ Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve
   ifHas(n, "ior", [&](const Node& v) { m.ior = float(v.number(1e-3, 100.0)); });
   ifHas(n, "filter", [&](const Node& v) { m.filter = v.color(); });
   ifHas(n, "opacity", [&](const Node& v) { m.opacity = float(v.number(0.0, 1.0)); });
+  ifHas(n, "emission", [&](const Node& v) { m.emission = v.color(); });
   const std::pair<const char*, MapSlot> maps[] = {{"ambient_map", MapSlot::Ambient},
                                                   {"diffuse_map", MapSlot::Diffuse},
                                                   {"specular_map", MapSlot::Specular},
@@ -323,8 +325,8 @@ class SceneParser {
       const Node lights = n["lights"];
       lights.expectArray();
       for (size_t i = 0; i < lights.size(); ++i) scene.lights.push_back(parseLight(lights[i]));
-    } else {
-      scene.lights = defaultLightRig(scene.camera);
+    } else if (!scene.hasEmitters()) {
+      scene.lights = defaultLightRig(scene.camera);  // no lights given and none emitted
     }
     return scene;
   }
