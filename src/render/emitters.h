@@ -1,8 +1,9 @@
 #pragma once
 // Emitters as area lights: every mesh triangle whose material has an emission (MTL Ke,
 // JSON "emission"), chosen in proportion to its power (area times the luminance of its
-// radiance) and sampled uniformly over its area. Emission is two-sided, as exporters
-// wind light quads either way. Found once per render from the scene, in render space.
+// radiance) and sampled uniformly over its area. Emission leaves the front side only
+// (counter-clockwise winding), as with pbrt's and Mitsuba's area lights. Found once per
+// render from the scene, in render space.
 #include <cstdint>
 #include <vector>
 

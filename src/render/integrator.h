@@ -195,8 +195,11 @@ class WhittedIntegrator {
       first->objectId = f.sp.objectId;
     }
     const Material& mat = *f.sp.material;
-    if (mat.unlit) return m.diffuse + mat.emission;  // MTL illum 0: colour only
-    return mat.emission + m.ambient * scene_.ambient + directLight;
+    // Emitters emit on their front side only (counter-clockwise winding, as pbrt's
+    // area lights): a light quad under a ceiling must not light the ceiling.
+    const Color emitted = f.entering ? mat.emission : Color(0.f);
+    if (mat.unlit) return m.diffuse + emitted;  // MTL illum 0: colour only
+    return emitted + m.ambient * scene_.ambient + directLight;
   }
 
   // The reflection and refraction rays leaving a surface hit at `depth` by a ray of
@@ -246,6 +249,7 @@ class WhittedIntegrator {
   // contribute there (inactive, below the geometric surface, or a zero shading term),
   // so that no shadow ray is spent on it.
   bool shadowTest(const LocalFrame& f, size_t i, Ray& ray, Color& contribution) const {
+    if (f.sp.material->unlit) return false;  // MTL illum 0 ignores every light
     if (i >= scene_.lights.size()) return emitterTest(f, i - scene_.lights.size(), ray, contribution);
     if (!features_.lightActive[i]) return false;
     const Light& light = scene_.lights[i];
@@ -293,7 +297,6 @@ class WhittedIntegrator {
   // radiance L filling the hemisphere lights a diffuse surface as a light of radiance L
   // straight above it would (docs/scene-format.md).
   bool emitterTest(const LocalFrame& f, size_t k, Ray& ray, Color& contribution) const {
-    if (f.sp.material->unlit) return false;
     float u[3];
     pattern_.uniforms(f.sp.p, uint32_t(k), u);
     EmitterPoint e;
@@ -304,7 +307,7 @@ class WhittedIntegrator {
     const float distance = std::sqrt(d2);
     const Vec3f l = toLight / distance;
     if (dot(f.ngFacing, l) <= 0.f) return false;
-    const float cosE = std::fabs(dot(e.n, l));
+    const float cosE = -dot(e.n, l);  // light leaves the emitter's front side only
     if (!(cosE > 0.f) || !(e.pdfArea > 0.f)) return false;
     const float g = cosE / (d2 * e.pdfArea * float(emitterSamples_) * float(M_PI));
     contribution = blinnPhong(f.sp.values(), f.nFacing, l, -f.d, e.radiance * g);

@@ -100,8 +100,8 @@ TEST(Emitters, ABlockerUnderALargeEmitterCastsASoftShadow) {
   EXPECT_NEAR(litFraction(1.f), 1.0, 0.01);
 }
 
-// Emitters are seen with their radiance, from both sides.
-TEST(Emitters, AnEmitterIsSeenWithItsRadiance) {
+// Emitters are seen with their radiance from the front, and light only that side.
+TEST(Emitters, AnEmitterIsSeenWithItsRadianceFromTheFront) {
   const Scene s = floorUnderEmitter(0.25f, 4);
   const EmbreeAccel accel(s);
   const Features features = analyzeFeatures(s, {});
@@ -109,7 +109,16 @@ TEST(Emitters, AnEmitterIsSeenWithItsRadiance) {
   const WhittedIntegrator<EmbreeAccel> integrator(s, accel, features, nullptr, nullptr, &emitters);
   RayCounts counts;
   EXPECT_EQ(integrator.trace(test::ray({0, 0.5f, 0}, {0, 1, 0}), 0, 1.f, counts), Color(10.f));
-  EXPECT_EQ(integrator.trace(test::ray({0, 2, 0}, {0, -1, 0}), 0, 1.f, counts), Color(10.f));
+  // From above: its back, black (no diffuse, and no light reaches it).
+  EXPECT_EQ(integrator.trace(test::ray({0, 2, 0}, {0, -1, 0}), 0, 1.f, counts), Color(0.f));
+  // A ceiling just above it gets no light from it.
+  Scene ceiling = s;
+  addFlatQuad(ceiling, 0, 0, 2, 1.01f, false, 1);
+  const EmbreeAccel accel2(ceiling);
+  const Features features2 = analyzeFeatures(ceiling, {});
+  const Emitters emitters2(ceiling);
+  const WhittedIntegrator<EmbreeAccel> above(ceiling, accel2, features2, nullptr, nullptr, &emitters2);
+  EXPECT_EQ(above.trace(test::ray({0.5f, 0.5f, 0}, {0, 1, 0}), 0, 1.f, counts), Color(0.f));
 }
 
 TEST(Emitters, SamplesDependOnThePointAloneSoRendersAreThreadIndependent) {
