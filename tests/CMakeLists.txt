@@ -24,6 +24,7 @@ add_executable(lumina_tests
   app/cli_test.cpp
   app/faults_test.cpp
   scenes/figures_test.cpp
+  scenes/far_coordinates_test.cpp
   fuzz/replay_test.cpp
 )
 target_include_directories(lumina_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -19,6 +19,7 @@
 #include "render/sampler.h"
 #include "render/tile_renderer.h"
 #include "scene/load_scene.h"
+#include "scene/scene_json.h"
 
 namespace lumina {
 
@@ -464,6 +465,19 @@ void countAcne(const Scene& s, const Accel& accel, size_t n, Tally& t) {
   }
 }
 
+// Offsets that float cannot hold exactly (123456.789 is 123456.7890625 in float, and
+// 4e6 + 0.1 rounds to 4e6 + 0): the scene is written as JSON in double and read by the
+// scene loader, which subtracts the camera in double before storing float (the raw float
+// copy of the same scene is the comparison).
+struct LoadedPlacement {
+  const char* label;
+  Vec3d offset;
+};
+const LoadedPlacement kLoadedPlacements[] = {
+    {"moved 123456.789 (loaded from JSON)", {123456.789, 123456.789, -123456.789}},
+    {"moved 4e6 + 0.1 (loaded from JSON)", {4e6 + 0.1, 4e6 + 0.1, 4e6 + 0.1}},
+};
+
 std::vector<StabilityCase> scaleCases(const StabilityOptions& opt) {
   StabilityCase img, acne;
   img.name = "scale and translation";
@@ -485,6 +499,42 @@ std::vector<StabilityCase> scaleCases(const StabilityOptions& opt) {
       row.psnr = std::min(200.0, compareFilms(f, it->second).psnr);
       row.note = "PSNR against the same intersector's scale-1 render in the same space";
       img.rows.push_back(row);
+
+      if (p.rebase && p.scale == 1.0 && p.offset == Vec3d(0.0)) {
+        // The far, inexact copies, compared with this render.
+        for (const LoadedPlacement& lp : kLoadedPlacements) {
+          Warnings w;
+          Scene loaded = parseSceneJson(scaleTestSceneJson(1.0, lp.offset, 160, 120), "moved.json", w);
+          rebaseNearCamera(loaded);
+          forEachIntersector(loaded, false, [&](const char* other, const auto& far, const auto&) {
+            if (std::strcmp(other, name) != 0) return;
+            const Film g = renderWith(loaded, far);
+            StabilityRow lr;
+            lr.caseName = std::string("image: ") + lp.label;
+            lr.intersector = name;
+            lr.rays = g.color.size();
+            for (const Color& c : g.color) lr.nanHits += !isFinite(c);
+            lr.psnr = std::min(200.0, compareFilms(g, f).psnr);
+            lr.note = "PSNR against the same intersector's scale-1 camera-relative render";
+            img.rows.push_back(lr);
+          });
+          // For contrast, the same offset rounded to float before the camera shift (how
+          // every loader read coordinates before): what the double path saves.
+          Scene rounded = scaleTestScene(1.0, lp.offset, 160, 120);
+          rebaseNearCamera(rounded);
+          forEachIntersector(rounded, false, [&](const char* other, const auto& far, const auto&) {
+            if (std::strcmp(other, name) != 0) return;
+            const Film g = renderWith(rounded, far);
+            StabilityRow lr;
+            lr.caseName = std::string("image: ") + lp.label + ", read in float first";
+            lr.intersector = name;
+            lr.rays = g.color.size();
+            lr.psnr = std::min(200.0, compareFilms(g, f).psnr);
+            lr.note = "the comparison: coordinates rounded to float, then made camera-relative";
+            img.rows.push_back(lr);
+          });
+        }
+      }
 
       Tally t;
       countAcne(s, accel, scaled(opt.effort, 20000), t);
@@ -712,6 +762,35 @@ Scene scaleTestScene(double scale, const Vec3d& offset, int width, int height) {
   s.camera.height = height;
   s.render.maxDepth = 5;
   return s;
+}
+
+std::string scaleTestSceneJson(double scale, const Vec3d& offset, int width, int height) {
+  std::ostringstream j;
+  j.precision(17);
+  auto at = [&](Vec3d p) {
+    const Vec3d q = p * scale + offset;
+    std::ostringstream v;
+    v.precision(17);
+    v << "[" << q.x << "," << q.y << "," << q.z << "]";
+    return v.str();
+  };
+  j << "{\"camera\":{\"position\":" << at({0, 1.75, 6}) << ",\"look_at\":" << at({0, 0.6875, 0})
+    << ",\"width\":" << width << ",\"height\":" << height << "},"
+    << "\"render\":{\"max_depth\":5},\"ambient\":[0.1,0.1,0.1],"
+    << "\"lights\":[{\"position\":" << at({3, 5, 4}) << ",\"intensity\":0.8},{\"position\":" << at({-4, 3, 3})
+    << ",\"intensity\":0.4}],"
+    << "\"materials\":{\"mirror\":{\"ambient\":[0,0,0],\"diffuse\":[0.05,0.05,0.05],\"specular\":[0.5,0.5,0.5],"
+    << "\"shininess\":200,\"reflect\":0.7},\"glass\":{\"ambient\":[0,0,0],\"diffuse\":[0,0,0],"
+    << "\"specular\":[0.3,0.3,0.3],\"shininess\":200,\"transmit\":0.9,\"ior\":1.5}},"
+    << "\"objects\":[{\"type\":\"quad\",\"vertices\":[" << at({-4, 0, -4}) << "," << at({-4, 0, 4}) << ","
+    << at({4, 0, 4}) << "," << at({4, 0, -4}) << "]},"
+    << "{\"type\":\"triangle\",\"vertices\":[" << at({-0.5, 0, 1.5}) << "," << at({0.5, 0, 1.5}) << ","
+    << at({0, 1.25, 1.5}) << "]},"
+    << "{\"type\":\"sphere\",\"center\":" << at({-1, 1, 0}) << ",\"radius\":" << scale
+    << ",\"material\":\"mirror\"},"
+    << "{\"type\":\"sphere\",\"center\":" << at({1.25, 0.625, 0.3125}) << ",\"radius\":" << 0.625 * scale
+    << ",\"material\":\"glass\"}]}";
+  return j.str();
 }
 
 std::vector<StabilityCase> runStabilitySuite(const StabilityOptions& opt) {

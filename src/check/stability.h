@@ -47,6 +47,9 @@ Mesh cube(float halfSize);
 // A small test scene (ground, two spheres, a triangle, two lights) scaled by `scale`
 // and moved by `offset`, camera and lights with it.
 Scene scaleTestScene(double scale, const Vec3d& offset, int width, int height);
+// The same scene as JSON text, every coordinate written in full double precision, for the
+// cases that go through the scene loader (offsets float cannot hold).
+std::string scaleTestSceneJson(double scale, const Vec3d& offset, int width, int height);
 
 std::string stabilityMarkdown(const std::vector<StabilityCase>& cases, const std::string& date,
                               const std::string& machine);

@@ -53,7 +53,9 @@ std::vector<Light> defaultLightRig(const Camera& camera) {
 Scene loadBareObj(const std::string& path, Warnings& warnings, const LoadOptions& options) {
   Scene scene;
   scene.materials.push_back(defaultMaterial());
-  addObjToScene(readObj(path, warnings, options), path, std::nullopt, Transform(), 1, scene, warnings);
+  ObjData data = readObj(path, warnings, options);
+  scene.origin = data.anchor;  // render space starts at the model; the camera shift follows
+  addObjToScene(std::move(data), path, std::nullopt, Transform(), 1, scene, warnings);
   frameBounds(scene.bounds(), scene.camera);
   scene.autoFramed = true;
   // The key-and-fill rig only for a model that does not light itself (MTL Ke).

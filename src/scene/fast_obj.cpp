@@ -60,7 +60,7 @@ inline const char* tokenEnd(const char* p, const char* end) {
 
 class ChunkParser {
  public:
-  ChunkParser(Chunk& c) : c_(c) {}
+  ChunkParser(Chunk& c, const Vec3d& anchor) : c_(c), anchor_(anchor) {}
 
   void parse(const char* text, size_t size) {
     bytes_ = size;
@@ -89,7 +89,8 @@ class ChunkParser {
     c_.error = {c_.lines, message};
   }
 
-  bool number(const char*& p, const char* end, float& out, const char* key) {
+  template <typename Real>
+  bool number(const char*& p, const char* end, Real& out, const char* key) {
     p = skipSpace(p, end);
     const char* te = tokenEnd(p, end);
     if (p == te) {
@@ -118,6 +119,22 @@ class ChunkParser {
     float x, y, z;
     if (number(p, end, x, key) && number(p, end, y, key) && number(p, end, z, key)) out.insert(out.end(), {x, y, z});
     ahead(out);
+  }
+
+  // A position: read in double, stored as its float offset from the file's anchor.
+  void position(const char* p, const char* end) {
+    std::vector<float>& out = c_.positions;
+    if (out.capacity() == 0) out.reserve(bytes_ * 3 / 8 + 3);
+    double x, y, z;
+    if (number(p, end, x, "v") && number(p, end, y, "v") && number(p, end, z, "v")) {
+      const float d[3] = {float(x - anchor_.x), float(y - anchor_.y), float(z - anchor_.z)};
+      if (!std::isfinite(d[0]) || !std::isfinite(d[1]) || !std::isfinite(d[2])) {
+        fail("'v' coordinate out of single-precision range from the file's first vertex");
+        return;
+      }
+      out.insert(out.end(), {d[0], d[1], d[2]});
+    }
+    aheadPositions_(out);
   }
 
   // "vt u [v [w]]": v defaults to 0, w is not used.
@@ -228,7 +245,7 @@ class ChunkParser {
     if (p >= end || *p == '#') return;
     const char* ke = tokenEnd(p, end);
     const size_t len = size_t(ke - p);
-    if (len == 1 && *p == 'v') return vec3(ke, end, c_.positions, aheadPositions_, "v");
+    if (len == 1 && *p == 'v') return position(ke, end);
     if (len == 1 && *p == 'f') return face(ke, end);
     if (len == 2 && p[0] == 'v' && p[1] == 'n') return vec3(ke, end, c_.normals, aheadNormals_, "vn");
     if (len == 2 && p[0] == 'v' && p[1] == 't') return vt(ke, end);
@@ -249,6 +266,7 @@ class ChunkParser {
   }
 
   Chunk& c_;
+  Vec3d anchor_;
   size_t bytes_ = 0;  // the chunk's size, which bounds what its lines can add
   PopulateAhead aheadPositions_, aheadNormals_, aheadV_, aheadVn_;
 };
@@ -314,6 +332,45 @@ bool looksBinary(const File& f, size_t size) {
   return std::memchr(buf, '\0', n) != nullptr;
 }
 
+// The first vertex of the file, read in double: the anchor positions are stored from.
+// Zero when there is none or it is malformed (the parse then reports the line).
+Vec3d firstVertex(const File& f, size_t size) {
+  std::string text;
+  std::vector<char> block(1 << 16);
+  size_t read = 0, line = 0;
+  for (;;) {
+    size_t eol = text.find_first_of("\n\r", line);
+    if (eol == std::string::npos) {
+      if (read < size) {  // the line goes on in the next block
+        text.erase(0, line);
+        line = 0;
+        const size_t n = std::min(block.size(), size - read);
+        if (!f.read(read, n, block.data())) return {};
+        read += n;
+        text.append(block.data(), n);
+        continue;
+      }
+      if (line >= text.size()) return {};
+      eol = text.size();  // the last line, without an end
+    }
+    const char* e = text.data() + eol;
+    const char* p = skipSpace(text.data() + line, e);
+    const char* ke = tokenEnd(p, e);
+    if (ke - p == 1 && *p == 'v') {
+      double xyz[3];
+      const char* q = ke;
+      for (double& c : xyz) {
+        q = skipSpace(q, e);
+        const auto r = std::from_chars(q, tokenEnd(q, e), c);
+        if (r.ec != std::errc() || !std::isfinite(c)) return {};
+        q = r.ptr;
+      }
+      return {xyz[0], xyz[1], xyz[2]};
+    }
+    line = eol + 1;
+  }
+}
+
 }  // namespace
 
 ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjOptions& options) {
@@ -324,6 +381,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   const size_t size = file.size();
   if (size > 0 && looksBinary(file, size)) throw InputError(path, "not a text OBJ file (binary data)");
 
+  const Vec3d anchor = firstVertex(file, size);
   std::vector<Chunk> chunks = splitChunks(file, size, options.chunkBytes);
   ProgressBar progress("parse ", chunks.size(), options.progress);
   std::atomic<bool> readFailed{false};
@@ -343,7 +401,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
         readFailed = true;
         return;
       }
-      ChunkParser(c).parse(text.get(), n);
+      ChunkParser(c, anchor).parse(text.get(), n);
       progress.advance();
     }
   });
@@ -374,6 +432,7 @@ ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjO
   }
 
   ObjData out;
+  out.anchor = anchor;
   // Materials: every mtllib, relative to the OBJ's folder (scene/mtl.h).
   MtlLibrary lib;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();

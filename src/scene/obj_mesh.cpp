@@ -122,6 +122,27 @@ bool isBinary(const std::string& path) {
   return false;
 }
 
+// The 'v' lines' first three numbers in double (tinyobjloader reads them as float, which
+// at 4e6 rounds to a quarter unit): the positions this path stores, less the anchor.
+std::vector<double> positionsInDouble(const std::string& text) {
+  std::vector<double> out;
+  std::istringstream in(text);
+  std::string line;
+  while (getObjLine(in, line)) {
+    const size_t i = line.find_first_not_of(" \t");
+    if (i == std::string::npos || line[i] != 'v' || i + 1 >= line.size() || (line[i + 1] != ' ' && line[i + 1] != '\t'))
+      continue;
+    const char* p = line.c_str() + i + 1;
+    for (int k = 0; k < 3; ++k) {
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      out.push_back(end == p ? 0.0 : v);
+      p = end;
+    }
+  }
+  return out;
+}
+
 struct VertexKey {
   int v, vt, vn;
   bool operator==(const VertexKey& o) const { return v == o.v && vt == o.vt && vn == o.vn; }
@@ -214,6 +235,14 @@ ObjData loadObj(const std::string& path, Warnings& warnings, const std::filesyst
 
   ObjData out;
   out.materials = std::move(lib.materials);
+  const std::vector<double> exact = positionsInDouble(objText);
+  const bool haveExact = exact.size() == attrib.vertices.size();
+  if (haveExact && !exact.empty()) out.anchor = {exact[0], exact[1], exact[2]};
+  auto position = [&](size_t v) {
+    if (!haveExact) return Vec3f(float(attrib.vertices[3 * v] - out.anchor.x), float(attrib.vertices[3 * v + 1] - out.anchor.y),
+                                 float(attrib.vertices[3 * v + 2] - out.anchor.z));
+    return Vec3f(Vec3d(exact[3 * v], exact[3 * v + 1], exact[3 * v + 2]) - out.anchor);
+  };
 
   // Smooth shading only when every face corner names a normal; a mesh that mixes
   // corners with and without normals is shaded with geometric normals throughout.
@@ -267,8 +296,7 @@ ObjData loadObj(const std::string& path, Warnings& warnings, const std::filesyst
                             allCornersHaveNormals ? idx.normal_index : -1};
         auto [it, inserted] = vertexOf.emplace(key, uint32_t(mesh.positions.size()));
         if (inserted) {
-          const float* p = &attrib.vertices[3 * size_t(key.v)];
-          mesh.positions.emplace_back(p[0], p[1], p[2]);
+          mesh.positions.push_back(position(size_t(key.v)));
           if (key.vn >= 0) {
             const float* q = &attrib.normals[3 * size_t(key.vn)];
             mesh.normals.emplace_back(q[0], q[1], q[2]);
@@ -312,7 +340,8 @@ size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32
     for (uint32_t& m : mesh.triangleMaterials) m = (m == UINT32_MAX) ? mesh.material : m + base;
     scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
   }
-  applyTransform(mesh, xf);
+  applyTransform(mesh, asPrototype ? xf
+                                   : Transform::translate(-scene.origin) * xf * Transform::translate(data.anchor));
   for (const Vec3f& p : mesh.positions)
     if (!isFinite(p)) throw InputError(path, "a transformed vertex is not finite (scale or translate too large)");
   const size_t removed = removeDegenerateTriangles(mesh);

@@ -16,6 +16,10 @@
 namespace lumina {
 
 struct ObjData {
+  // Positions are read in double and stored as their offset from the file's first vertex
+  // (the anchor), so that a model far from the origin (survey coordinates, 5e5 to 4e6)
+  // keeps float's precision at its own size; addObjToScene moves it in double.
+  Vec3d anchor{0, 0, 0};
   Mesh mesh;                       // triangleMaterials index `materials` (empty if no MTL use)
   std::vector<Material> materials; // from the MTL files, in file order
   size_t skippedDegenerate = 0;
@@ -45,11 +49,13 @@ ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& 
 // they see the same lines and name the same line in errors.
 bool getObjLine(std::istream& in, std::string& line);
 
-// Adds a loaded OBJ to the scene as one mesh: transformed, its MTL materials appended
+// Adds a loaded OBJ to the scene as one mesh: placed by `xf` and made relative to
+// scene.origin, composed in double with the file's anchor; its MTL materials appended
 // (unless `material` overrides them all), zero-area triangles removed and counted.
 // Throws InputError when nothing usable is left.
-// With asPrototype, the mesh goes to scene.prototypes (for instances); returns its index
-// in the list it went to.
+// With asPrototype, the mesh goes to scene.prototypes (for instances) as it is, relative
+// to its anchor (the instances' transforms carry the rest); returns its index in the list
+// it went to.
 size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
                      const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings,
                      bool asPrototype = false);

@@ -112,6 +112,11 @@ class Node {
     if (!value_.is_string()) fail("expected a string, got " + typeName());
     return value_.get<std::string>();
   }
+  // A point, kept in double until the scene's origin is subtracted (see SceneParser).
+  Vec3d vec3d() const {
+    if (!value_.is_array() || value_.size() != 3) fail("expected an array of 3 numbers");
+    return Vec3d((*this)[size_t(0)].number(), (*this)[1].number(), (*this)[2].number());
+  }
   Vec3f vec3() const {
     if (!value_.is_array() || value_.size() != 3) fail("expected an array of 3 numbers");
     return Vec3f((*this)[size_t(0)].single(), (*this)[1].single(), (*this)[2].single());
@@ -138,11 +143,18 @@ void ifHas(const Node& n, const char* key, Fn&& fn) {
   if (n.has(key)) fn(n[key]);
 }
 
-void parseCamera(const Node& n, Camera& cam) {
+// The camera, and in `origin` its position in double: the scene's render-space origin.
+// Everything is stored relative to it (camera-relative rendering, see rebaseNearCamera),
+// subtracted in double before anything is rounded to float.
+void parseCamera(const Node& n, Camera& cam, Vec3d& origin) {
   n.expectObject();
   n.warnUnknownKeys({"position", "look_at", "up", "fov", "width", "height"});
-  ifHas(n, "position", [&](const Node& v) { cam.position = v.vec3(); });
-  ifHas(n, "look_at", [&](const Node& v) { cam.lookAt = v.vec3(); });
+  Vec3d position(cam.position), lookAt(cam.lookAt);
+  ifHas(n, "position", [&](const Node& v) { position = v.vec3d(); });
+  ifHas(n, "look_at", [&](const Node& v) { lookAt = v.vec3d(); });
+  origin = position;
+  cam.position = Vec3f(0.f);
+  cam.lookAt = Vec3f(lookAt - position);
   ifHas(n, "up", [&](const Node& v) { cam.up = v.vec3(); });
   ifHas(n, "fov", [&](const Node& v) { cam.fovDegrees = float(v.number(1e-3, 179.0)); });
   ifHas(n, "width", [&](const Node& v) { cam.width = int(v.integer(1, SceneLimits::kMaxDimension)); });
@@ -171,13 +183,13 @@ void parseRender(const Node& n, RenderSettings& r, Warnings& warnings) {
   ifHas(n, "tile_size", [&](const Node& v) { r.tileSize = int(v.integer(1, 4096)); });
 }
 
-Light parseLight(const Node& n) {
+Light parseLight(const Node& n, const Vec3d& origin) {
   n.expectObject();
   Light l;
   const std::string type = n.has("type") ? n["type"].string() : "point";
   if (type == "point") {
     n.warnUnknownKeys({"type", "position", "color", "intensity", "falloff"});
-    ifHas(n, "position", [&](const Node& v) { l.position = v.vec3(); });
+    ifHas(n, "position", [&](const Node& v) { l.position = Vec3f(v.vec3d() - origin); });
     ifHas(n, "falloff", [&](const Node& v) {
       if (v.value().is_string()) {
         const std::string f = v.string();
@@ -284,7 +296,7 @@ Transform parseMeshTransform(const Node& n) {
     if (dot(axis, axis) == 0) v.fail("rotation axis is zero");
     r = Transform::rotate(axis, v[3].number());
   });
-  ifHas(n, "translate", [&](const Node& v) { t = Transform::translate(Vec3d(v.vec3())); });
+  ifHas(n, "translate", [&](const Node& v) { t = Transform::translate(v.vec3d()); });
   return t * r * s;  // scale, then rotate, then translate
 }
 
@@ -301,7 +313,14 @@ class SceneParser {
     n.warnUnknownKeys({"comment", "camera", "render", "ambient", "lights", "materials", "objects"});
     Scene scene;
     scene.materials.push_back(defaultMaterial());
-    ifHas(n, "camera", [&](const Node& v) { parseCamera(v, scene.camera); });
+    scene.origin = Vec3d(scene.camera.position);  // the default camera's, unless given
+    scene.camera.lookAt = Vec3f(Vec3d(scene.camera.lookAt) - scene.origin);
+    scene.camera.position = Vec3f(0.f);
+    ifHas(n, "camera", [&](const Node& v) {
+      scene.camera = Camera{};
+      parseCamera(v, scene.camera, scene.origin);
+    });
+    origin_ = scene.origin;
     ifHas(n, "render", [&](const Node& v) { parseRender(v, scene.render, warnings_); });
     ifHas(n, "ambient", [&](const Node& v) { scene.ambient = v.color(); });
     validateResolution(scene.camera.width, scene.camera.height, path_ + ": /camera");
@@ -324,7 +343,7 @@ class SceneParser {
     if (n.has("lights")) {
       const Node lights = n["lights"];
       lights.expectArray();
-      for (size_t i = 0; i < lights.size(); ++i) scene.lights.push_back(parseLight(lights[i]));
+      for (size_t i = 0; i < lights.size(); ++i) scene.lights.push_back(parseLight(lights[i], origin_));
     } else if (!scene.hasEmitters()) {
       scene.lights = defaultLightRig(scene.camera);  // no lights given and none emitted
     }
@@ -389,7 +408,10 @@ class SceneParser {
     if (!v.value().is_array() || v.size() != count)
       v.fail("expected an array of " + std::to_string(count) + " points");
     std::vector<Vec3f> pts;
-    for (size_t k = 0; k < count; ++k) pts.push_back(v[k].vec3());
+    for (size_t k = 0; k < count; ++k) {
+      pts.push_back(Vec3f(v[k].vec3d() - origin_));
+      if (!isFinite(pts.back())) v[k].fail("out of single-precision range once relative to the camera");
+    }
     return pts;
   }
 
@@ -400,7 +422,10 @@ class SceneParser {
     if (type == "sphere") {
       obj.warnUnknownKeys({"type", "center", "radius", "material"});
       Sphere s;
-      ifHas(obj, "center", [&](const Node& v) { s.center = v.vec3(); });
+      ifHas(obj, "center", [&](const Node& v) {
+        s.center = Vec3f(v.vec3d() - origin_);
+        if (!isFinite(s.center)) v.fail("out of single-precision range once relative to the camera");
+      });
       ifHas(obj, "radius", [&](const Node& v) {
         s.radius = v.single();
         if (!(s.radius > 0)) v.fail("radius must be positive");
@@ -448,20 +473,24 @@ class SceneParser {
         const long long nx = count[size_t(0)].integer(1, 10000), ny = count[1].integer(1, 10000),
                         nz = count[2].integer(1, 10000);
         if (nx * ny * nz > 1000000) count.fail("more than 1,000,000 instances");
-        const Vec3f spacing = g.has("spacing") ? g["spacing"].vec3() : Vec3f(1.f);
-        const Vec3f origin = g.has("origin") ? g["origin"].vec3() : Vec3f(0.f);
+        const Vec3d spacing = g.has("spacing") ? g["spacing"].vec3d() : Vec3d(1.0);
+        const Vec3d origin = g.has("origin") ? g["origin"].vec3d() : Vec3d(0.0);
         const double step = g.has("rotate_step") ? g["rotate_step"].number() : 0.0;
         const double scale = g.has("scale") ? g["scale"].number(1e-30, 1e30) : 1.0;
         size_t k = 0;
         for (long long z = 0; z < nz; ++z)
           for (long long y = 0; y < ny; ++y)
             for (long long x = 0; x < nx; ++x, ++k) {
-              const Vec3d at = Vec3d(origin) + Vec3d(double(x) * spacing.x, double(y) * spacing.y, double(z) * spacing.z);
+              const Vec3d at = origin + Vec3d(double(x) * spacing.x, double(y) * spacing.y, double(z) * spacing.z);
               placements.push_back(Transform::translate(at) * Transform::rotate({0, 1, 0}, step * double(k)) *
                                    Transform::scale(Vec3d(scale)));
             }
       }
       if (placements.empty()) obj.fail("needs \"transforms\" or \"grid\"");
+      ObjData data = readObj(file.string(), warnings_, options_);
+      // The prototype stays in its file's coordinates less its anchor; each placement
+      // takes it there, to the world and to render space, composed in double.
+      for (Transform& t : placements) t = Transform::translate(-origin_) * t * Transform::translate(data.anchor);
       for (const Transform& t : placements) {
         if (t.determinant() == 0) obj.fail("an instance transform is singular (zero scale)");
         for (int r = 0; r < 3; ++r)  // Embree takes the transform in float
@@ -469,8 +498,8 @@ class SceneParser {
             if (!(std::fabs(t.m[r][c]) <= double(std::numeric_limits<float>::max())))
               obj.fail("an instance transform is out of single-precision range");
       }
-      const size_t proto = addObjToScene(readObj(file.string(), warnings_, options_), file.string(), material,
-                                         Transform(), objectId, scene, warnings_, true);
+      const size_t proto =
+          addObjToScene(std::move(data), file.string(), material, Transform(), objectId, scene, warnings_, true);
       for (const Transform& t : placements) scene.instances.push_back({uint32_t(proto), t, objectId});
     } else {
       obj["type"].fail("unknown object type \"" + printable(type) + "\" (sphere, triangle, quad, mesh, instances)");
@@ -479,6 +508,7 @@ class SceneParser {
 
   std::string path_;
   fs::path baseDir_;
+  Vec3d origin_{0, 0, 0};  // world position of render space's origin: the camera
   Warnings& warnings_;
   LoadOptions options_;
   std::map<std::string, uint32_t> namedMaterials_;

@@ -89,6 +89,27 @@ TEST(Stability, CameraRelativeImagesMatchTheUntransformedOne) {
   });
 }
 
+// Offsets float cannot hold (123456.789, 4e6 + 0.1), read from JSON: the loader subtracts
+// the camera in double, so every intersector renders them as the original to within
+// 40 dB (the bound; read in float first, a 1e5 move gave 36.8 dB).
+TEST(Stability, InexactFarOffsetsLoadedFromJsonRenderLikeTheOriginal) {
+  size_t rows = 0;
+  forRows([&](const StabilityRow& r) {
+    if (!startsWith(r.caseName, "image:") || r.caseName.find("loaded from JSON") == std::string::npos) return;
+    if (r.caseName.find("read in float first") != std::string::npos) {
+      // The comparison rows. At 4e6 float's spacing is 0.25 and the scene is lost; at
+      // 123456.789 the spacing (1/128) divides the scene's 1/16 grid, so this scene
+      // happens to survive (a scene off the grid would not, as the showcase did not).
+      if (r.caseName.find("4e6") != std::string::npos) EXPECT_LT(r.psnr, 40.0) << r.intersector;
+      return;
+    }
+    ++rows;
+    EXPECT_GE(r.psnr, 40.0) << r.caseName << " " << r.intersector;
+    EXPECT_EQ(r.nanHits, 0u);
+  });
+  EXPECT_EQ(rows, 2u * 4u);  // two offsets, four intersectors (Embree robust and not, both references)
+}
+
 TEST(Stability, DegenerateTrianglesAreNeverHitAndSliversAlwaysAre) {
   forRows([](const StabilityRow& r) {
     if (r.caseName == "degenerate: zero-area") EXPECT_EQ(r.hits, 0u);

@@ -30,7 +30,10 @@ void expectError(const std::string& text, const std::string& where, const std::s
 TEST(SceneJson, EveryKeyButObjectsHasADefault) {
   const Scene s = parse(R"({"objects":[)" + kSphere + "]}");
   const Camera defaults;
-  EXPECT_EQ(s.camera.position, defaults.position);
+  // Stored camera-relative: render space's origin is the camera, held in double.
+  EXPECT_EQ(s.origin, Vec3d(defaults.position));
+  EXPECT_EQ(s.camera.position, Vec3f(0.f));
+  EXPECT_EQ(s.camera.lookAt, defaults.lookAt - defaults.position);
   EXPECT_EQ(s.camera.width, 640);
   EXPECT_EQ(s.camera.height, 480);
   EXPECT_EQ(s.camera.fovDegrees, 45.f);
@@ -58,7 +61,8 @@ TEST(SceneJson, ReadsEveryDocumentedKey) {
                 {"type":"quad", "vertices":[[0,0,0],[1,0,0],[1,1,0],[0,1,0]], "material":"m"},
                 {"type":"mesh", "file":"obj-edge-cases/cube.obj", "scale":2, "rotate":[0,1,0,90],
                  "translate":[10,0,0], "material":"m"}]})");
-  EXPECT_EQ(s.camera.position, Vec3f(1, 2, 3));
+  EXPECT_EQ(s.origin, Vec3d(1, 2, 3));  // the camera, where render space starts
+  EXPECT_EQ(s.camera.position, Vec3f(0.f));
   EXPECT_EQ(s.camera.up, Vec3f(0, 0, 1));
   EXPECT_EQ(s.camera.fovDegrees, 30.f);
   EXPECT_EQ(s.camera.width, 64);
@@ -86,7 +90,7 @@ TEST(SceneJson, ReadsEveryDocumentedKey) {
   // The cube spans [0,2]^3; scaled by 2 -> [0,4]^3; rotated 90 degrees about y, x' = z
   // and z' = -x -> x in [0,4], z in [-4,0]; translated by 10 in x.
   Bounds3f b;
-  for (const Vec3f& p : s.meshes[2].positions) b.extend(p);
+  for (const Vec3f& p : s.meshes[2].positions) b.extend(Vec3f(Vec3d(p) + s.origin));
   EXPECT_NEAR(b.lo.x, 10, 1e-5);
   EXPECT_NEAR(b.hi.x, 14, 1e-5);
   EXPECT_NEAR(b.lo.z, -4, 1e-5);
@@ -190,8 +194,11 @@ TEST(SceneJson, InstancesPlaceOnePrototypeManyTimes) {
   EXPECT_EQ(s.instances.size(), 2u + 6u);
   EXPECT_EQ(s.triangleCount(), 12u);             // stored once
   EXPECT_EQ(s.instancedTriangleCount(), 96u);    // placed eight times
-  EXPECT_EQ(s.instances[0].toWorld.point({0, 0, 0}), Vec3d(10, 0, 0));
-  EXPECT_EQ(s.instances[7].toWorld.point({0, 0, 0}), Vec3d(5, 10, 0));  // grid (1, 2, 0)
+  // The prototype is stored less its anchor, the file's first vertex (0, 2, 2), and
+  // each transform ends in render space: the file's origin lands where it says.
+  const Vec3d fileOrigin(0, -2, -2);
+  EXPECT_EQ(s.instances[0].toWorld.point(fileOrigin) + s.origin, Vec3d(10, 0, 0));
+  EXPECT_EQ(s.instances[7].toWorld.point(fileOrigin) + s.origin, Vec3d(5, 10, 0));  // grid (1, 2, 0)
   expectError(R"({"objects":[{"type":"instances","file":"obj-edge-cases/cube.obj"}]})", "/objects/0",
               "needs \"transforms\" or \"grid\"");
 }
