@@ -21,7 +21,7 @@ target_link_options(lumina_core INTERFACE ${LUMINA_SANITIZERS})
 add_library(lumina_fuzz_tinyobj OBJECT tinyobj_impl.cpp)
 target_link_libraries(lumina_fuzz_tinyobj PRIVATE lumina_core)
 
-foreach(target fuzz_scene_json fuzz_obj fuzz_render)
+foreach(target fuzz_scene_json fuzz_obj fuzz_mtl fuzz_render)
   add_executable(${target} ${target}.cpp $<TARGET_OBJECTS:lumina_fuzz_tinyobj>)
   target_link_libraries(${target} PRIVATE lumina_core)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)

@@ -26,6 +26,7 @@
 #include <optional>
 #include <stack>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -36,6 +37,7 @@
 #include "render/memory_estimate.h"
 #include "render/renderer.h"
 #include "scene/fast_obj.h"
+#include "scene/mtl.h"
 #include "scene/obj_mesh.h"
 #include "scene/scene_json.h"
 #include "util/error.h"
@@ -136,7 +138,7 @@ auto attempt(F&& load) -> Outcome<decltype(load())> {
 constexpr const char* kDefaultObj =
     "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
 
-// Scene files name OBJs relative to their folder. An absolute name or one with ".."
+// Scene files name OBJs and texture maps relative to their folder. An absolute name or one with ".."
 // would make the loader read files outside the temporary folder (the scene format
 // allows both); such inputs are skipped so that only the files written here are read.
 inline bool namesOnlyLocalFiles(std::string_view text) {
@@ -149,7 +151,8 @@ inline bool namesOnlyLocalFiles(std::string_view text) {
     todo.pop();
     if (v->is_object()) {
       for (auto it = v->begin(); it != v->end(); ++it) {
-        if (it.key() == "file" && it->is_string()) {
+        const bool mapKey = it.key().size() > 4 && it.key().compare(it.key().size() - 4, 4, "_map") == 0;
+        if ((it.key() == "file" || mapKey) && it->is_string()) {  // mesh files and texture maps
           const std::string name = it->get<std::string>();
           if (fs::path(name).is_absolute() || name.find("..") != std::string::npos) return false;
         }
@@ -242,6 +245,41 @@ inline void fuzzObj(const uint8_t* data, size_t size) {
     throw Finding("the chunk size changed the result: 8 MB chunks: " + said(fast) + "; 7-byte chunks: " + said(chunked));
   if (fast.value && tiny.value && fast.value->mesh.triangleCount() != tiny.value->mesh.triangleCount())
     throw Finding("both parsers accept the file but disagree: fast: " + said(fast) + "; tinyobjloader: " + said(tiny));
+}
+
+// fuzz_mtl: Lumina's MTL reader (scene/mtl.h) on arbitrary text, sandboxed to the
+// fuzz folder. Invariants:
+// - it loads, or refuses with a one-line InputError naming "in.mtl:LINE";
+// - every map it keeps names a file inside the sandbox (a name never escapes it);
+// - reading the same text twice gives the same materials and maps.
+inline void fuzzMtl(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  auto parse = [&](Warnings& w) {
+    std::istringstream in(text);
+    MtlLibrary lib;
+    parseMtl(in, "in.mtl", tempDir(), MtlOptions{fs::canonical(tempDir())}, lib, w);
+    return lib;
+  };
+  Warnings w1, w2;
+  const auto first = attempt([&] { return parse(w1); });
+  const auto second = attempt([&] { return parse(w2); });
+  expectOneLine(w1);
+  if (first.error != second.error) throw Finding("the same MTL read twice gave different errors");
+  if (!first.value) {
+    if (first.error.rfind("in.mtl", 0) != 0) throw Finding("an MTL error that does not name in.mtl: " + first.error);
+    return;
+  }
+  const std::string root = fs::canonical(tempDir()).string();
+  for (size_t i = 0; i < first.value->materials.size(); ++i) {
+    const Material& m = first.value->materials[i];
+    for (size_t k = 0; k < kMapSlots; ++k) {
+      const TextureMap& map = m.maps[k];
+      if (map.file != second.value->materials[i].maps[k].file) throw Finding("the same MTL read twice differs");
+      if (!map.empty() && fs::path(map.file).lexically_normal().string().rfind(root, 0) != 0 &&
+          fs::path(map.file).lexically_normal().string().rfind(tempDir().string(), 0) != 0)
+        throw Finding("a texture name escaped the sandbox: " + map.file);
+    }
+  }
 }
 
 // fuzz_render: the whole render path at tiny sizes. The scene is loaded as in

@@ -46,7 +46,7 @@ template <typename T>
 inline T length(const Vec3<T>& v) { return std::sqrt(dot(v, v)); }
 
 template <typename T>
-inline Vec3<T> normalize(const Vec3<T>& v) { return v / length(v); }
+[[gnu::always_inline]] inline Vec3<T> normalize(const Vec3<T>& v) { return v / length(v); }
 
 template <typename T>
 inline Vec3<T> vmin(const Vec3<T>& a, const Vec3<T>& b) {

@@ -16,14 +16,14 @@ namespace lumina {
 constexpr float kSpecularExponentCut = 17.f;
 constexpr float kSpecularFloor = 4.2e-8f;  // > e^-17
 
-inline float specularPower(float nh, float shininess) {
+[[gnu::always_inline]] inline float specularPower(float nh, float shininess) {
   if (!(shininess > 0.f)) return 1.f;
   if (shininess * (1.f - nh) > kSpecularExponentCut) return 0.f;
   return std::pow(nh, shininess);
 }
 
 // n, l, v unit; l points toward the light, v toward the viewer.
-inline Color blinnPhong(const ShadingValues& m, const Vec3f& n, const Vec3f& l, const Vec3f& v, const Color& radiance) {
+[[gnu::always_inline]] inline Color blinnPhong(const ShadingValues& m, const Vec3f& n, const Vec3f& l, const Vec3f& v, const Color& radiance) {
   const float nl = dot(n, l);
   if (nl <= 0.f) return Color(0.f);
   const Vec3f h = normalize(l + v);

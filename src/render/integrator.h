@@ -95,7 +95,7 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
 
 // A secondary ray leaving sp in direction dir, offset by the one rule in math/spawn.h.
 // sp.ng is unit already (resolveSurfaceInto normalizes it).
-inline void spawnRayInto(const SurfacePoint& sp, const Vec3f& dir, RayKind kind, Ray& r) {
+[[gnu::always_inline]] inline void spawnRayInto(const SurfacePoint& sp, const Vec3f& dir, RayKind kind, Ray& r) {
   r.org = offsetRayOriginUnit(sp.p, sp.ng, dir, sp.errorScale);
   r.dir = dir;
   r.tnear = 0.f;
@@ -169,7 +169,8 @@ class WhittedIntegrator {
     // Shade the side the ray arrived from.
     f.ngFacing = f.entering ? f.sp.ng : -f.sp.ng;
     f.nFacing = f.entering ? f.sp.n : -f.sp.n;
-    if (textures_ && textures_->shades(f.sp.materialIndex)) applyTextures(ray, hit, f);
+    if (textures_ && (textures_->shades(f.sp.materialIndex) || textures_->bends(f.sp.materialIndex)))
+      applyTextures(ray, hit, f);
   }
 
   // Everything but the direct light, which the caller traced (singly, or for the
@@ -205,7 +206,7 @@ class WhittedIntegrator {
   // The reflection and refraction rays leaving a surface hit at `depth` by a ray of
   // cutoff weight `weight`, as many (0 to 2) as the material, the depth and the cutoff
   // allow; their radiance counts `coefficient` times.
-  int branches(const LocalFrame& f, int depth, float weight, Branch out[2]) const {
+  [[gnu::always_inline]] int branches(const LocalFrame& f, int depth, float weight, Branch out[2]) const {
     if (depth >= scene_.render.maxDepth) return 0;
     const ShadingValues& m = f.sp.values();
     // The weights that decide the cutoff are shared out as if reflect + transmit were at
@@ -248,7 +249,9 @@ class WhittedIntegrator {
   // ray that decides it (`ray`, written in place); false when the light cannot
   // contribute there (inactive, below the geometric surface, or a zero shading term),
   // so that no shadow ray is spent on it.
-  bool shadowTest(const LocalFrame& f, size_t i, Ray& ray, Color& contribution) const {
+  // Always inlined, with what it calls: the hot loop of every shading point (see
+  // emitterTest).
+  [[gnu::always_inline]] bool shadowTest(const LocalFrame& f, size_t i, Ray& ray, Color& contribution) const {
     if (f.sp.material->unlit) return false;  // MTL illum 0 ignores every light
     if (i >= scene_.lights.size()) return emitterTest(f, i - scene_.lights.size(), ray, contribution);
     if (!features_.lightActive[i]) return false;
@@ -296,7 +299,9 @@ class WhittedIntegrator {
   // Le cos_e / (d^2 pdf) per sample, averaged, and divided by pi so that an emitter of
   // radiance L filling the hemisphere lights a diffuse surface as a light of radiance L
   // straight above it would (docs/scene-format.md).
-  bool emitterTest(const LocalFrame& f, size_t k, Ray& ray, Color& contribution) const {
+  // Kept out of line: inlined, it pushed shadowTest's point-light path (and blinnPhong,
+  // normalize, spawnRayInto inside it) over GCC's inlining budget, 12% of the showcase.
+  [[gnu::noinline]] bool emitterTest(const LocalFrame& f, size_t k, Ray& ray, Color& contribution) const {
     float u[3];
     pattern_.uniforms(f.sp.p, uint32_t(k), u);
     EmitterPoint e;
@@ -321,7 +326,7 @@ class WhittedIntegrator {
 
   // The material's values at the hit from its maps, filtered over the pixel's footprint
   // for camera rays (secondary rays look up the finest level).
-  void applyTextures(const Ray& ray, const Hit& hit, LocalFrame& f) const {
+  [[gnu::noinline]] void applyTextures(const Ray& ray, const Hit& hit, LocalFrame& f) const {
     Vec2f uv;
     Vec3f dpdu, dpdv;
     if (!surfaceUv(scene_, hit, f.sp.p, uv, dpdu, dpdv)) return;
@@ -344,6 +349,15 @@ class WhittedIntegrator {
     }
     textures_->shade(f.sp.materialIndex, uv, fp, f.sp.textured);
     f.sp.usesTextured = true;
+    if (textures_->bends(f.sp.materialIndex)) {
+      Vec3f n = f.sp.n;
+      textures_->bend(f.sp.materialIndex, uv, fp, dpdu, dpdv, n);
+      // A bent normal stays on the geometric side (shading never looks through the surface).
+      if (dot(n, f.sp.ng) > 0.f) {
+        f.sp.n = n;
+        f.nFacing = f.entering ? n : -n;
+      }
+    }
   }
 
   const Scene& scene_;

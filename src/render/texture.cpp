@@ -91,7 +91,21 @@ Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& 
       } else {
         s.luminance = info.channels >= 3;
       }
-      flags_[i] |= slot == MapSlot::Opacity ? kCuts : kShades;
+      s.texel[0] = 1.f / float(std::max(1, info.width));
+      s.texel[1] = 1.f / float(std::max(1, info.height));
+      if (slot == MapSlot::Normal || slot == MapSlot::Bump) {
+        s.firstChannel = std::max(0, map.channel);
+        s.normals = slot == MapSlot::Normal || (info.channels >= 3 && map.channel < 0 && looksLikeNormalMap(s));
+        if (s.normals && info.channels < 3) {
+          warnings.add(map.file, what + ": a normal map needs three channels; not used");
+          s = Slot{};
+          continue;
+        }
+        s.luminance = !s.normals && info.channels >= 3 && map.channel < 0;
+      }
+      flags_[i] |= slot == MapSlot::Opacity                              ? kCuts
+                   : slot == MapSlot::Bump || slot == MapSlot::Normal ? kBends
+                                                                      : kShades;
       ++usable_;
     }
   }
@@ -145,6 +159,64 @@ void Textures::shade(uint32_t m, Vec2f uv, const UvFootprint& fp, ShadingValues&
   colour(MapSlot::Specular, out.specular);
   if (const Slot& s = slots[size_t(MapSlot::Shininess)]; s.handle)
     out.shininess = std::max(0.f, mat.shininess * scalar(s, uv, fp, false));
+}
+
+bool Textures::looksLikeNormalMap(const Slot& s) const {
+  // An 8 x 8 grid of texels: a tangent-space normal map averages about (0.5, 0.5, 1) and
+  // is far from grey; a height map is grey (or one channel).
+  double sum[3] = {0, 0, 0}, chroma = 0;
+  const int n = 8;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      float c[3] = {0, 0, 0};
+      if (!lookup(s, {(x + 0.5f) / n, (y + 0.5f) / n}, UvFootprint{}, true, 3, c)) return false;
+      for (int k = 0; k < 3; ++k) sum[k] += c[k];
+      chroma += std::max(c[0], std::max(c[1], c[2])) - std::min(c[0], std::min(c[1], c[2]));
+    }
+  const double count = n * n;
+  const double r = sum[0] / count, g = sum[1] / count, b = sum[2] / count;
+  return b > 0.7 && std::fabs(r - 0.5) < 0.15 && std::fabs(g - 0.5) < 0.15 && chroma / count > 0.15;
+}
+
+bool Textures::bumpIsNormalMap(uint32_t m) const {
+  return m < slots_.size() && slots_[m][size_t(MapSlot::Bump)].handle && slots_[m][size_t(MapSlot::Bump)].normals;
+}
+
+void Textures::bend(uint32_t m, Vec2f uv, const UvFootprint& fp, const Vec3f& dpdu, const Vec3f& dpdv,
+                    Vec3f& n) const {
+  const Slot& normal = slots_[m][size_t(MapSlot::Normal)];
+  const Slot& bump = slots_[m][size_t(MapSlot::Bump)];
+  const Slot& s = normal.handle ? normal : bump;
+  if (!s.handle) return;
+  const float strength = s.map->bumpMultiplier;
+  if (s.normals) {
+    float c[3];
+    if (!lookup(s, uv, fp, false, 3, c)) return;
+    // The tangent frame: T along dp/du made orthogonal to n, B completing it on dp/dv's side.
+    const Vec3f t0 = dpdu - n * dot(n, dpdu);
+    const float tl = length(t0);
+    if (!(tl > 0.f) || !std::isfinite(tl)) return;
+    const Vec3f t = t0 / tl;
+    Vec3f b = cross(n, t);
+    if (dot(b, dpdv) < 0.f) b = -b;
+    const Vec3f local((2.f * c[0] - 1.f) * strength, (2.f * c[1] - 1.f) * strength, 2.f * c[2] - 1.f);
+    const Vec3f bent = t * local.x + b * local.y + n * local.z;
+    const float len = length(bent);
+    if (len > 0.f && std::isfinite(len)) n = bent / len;
+    return;
+  }
+  // Height: finite differences over the footprint (at least a texel), as pbrt does.
+  const float du = std::max(0.5f * (std::fabs(fp.dudx) + std::fabs(fp.dudy)), s.texel[0]);
+  const float dv = std::max(0.5f * (std::fabs(fp.dvdx) + std::fabs(fp.dvdy)), s.texel[1]);
+  const float h = scalar(s, uv, fp, false);
+  const float dhdu = (scalar(s, {uv.u + du, uv.v}, fp, false) - h) / du * strength;
+  const float dhdv = (scalar(s, {uv.u, uv.v + dv}, fp, false) - h) / dv * strength;
+  const Vec3f pu = dpdu + n * dhdu, pv = dpdv + n * dhdv;
+  Vec3f bent = cross(pu, pv);
+  const float len = length(bent);
+  if (!(len > 0.f) || !std::isfinite(len)) return;
+  bent = bent / len;
+  n = dot(bent, n) >= 0.f ? bent : -bent;
 }
 
 bool Textures::opaque(uint32_t m, Vec2f uv) const {

@@ -50,9 +50,20 @@ class Textures {
   // Material `m` has a usable map that changes its shading values / its opacity.
   bool shades(uint32_t m) const { return m < flags_.size() && (flags_[m] & kShades); }
   bool cuts(uint32_t m) const { return m < flags_.size() && (flags_[m] & kCuts); }
+  bool bends(uint32_t m) const { return m < flags_.size() && (flags_[m] & kBends); }
 
   // Material m's values at uv (its own where a slot has no usable map).
   void shade(uint32_t m, Vec2f uv, const UvFootprint& fp, ShadingValues& out) const;
+  // The unit shading normal n bent by material m's bump or normal map at uv (dpdu, dpdv:
+  // the surface's derivatives along u and v). A normal map is tangent space, OpenGL's
+  // convention (green is +v); a height map displaces the surface along n by height x -bm
+  // in scene units (pbrt's bump mapping), differentiated over the footprint. A "bump" file
+  // whose content is a normal map (bluish, R and G around 0.5: many exporters write
+  // map_bump for _ddn maps) is used as one.
+  void bend(uint32_t m, Vec2f uv, const UvFootprint& fp, const Vec3f& dpdu, const Vec3f& dpdv, Vec3f& n) const;
+  // Whether material m's bump map was found to hold normals (for `lumina info` and tests).
+  bool bumpIsNormalMap(uint32_t m) const;
+
   // Material m's opacity at uv from its finest level's nearest texel, the cheapest
   // lookup that decides a cut-out: a point is a hole when opacity * d < 0.5.
   bool opaque(uint32_t m, Vec2f uv) const;
@@ -75,8 +86,11 @@ class Textures {
     bool srgb = false;      // decode after filtering
     int firstChannel = 0;   // colour: 3 channels from here; scalar: see `luminance`
     bool luminance = false; // scalar from an RGB map: Rec. 709 luminance of its colour
+    bool normals = false;   // holds tangent-space normals (norm, or a bump file that does)
+    float texel[2] = {0.f, 0.f};  // one texel in u and v
   };
-  enum : uint8_t { kShades = 1, kCuts = 2 };
+  enum : uint8_t { kShades = 1, kCuts = 2, kBends = 4 };
+  bool looksLikeNormalMap(const Slot& s) const;
 
   void* threadInfo() const;  // this thread's OpenImageIO state, made on first use
   bool lookup(const Slot& s, Vec2f uv, const UvFootprint& fp, bool closest, int channels, float* out) const;

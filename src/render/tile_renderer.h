@@ -168,7 +168,7 @@ struct SecondaryWave {
   // Queues the branches of a surface at `depth`, reached with cutoff weight `weight` and
   // worth `scale` to pixel `lane`; a branch over the pixel's cap is traced at once.
   template <class Accel>
-  void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth, float weight, const Color& scale,
+  [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth, float weight, const Color& scale,
              int lane, Color* colour, RayCounts& counts) {
     Branch next[2];
     const int n = integrator.branches(f, depth, weight, next);

@@ -65,6 +65,8 @@ const char* mapSlotName(MapSlot slot) {
     case MapSlot::Specular: return "map_Ks";
     case MapSlot::Shininess: return "map_Ns";
     case MapSlot::Opacity: return "map_d";
+    case MapSlot::Bump: return "bump";
+    case MapSlot::Normal: return "norm";
     case MapSlot::Count: break;
   }
   return "?";
@@ -253,6 +255,8 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
       else if (k == "map_Ks") slot = MapSlot::Specular;
       else if (k == "map_Ns") slot = MapSlot::Shininess;
       else if (k == "map_d") slot = MapSlot::Opacity;
+      else if (k == "bump" || k == "map_bump" || k == "map_Bump") slot = MapSlot::Bump;
+      else if (k == "norm" || k == "map_norm") slot = MapSlot::Normal;
       else return false;
       return true;
     };
@@ -285,9 +289,8 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
     } else if (key == "map_Tr") {
       warnings.add(where, "map_Tr is read as map_d (opacity); invert the map if it holds transparency");
       cur.maps[size_t(MapSlot::Opacity)] = parseTextureArguments(rest, where, dir, options);
-    } else if (key == "bump" || key == "map_bump" || key == "map_Bump" || key == "norm" || key == "disp" ||
-               key == "decal" || key == "refl" || key == "map_Ke" || key == "map_Pr" || key == "map_Pm" ||
-               key == "map_Ps") {
+    } else if (key == "disp" || key == "decal" || key == "refl" || key == "map_Ke" || key == "map_Pr" ||
+               key == "map_Pm" || key == "map_Ps") {
       (void)parseTextureArguments(rest, where, dir, options);  // checked; not used yet (docs)
     }
     // The PBR extension (Pr, Pm, Ps, Pc, Pcr, aniso, anisor) and anything else: not

@@ -73,8 +73,9 @@ struct TextureMap {
 };
 
 // The maps a material can carry. Colour maps multiply their colour; map_Ns replaces the
-// exponent by its value times Ns; map_d multiplies the opacity (d), which makes a cut-out.
-enum class MapSlot : uint8_t { Ambient, Diffuse, Specular, Shininess, Opacity, Count };
+// exponent by its value times Ns; map_d multiplies the opacity (d), which makes a cut-out;
+// bump (a height map) and norm (a tangent-space normal map) bend the shading normal.
+enum class MapSlot : uint8_t { Ambient, Diffuse, Specular, Shininess, Opacity, Bump, Normal, Count };
 constexpr size_t kMapSlots = size_t(MapSlot::Count);
 const char* mapSlotName(MapSlot slot);  // "map_Kd", ...
 
@@ -89,7 +90,7 @@ struct Material : ShadingValues {
 
   const TextureMap& map(MapSlot s) const { return maps[size_t(s)]; }
   TextureMap& map(MapSlot s) { return maps[size_t(s)]; }
-  // Any map that changes the shading values (not the opacity).
+  // Any map that changes the shading values or normal (not the opacity).
   bool textured() const {
     for (size_t i = 0; i < kMapSlots; ++i)
       if (MapSlot(i) != MapSlot::Opacity && !maps[i].empty()) return true;

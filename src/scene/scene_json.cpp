@@ -230,7 +230,7 @@ TextureMap parseTextureMap(const Node& v, Resolve&& resolve) {
     return map;
   }
   v.expectObject();
-  v.warnUnknownKeys({"file", "scale", "offset", "clamp", "channel"});
+  v.warnUnknownKeys({"file", "scale", "offset", "clamp", "channel", "strength"});
   if (!v.has("file")) v.fail("a texture map needs \"file\"");
   map.file = resolve(v["file"]);
   auto pair = [](const Node& n, float* out) {
@@ -239,6 +239,7 @@ TextureMap parseTextureMap(const Node& v, Resolve&& resolve) {
     out[1] = n[1].single();
   };
   ifHas(v, "scale", [&](const Node& n) { pair(n, map.scale); });
+  ifHas(v, "strength", [&](const Node& n) { map.bumpMultiplier = n.single(); });  // MTL -bm
   ifHas(v, "offset", [&](const Node& n) { pair(n, map.offset); });
   ifHas(v, "clamp", [&](const Node& n) {
     if (!n.value().is_boolean()) n.fail("expected true or false");
@@ -259,7 +260,8 @@ template <typename Resolve>
 Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve) {
   n.expectObject();
   n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior", "filter", "opacity", "emission",
-                     "ambient_map", "diffuse_map", "specular_map", "shininess_map", "opacity_map"});
+                     "ambient_map", "diffuse_map", "specular_map", "shininess_map", "opacity_map", "bump_map",
+                     "normal_map"});
   Material m;
   m.name = name;
   m.ambient = m.diffuse = Color(0.7f);  // overridden below; ambient follows diffuse by default
@@ -278,7 +280,9 @@ Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve
                                                   {"diffuse_map", MapSlot::Diffuse},
                                                   {"specular_map", MapSlot::Specular},
                                                   {"shininess_map", MapSlot::Shininess},
-                                                  {"opacity_map", MapSlot::Opacity}};
+                                                  {"opacity_map", MapSlot::Opacity},
+                                                  {"bump_map", MapSlot::Bump},
+                                                  {"normal_map", MapSlot::Normal}};
   for (const auto& [key, slot] : maps) ifHas(n, key, [&](const Node& v) { m.map(slot) = parseTextureMap(v, resolve); });
   return m;
 }

@@ -196,6 +196,83 @@ TEST_F(TextureRender, DifferentialsRemoveAliasingOfAFineChecker) {
   EXPECT_LT(filtered, point / 3);
 }
 
+// A uniform map of one colour (8-bit), w x h.
+std::string writeUniform(const std::string& path, int w, int h, uint8_t r, uint8_t g, uint8_t b) {
+  std::vector<uint8_t> px;
+  for (int i = 0; i < w * h; ++i) px.insert(px.end(), {r, g, b, 255});
+  return writeTexture(path, w, h, px);
+}
+
+// The diffuse light at the centre of a quad facing +z under one directional light that
+// travels along `travel`, with the material's normal or bump map.
+float litCentre(const std::string& map, MapSlot slot, Vec3f travel, float strength = 1.f) {
+  Scene s = framedScene(9);
+  s.lights.push_back(test::directionalLight(normalize(travel)));
+  Material m = defaultMaterial();
+  m.ambient = m.specular = Color(0.f);
+  m.diffuse = Color(1.f);
+  if (!map.empty()) {
+    m.map(slot).file = map;
+    m.map(slot).bumpMultiplier = strength;
+  }
+  addQuad(s, -1, -1, 1, 1, 0, test::addMaterial(s, m));
+  return test::pixel(renderWith(s).film, 4, 4).y;
+}
+
+// Tangent-space normals (OpenGL convention): red tilts toward +u (here +x), green toward
+// +v (+y). A light from +x brightens a normal tilted toward +x and darkens one tilted
+// away; a flat map (128, 128, 255) leaves the surface as it was.
+TEST_F(TextureRender, NormalMapsTiltTheShadingNormalTheRightWay) {
+  const Vec3f fromPlusX(-1, 0, -1);  // travels toward -x: light from +x
+  const float flat = litCentre("", MapSlot::Normal, fromPlusX);
+  EXPECT_NEAR(flat, std::sqrt(0.5f), 1e-5f);
+  // (0.6, 0, 0.8) in tangent space: 8-bit (204, 128, 230) decodes to (0.6, 0.004, 0.8).
+  const float towardLight = litCentre(writeUniform(file("plus.png"), 4, 4, 204, 128, 230), MapSlot::Normal, fromPlusX);
+  const float away = litCentre(writeUniform(file("minus.png"), 4, 4, 51, 128, 230), MapSlot::Normal, fromPlusX);
+  // n.l = (0.6 + 0.8) / sqrt(2) and (-0.6 + 0.8) / sqrt(2), to the 8-bit steps (1/255).
+  EXPECT_NEAR(towardLight, 1.4f / std::sqrt(2.f), 0.01f);
+  EXPECT_NEAR(away, 0.2f / std::sqrt(2.f), 0.01f);
+  const float up = litCentre(writeUniform(file("up.png"), 4, 4, 128, 204, 230), MapSlot::Normal, {0, -1, -1});
+  EXPECT_NEAR(up, 1.4f / std::sqrt(2.f), 0.01f);  // green is +v, the image's up
+  EXPECT_NEAR(litCentre(writeUniform(file("flat.png"), 4, 4, 128, 128, 255), MapSlot::Normal, fromPlusX), flat, 0.01f);
+}
+
+// A height map (bump) bends the normal by its slope; a "bump" file that holds normals
+// (bluish, R and G near 0.5) is used as a normal map.
+TEST_F(TextureRender, BumpMapsBendByTheirSlopeAndNormalMapsNamedBumpAreRecognised) {
+  const int n = 256;
+  std::vector<uint8_t> ramp;  // height rising with u: 0 at the left, 1 at the right
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) ramp.insert(ramp.end(), {uint8_t(x), uint8_t(x), uint8_t(x), 255});
+  const std::string rampFile = writeTexture(file("ramp.png"), n, n, ramp);
+  // Height h = u (x / 255 per texel x / 256 of u: slope 256/255), displacing along n in
+  // scene units: dp/du = (2, 0, 0) + n dh/du, so the normal is (-2 s, 0, 4) normalized,
+  // s = 256/255: tilted toward -x, where the light comes from.
+  const Vec3f fromMinusX(1, 0, -1);
+  const float s = 256.f / 255.f;
+  const Vec3f bent = normalize(Vec3f(-2.f * s, 0, 4));
+  EXPECT_NEAR(litCentre(rampFile, MapSlot::Bump, fromMinusX), dot(bent, normalize(Vec3f(-1, 0, 1))), 0.01f);
+  EXPECT_NEAR(litCentre(rampFile, MapSlot::Bump, fromMinusX, 0.f), std::sqrt(0.5f), 1e-4f);  // -bm 0: flat
+
+  // A _ddn map: normals tilted left and right in a checker, averaging (0.5, 0.5, 0.9).
+  std::vector<uint8_t> tilts;
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) tilts.insert(tilts.end(), {uint8_t((x + y) % 2 ? 204 : 51), 128, 230, 255});
+  const std::string ddn = writeTexture(file("wall_ddn.png"), 8, 8, tilts);
+  Scene scene = framedScene(4);
+  Material m = defaultMaterial();
+  m.map(MapSlot::Bump).file = ddn;
+  const uint32_t asNormals = test::addMaterial(scene, m);
+  m.map(MapSlot::Bump).file = rampFile;
+  const uint32_t asHeights = test::addMaterial(scene, m);
+  Warnings w;
+  const Textures t(scene, TextureOptions{}, w);
+  EXPECT_TRUE(t.bumpIsNormalMap(asNormals));
+  EXPECT_FALSE(t.bumpIsNormalMap(asHeights));
+  // Named bump, shaded exactly as the same file named norm.
+  EXPECT_EQ(litCentre(ddn, MapSlot::Bump, {-1, 0, -1}), litCentre(ddn, MapSlot::Normal, {-1, 0, -1}));
+}
+
 TEST_F(TextureRender, MissingMapWarnsNamingFileAndMaterialAndRendersThePlainColour) {
   const std::string scene = write("s.json", R"({
     "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "width": 8, "height": 8},
