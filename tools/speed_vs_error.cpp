@@ -23,6 +23,7 @@
 #include "check/compare_rays.h"
 #include "check/image_compare.h"
 #include "check/recording_accel.h"
+#include "render/texture.h"
 #include "render/tile_renderer.h"
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
@@ -38,6 +39,7 @@ struct Config {
   IntersectorKind kind;
   bool robust;
   AccelOptions::Quality quality;
+  const Textures* textures = nullptr;  // the scene's maps, filtered or point-sampled
 };
 
 struct Row {
@@ -49,8 +51,9 @@ struct Row {
 };
 
 template <class Accel>
-Film renderOnce(const Scene& s, const Accel& accel, double& seconds) {
+Film renderOnce(const Scene& s, const Accel& accel, double& seconds, const Textures* textures = nullptr) {
   RenderOptions ro;
+  ro.textures = textures;
   RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(s, {})};
   renderTiles(s, accel, ro, r);
   seconds = r.renderSeconds;
@@ -65,18 +68,22 @@ Film timed(const Scene& s, const Config& c, double& median) {
   for (int k = 0; k < 3; ++k) {
     const Stopwatch clock;
     double renderSeconds = 0;
+    const CutoutTest cutout = c.textures ? c.textures->cutoutTest() : CutoutTest{};
+    ReferenceOptions ro;
+    ro.cutout = cutout;
     if (c.kind == IntersectorKind::Embree) {
       AccelOptions o;
       o.robust = c.robust;
       o.quality = c.quality;
+      o.cutout = cutout;
       const EmbreeAccel a(s, o);
-      film = renderOnce(s, a, renderSeconds);
+      film = renderOnce(s, a, renderSeconds, c.textures);
     } else if (c.kind == IntersectorKind::Reference) {
-      const ReferenceAccel<double> a(s);
-      film = renderOnce(s, a, renderSeconds);
+      const ReferenceAccel<double> a(s, ro);
+      film = renderOnce(s, a, renderSeconds, c.textures);
     } else {
-      const ReferenceAccel<float> a(s);
-      film = renderOnce(s, a, renderSeconds);
+      const ReferenceAccel<float> a(s, ro);
+      film = renderOnce(s, a, renderSeconds, c.textures);
     }
     t.push_back(clock.seconds());
   }
@@ -88,14 +95,17 @@ Film timed(const Scene& s, const Config& c, double& median) {
 // Ray-level distance error of an intersector against the double reference, on the rays
 // of a 1-spp render.
 template <class Accel>
-std::pair<double, double> rayError(const Scene& s, const Accel& accel) {
+std::pair<double, double> rayError(const Scene& s, const Accel& accel, const Textures* textures) {
   Scene one = s;
   one.render.spp = 1;
   const RecordingAccel<Accel> rec(accel);
   RenderOptions ro;
+  ro.textures = textures;
   RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(one, {})};
   renderTiles(one, rec, ro, r);
-  const ReferenceAccel<double> ref(s);
+  ReferenceOptions refOptions;
+  refOptions.cutout = textures ? textures->cutoutTest() : CutoutTest{};
+  const ReferenceAccel<double> ref(s, refOptions);
   const CrossCheckReport rep = compareRays(s, accel, ref, rec.takeRays(), CheckTolerances{});
   return {rep.distanceRel.p999, rep.distanceRel.max};
 }
@@ -142,9 +152,18 @@ int main(int argc, char** argv) {
   refScene.render.spp = refSpp;
   refScene.render.sampleSeed = 0x5eed;  // samples independent of every row's, so spp rows show their real error
   refScene.render.maxDepth = std::max(defaultDepth, 12);
+  // Maps: the reference point-samples them (576 samples a pixel average the map over the
+  // pixel, which is what filtering approximates); rows filter them unless they say not.
+  Warnings textureWarnings;
+  const Textures filtered(base, TextureOptions{512, true}, textureWarnings);
+  const Textures point(base, TextureOptions{512, false}, textureWarnings);
+  for (const std::string& line : textureWarnings.lines) std::fprintf(stderr, "%s\n", line.c_str());
+  const bool textured = filtered.any();
   double refSeconds = 0;
-  const ReferenceAccel<double> refAccel(refScene);
-  const Film reference = renderOnce(refScene, refAccel, refSeconds);
+  ReferenceOptions refOptions;
+  refOptions.cutout = point.cutoutTest();
+  const ReferenceAccel<double> refAccel(refScene, refOptions);
+  const Film reference = renderOnce(refScene, refAccel, refSeconds, &point);
 
   using Q = AccelOptions::Quality;
   const IntersectorKind E = IntersectorKind::Embree;
@@ -158,6 +177,14 @@ int main(int argc, char** argv) {
   configs.push_back({"build quality", "medium", 16, defaultDepth, E, true, Q::Medium});
   configs.push_back({"build quality", "high", 16, defaultDepth, E, true, Q::High});
   for (int d : {0, 1, 2, 3, 5, 8}) configs.push_back({"max depth", "depth " + std::to_string(d), 16, d, E, true, Q::Medium});
+  for (Config& c : configs) c.textures = &filtered;
+  if (textured)
+    for (int spp : {1, 4, 16, 64}) {
+      configs.push_back({"texture filtering", "differentials, " + std::to_string(spp) + " spp", spp, defaultDepth, E,
+                         true, Q::Medium, &filtered});
+      configs.push_back({"texture filtering", "point, " + std::to_string(spp) + " spp", spp, defaultDepth, E, true,
+                         Q::Medium, &point});
+    }
 
   std::vector<Row> rows;
   for (const Config& c : configs) {
@@ -174,9 +201,12 @@ int main(int argc, char** argv) {
       if (c.kind == E) {
         AccelOptions o;
         o.robust = c.robust;
-        e = rayError(s, EmbreeAccel(s, o));
+        o.cutout = filtered.cutoutTest();
+        e = rayError(s, EmbreeAccel(s, o), &filtered);
       } else if (c.kind == IntersectorKind::ReferenceFloat) {
-        e = rayError(s, ReferenceAccel<float>(s));
+        ReferenceOptions ro;
+        ro.cutout = filtered.cutoutTest();
+        e = rayError(s, ReferenceAccel<float>(s, ro), &filtered);
       } else {
         e = {0, 0};  // the reference itself
       }
@@ -215,7 +245,7 @@ int main(int argc, char** argv) {
        "relative distance error of the ray-level comparison against the double reference (p99.9 / max). Rows "
        "marked * are on the Pareto front (no other row is faster and as close, errors within 1% counting as equal). Defaults elsewhere: 16 spp, "
        "Embree robust, medium build, max depth "
-    << defaultDepth << ".\n\n![speed vs error](images/speed-vs-error.png)\n\n"
+    << defaultDepth << ".\n\n![speed vs error](images/" << fs::path(png).filename().string() << ")\n\n"
     << "| sweep | setting | seconds | RMSE | PSNR dB | max abs | ray dist err p99.9 / max | Pareto |\n"
     << "|---|---|---:|---:|---:|---:|---|:-:|\n";
   for (const Row& r : rows)
@@ -226,6 +256,23 @@ int main(int argc, char** argv) {
   m << "\nReading it: antialiasing (spp) dominates the error of every other setting here; the intersector "
        "and the build quality change time, not the picture (their image error is the sampling error they "
        "share); max depth below the scene's needs shows as missing reflections and refractions.\n";
+  if (textured) {
+    auto rowOf = [&](const std::string& label) -> const Row* {
+      for (const Row& r : rows)
+        if (r.c.sweep == "texture filtering" && r.c.label == label) return &r;
+      return nullptr;
+    };
+    m << "\nTexture filtering: the same renders with the maps filtered over each camera ray's footprint "
+         "(ray differentials) and point-sampled (the finest level, bilinear):\n\n| spp | differentials RMSE | "
+         "point RMSE | point / differentials | time ratio |\n|---:|---:|---:|---:|---:|\n";
+    for (int spp : {1, 4, 16, 64}) {
+      const Row* d = rowOf("differentials, " + std::to_string(spp) + " spp");
+      const Row* p = rowOf("point, " + std::to_string(spp) + " spp");
+      if (!d || !p) continue;
+      m << "| " << spp << " | " << fmt("%.3e", d->err.rmse) << " | " << fmt("%.3e", p->err.rmse) << " | "
+        << fmt("%.2f", p->err.rmse / d->err.rmse) << " | " << fmt("%.2f", d->seconds / p->seconds) << " |\n";
+    }
+  }
   std::ofstream(md) << m.str();
   std::printf("%s", m.str().c_str());
 

@@ -113,6 +113,10 @@ bool texture(void* tsPtr, void* thread, void* handle, const lumina::TextureQuery
   // Bilinear within a level (trilinear across them): a texel's centre gives that texel.
   // OpenImageIO's default, "smart bicubic", blurs a magnified map over 4x4 texels.
   opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+  // At most 8 probes along an anisotropic footprint (OpenImageIO's default is 32): on
+  // the textured scene at 1 spp, filtered frames took 2.5x the time of point-sampled ones
+  // with 32 and 2.2x with 8, for the same error (docs/speed-vs-error-textured.md).
+  opt.anisotropic = 8;
   if (q.closest) {
     opt.interpmode = OIIO::TextureOpt::InterpClosest;
     opt.mipmode = OIIO::TextureOpt::MipModeNoMIP;

@@ -103,6 +103,17 @@ Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& 
         }
         s.luminance = !s.normals && info.channels >= 3 && map.channel < 0;
       }
+      // Exporters often give map_Ka the map_Kd file: look it up once.
+      for (size_t j = 0; j < k && isColourSlot(slot); ++j) {
+        const Slot& o = slots_[i][j];
+        const TextureMap& om = m.maps[j];
+        if (o.handle == h && isColourSlot(MapSlot(j)) && om.scale[0] == map.scale[0] && om.scale[1] == map.scale[1] &&
+            om.offset[0] == map.offset[0] && om.offset[1] == map.offset[1] && om.clamp == map.clamp &&
+            om.channel == map.channel) {
+          s.sameAs = int(j);
+          break;
+        }
+      }
       flags_[i] |= slot == MapSlot::Opacity                              ? kCuts
                    : slot == MapSlot::Bump || slot == MapSlot::Normal ? kBends
                                                                       : kShades;
@@ -144,15 +155,22 @@ void Textures::shade(uint32_t m, Vec2f uv, const UvFootprint& fp, ShadingValues&
   const Material& mat = scene_.materials[m];
   out = mat;
   const auto& slots = slots_[m];
+  Color looked[3];  // per colour slot, once looked up (decoded)
   auto colour = [&](MapSlot slot, Color& target) {
     const Slot& s = slots[size_t(slot)];
     if (!s.handle) return;
-    float c[3];
-    if (!lookup(s, uv, fp, false, 3, c)) return;
-    if (s.map->channel >= 0) c[1] = c[2] = c[0];  // -imfchan: one channel as grey
-    if (s.srgb)
-      for (float& x : c) x = srgbToLinear(std::clamp(x, 0.f, 1.f));
-    target = {target.x * c[0], target.y * c[1], target.z * c[2]};
+    Color& value = looked[size_t(slot)];
+    if (s.sameAs >= 0) {
+      value = looked[size_t(s.sameAs)];
+    } else {
+      float c[3];
+      if (!lookup(s, uv, fp, false, 3, c)) c[0] = c[1] = c[2] = 1.f;  // a read error: the plain colour
+      if (s.map->channel >= 0) c[1] = c[2] = c[0];  // -imfchan: one channel as grey
+      if (s.srgb)
+        for (float& x : c) x = srgbToLinear(std::clamp(x, 0.f, 1.f));
+      value = {c[0], c[1], c[2]};
+    }
+    target = target * value;
   };
   colour(MapSlot::Ambient, out.ambient);
   colour(MapSlot::Diffuse, out.diffuse);

@@ -88,6 +88,7 @@ class Textures {
     bool luminance = false; // scalar from an RGB map: Rec. 709 luminance of its colour
     bool normals = false;   // holds tangent-space normals (norm, or a bump file that does)
     float texel[2] = {0.f, 0.f};  // one texel in u and v
+    int sameAs = -1;        // an earlier colour slot with the same map and options: its value
   };
   enum : uint8_t { kShades = 1, kCuts = 2, kBends = 4 };
   bool looksLikeNormalMap(const Slot& s) const;
