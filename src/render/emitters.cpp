@@ -21,11 +21,6 @@ uint32_t mix(uint32_t x) {
   return x;
 }
 
-uint32_t bits(float f) {
-  uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
 
 }  // namespace
 
@@ -85,10 +80,12 @@ EmitterPattern::EmitterPattern(int n) : n_(std::max(1, n)) {
   if (multipliers_.empty()) multipliers_.push_back(1);
 }
 
-void EmitterPattern::uniforms(const Vec3f& p, uint32_t k, float out[3]) const {
+uint32_t mixBits(uint32_t x) { return mix(x); }
+
+void EmitterPattern::uniforms(uint32_t seed, uint32_t k, float out[3]) const {
   const uint32_t n = uint32_t(n_);
   // Per point: the two permutations.
-  uint32_t point = mix(bits(p.x) ^ mix(bits(p.y) ^ mix(bits(p.z) + 0x9e3779b9u)));
+  uint32_t point = mix(seed + 0x9e3779b9u);
   uint32_t perm[2][2];
   for (auto& ab : perm) {
     point = mix(point + 0x632be59bu);

@@ -48,13 +48,18 @@ class Emitters {
 // stratum k of n (a stratum of the emitters' power, so each triangle gets its share),
 // and its u1 and u2 in strata (a k + b) mod n, with a coprime to n and b drawn per point,
 // which makes every sample's u1 and u2 uniform (the estimate stays unbiased) while each
-// dimension stays stratified. The draws are a hash of the point and k, so a point's
-// samples depend on nothing else (thread, tile or pixel order).
+// dimension stays stratified. The draws are a hash of the shading point's seed (from its
+// pixel, sample and path: LocalFrame::seed) and k, so they depend on nothing else: not on
+// threads or tiles, nor on the last bits of a hit point (Embree and the reference then
+// draw the same samples).
+// A 32-bit mix (every input bit affects every output bit), for seeds.
+uint32_t mixBits(uint32_t x);
+
 class EmitterPattern {
  public:
   explicit EmitterPattern(int n);
   int count() const { return n_; }
-  void uniforms(const Vec3f& p, uint32_t k, float out[3]) const;
+  void uniforms(uint32_t seed, uint32_t k, float out[3]) const;
 
  private:
   int n_;

@@ -119,13 +119,39 @@ struct LocalFrame {
   Vec3f ngFacing;  // geometric normal, facing the ray's origin side
   Vec3f nFacing;   // shading normal, same side
   bool entering;   // the ray met the surface's front (outside)
+  // Seeds the point's emitter samples: from its pixel and sample for camera hits, mixed
+  // with the branch for each bounce (childSeed). Set by the caller; frame() keeps it.
+  uint32_t seed = 0;
 };
 
+// The seed of a pixel's sample, and of the k-th branch of a point with seed `parent`.
+inline uint32_t pixelSeed(int x, int y, int sample, uint32_t sceneSeed) {
+  return mixBits(uint32_t(x) * 0x8da6b343u ^ uint32_t(y) * 0xd8163841u ^ mixBits(uint32_t(sample) + sceneSeed));
+}
+inline uint32_t childSeed(uint32_t parent, int k) { return mixBits(parent ^ (0x9e3779b9u * uint32_t(k + 1))); }
+
 // A reflection or refraction ray and what its radiance is worth to its parent.
+// The rays through the neighbouring pixels (x + 1 and y + 1) that a ray stands for: how
+// its footprint grows (pbrt-v3's ray differentials). Camera rays get theirs from the
+// camera; reflection and refraction carry them through perfect specular bounces.
+struct RayDifferential {
+  Vec3f rxOrigin, rxDir, ryOrigin, ryDir;
+};
+
+// How the hit point and the shading normal move from one pixel to the next, and the
+// neighbours' directions: what texture filtering and the spawned rays' differentials need.
+struct SurfaceDifferentials {
+  bool valid = false;
+  Vec3f dpdx, dpdy, dndx, dndy;  // dndx, dndy: of the facing shading normal
+  Vec3f rxDir, ryDir;            // the incoming neighbours' directions, unit
+};
+
 struct Branch {
   Ray ray;
   Color coefficient;  // the parent material's reflect, or transmit times its filter
   float weight;       // the cutoff weight the ray carries (see kMinBranchWeight)
+  bool hasDiff;       // `diff` holds the ray's differentials (scenes with maps only)
+  RayDifferential diff;
 };
 
 // Schlick's approximation of the Fresnel reflectance at cosine `cosi` for F0.
@@ -151,36 +177,51 @@ class WhittedIntegrator {
   size_t lightSlots() const { return scene_.lights.size() + emitterSamples_; }
 
   // Radiance along `ray`; fills `first` for primary rays when non-null.
-  Color trace(const Ray& ray, int depth, float weight, RayCounts& counts, FirstHit* first = nullptr) const {
+  // `diff`: the ray's differentials, if it carries any.
+  Color trace(const Ray& ray, int depth, float weight, RayCounts& counts, FirstHit* first = nullptr,
+              const RayDifferential* diff = nullptr, uint32_t seed = 0) const {
     counts.add(ray.kind);
     Hit hit;
     if (!accel_.intersect(ray, hit)) return scene_.render.background;
     LocalFrame f;
-    frame(ray, hit, f);
-    return shade(f, hit, depth, weight, counts, first, direct(f, counts));
+    f.seed = seed;
+    SurfaceDifferentials sd;
+    frame(ray, hit, f, diff, &sd);
+    return shade(f, hit, depth, weight, counts, first, direct(f, counts), &sd);
   }
+
+  // Whether rays carry differentials: only scenes with filtered maps need them.
+  bool differentials() const { return textures_ && textures_->filters(); }
 
   // Fills `f` in place: the tile loop keeps 16 frames in an array, and building one in a
   // temporary and copying it in costs store-forwarding stalls on every field.
-  void frame(const Ray& ray, const Hit& hit, LocalFrame& f) const {
+  // With `sd` (and differentials()), also how the point moves per pixel, from `diff` (the
+  // ray's differentials) or, for camera rays without them, from the camera.
+  void frame(const Ray& ray, const Hit& hit, LocalFrame& f, const RayDifferential* diff = nullptr,
+             SurfaceDifferentials* sd = nullptr) const {
     resolveSurfaceInto(scene_, ray, hit, f.sp);
     f.d = normalize(ray.dir);
     f.entering = dot(f.d, f.sp.ng) < 0.f;
     // Shade the side the ray arrived from.
     f.ngFacing = f.entering ? f.sp.ng : -f.sp.ng;
     f.nFacing = f.entering ? f.sp.n : -f.sp.n;
+    if (sd) sd->valid = false;
+    if (sd && differentials()) surfaceDifferentials(ray, hit, f, diff, *sd);
     if (textures_ && (textures_->shades(f.sp.materialIndex) || textures_->bends(f.sp.materialIndex)))
-      applyTextures(ray, hit, f);
+      applyTextures(ray, hit, f, sd);
   }
 
   // Everything but the direct light, which the caller traced (singly, or for the
   // camera's hits in packets): ambient, then reflection and refraction.
   Color shade(const LocalFrame& f, const Hit& hit, int depth, float weight, RayCounts& counts, FirstHit* first,
-              const Color& directLight) const {
+              const Color& directLight, const SurfaceDifferentials* sd = nullptr) const {
     Color result = local(f, hit, first, directLight);
     Branch next[2];
-    const int n = branches(f, depth, weight, next);
-    for (int k = 0; k < n; ++k) result += trace(next[k].ray, depth + 1, next[k].weight, counts) * next[k].coefficient;
+    const int n = branches(f, depth, weight, next, sd);
+    for (int k = 0; k < n; ++k)
+      result += trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr, next[k].hasDiff ? &next[k].diff : nullptr,
+                      childSeed(f.seed, k)) *
+                next[k].coefficient;
     return result;
   }
 
@@ -206,7 +247,9 @@ class WhittedIntegrator {
   // The reflection and refraction rays leaving a surface hit at `depth` by a ray of
   // cutoff weight `weight`, as many (0 to 2) as the material, the depth and the cutoff
   // allow; their radiance counts `coefficient` times.
-  [[gnu::always_inline]] int branches(const LocalFrame& f, int depth, float weight, Branch out[2]) const {
+  // With valid `sd`, each branch also gets its differentials (see specularDifferential).
+  [[gnu::always_inline]] int branches(const LocalFrame& f, int depth, float weight, Branch out[2],
+                                      const SurfaceDifferentials* sd = nullptr) const {
     if (depth >= scene_.render.maxDepth) return 0;
     const ShadingValues& m = f.sp.values();
     // The weights that decide the cutoff are shared out as if reflect + transmit were at
@@ -229,6 +272,8 @@ class WhittedIntegrator {
       const Vec3f r = normalize(reflect(f.d, f.nFacing));
       spawnRayInto(f.sp, r, RayKind::Reflection, out[n].ray);
       out[n].coefficient = Color(kr);
+      out[n].hasDiff = sd && sd->valid;
+      if (out[n].hasDiff) specularDifferential(f, *sd, r, 1.f, false, out[n].diff);
       out[n++].weight = reflectWeight;
     }
     if (features_.refraction && m.transmit > 0.f && transmitWeight >= kMinBranchWeight) {
@@ -240,6 +285,8 @@ class WhittedIntegrator {
       const Vec3f dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
       spawnRayInto(f.sp, dir, RayKind::Refraction, out[n].ray);
       out[n].coefficient = m.filter * kt;
+      out[n].hasDiff = sd && sd->valid;
+      if (out[n].hasDiff) specularDifferential(f, *sd, dir, etaFrom / etaTo, !tr.total, out[n].diff);
       out[n++].weight = transmitWeight;
     }
     return n;
@@ -303,7 +350,7 @@ class WhittedIntegrator {
   // normalize, spawnRayInto inside it) over GCC's inlining budget, 12% of the showcase.
   [[gnu::noinline]] bool emitterTest(const LocalFrame& f, size_t k, Ray& ray, Color& contribution) const {
     float u[3];
-    pattern_.uniforms(f.sp.p, uint32_t(k), u);
+    pattern_.uniforms(f.seed, uint32_t(k), u);
     EmitterPoint e;
     emitters_->sample(u[0], u[1], u[2], e);
     const Vec3f toLight = e.p - f.sp.p;
@@ -324,29 +371,98 @@ class WhittedIntegrator {
   }
   static constexpr float kEmitterGap = 1e-4f;
 
+  // The camera's differentials for a camera ray: pinhole, so the neighbours share its
+  // origin, and the unnormalized direction steps by dDdx, dDdy (scaled for spp).
+  bool cameraDifferential(const Ray& ray, const Vec3f& d, RayDifferential& out) const {
+    if (!steps_ || ray.kind != RayKind::Primary) return false;
+    const float along = dot(d, steps_->forward);
+    if (!(along > 0.f)) return false;
+    const Vec3f D = d * (1.f / along);
+    out.rxOrigin = out.ryOrigin = ray.org;
+    out.rxDir = D + steps_->dDdx * steps_->scale;
+    out.ryDir = D + steps_->dDdy * steps_->scale;
+    return true;
+  }
+
+  // Where the neighbouring rays meet the tangent plane at the hit (pbrt-v3), and how the
+  // facing shading normal changes there: exactly for spheres (n = (p - c) / r), through
+  // the barycentric derivatives for triangles with vertex normals, zero for flat ones.
+  [[gnu::noinline]] void surfaceDifferentials(const Ray& ray, const Hit& hit, const LocalFrame& f,
+                                              const RayDifferential* diff, SurfaceDifferentials& sd) const {
+    RayDifferential camera;
+    if (!diff) {
+      if (!cameraDifferential(ray, f.d, camera)) return;
+      diff = &camera;
+    }
+    const Vec3f& n = f.sp.ng;
+    const float d = dot(n, f.sp.p);
+    auto onPlane = [&](const Vec3f& o, const Vec3f& dir, Vec3f& dp) {
+      const float dn = dot(n, dir);
+      if (dn == 0.f) return false;
+      dp = o + dir * ((d - dot(n, o)) / dn) - f.sp.p;
+      return isFinite(dp);
+    };
+    if (!onPlane(diff->rxOrigin, diff->rxDir, sd.dpdx) || !onPlane(diff->ryOrigin, diff->ryDir, sd.dpdy)) return;
+    sd.rxDir = normalize(diff->rxDir);
+    sd.ryDir = normalize(diff->ryDir);
+    sd.dndx = sd.dndy = Vec3f(0.f);
+    if (hit.geomId == scene_.sphereGeom()) {
+      const float r = scene_.spheres[hit.primId].radius;
+      sd.dndx = sd.dpdx / r;
+      sd.dndy = sd.dpdy / r;
+    } else if (!scene_.meshOf(hit.geomId).normals.empty() && !scene_.isInstance(hit.geomId)) {
+      // dn = dn/db1 db1 + dn/db2 db2 with db from dp = e1 db1 + e2 db2 (least squares).
+      const Mesh& mesh = scene_.meshOf(hit.geomId);
+      const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
+      Vec3f v[3];
+      scene_.triangle(hit.geomId, hit.primId, v);
+      const Vec3f e1 = v[1] - v[0], e2 = v[2] - v[0];
+      const UvFootprint b = uvFootprint(e1, e2, sd.dpdx, sd.dpdy);  // the same 2x2 solve
+      const Vec3f n1 = mesh.normals[idx[1]] - mesh.normals[idx[0]], n2 = mesh.normals[idx[2]] - mesh.normals[idx[0]];
+      sd.dndx = n1 * b.dudx + n2 * b.dvdx;
+      sd.dndy = n1 * b.dudy + n2 * b.dvdy;
+    }
+    if (!f.entering) {  // the facing normal is the flipped one
+      sd.dndx = -sd.dndx;
+      sd.dndy = -sd.dndy;
+    }
+    sd.valid = isFinite(sd.dndx) && isFinite(sd.dndy);
+  }
+
+  // The differentials of a reflected (transmit false) or refracted ray leaving the hit
+  // in direction wi, with eta = eta_from / eta_to: pbrt-v3's SpecularReflect and
+  // SpecularTransmit, with the facing shading normal.
+  void specularDifferential(const LocalFrame& f, const SurfaceDifferentials& sd, const Vec3f& wi, float eta,
+                            bool transmit, RayDifferential& out) const {
+    const Vec3f wo = -f.d;
+    const Vec3f& ns = f.nFacing;
+    out.rxOrigin = f.sp.p + sd.dpdx;
+    out.ryOrigin = f.sp.p + sd.dpdy;
+    const Vec3f dwodx = -sd.rxDir - wo, dwody = -sd.ryDir - wo;
+    const float dDNdx = dot(dwodx, ns) + dot(wo, sd.dndx);
+    const float dDNdy = dot(dwody, ns) + dot(wo, sd.dndy);
+    if (!transmit) {
+      out.rxDir = wi - dwodx + (sd.dndx * dot(wo, ns) + ns * dDNdx) * 2.f;
+      out.ryDir = wi - dwody + (sd.dndy * dot(wo, ns) + ns * dDNdy) * 2.f;
+      return;
+    }
+    const float cosWi = std::fabs(dot(wi, ns));
+    const float mu = eta * dot(wo, ns) - cosWi;
+    const float k = cosWi > 0.f ? eta - eta * eta * dot(wo, ns) / cosWi : 0.f;
+    out.rxDir = wi - dwodx * eta + sd.dndx * mu + ns * (k * dDNdx);
+    out.ryDir = wi - dwody * eta + sd.dndy * mu + ns * (k * dDNdy);
+  }
+
   // The material's values at the hit from its maps, filtered over the pixel's footprint
   // for camera rays (secondary rays look up the finest level).
-  [[gnu::noinline]] void applyTextures(const Ray& ray, const Hit& hit, LocalFrame& f) const {
+  [[gnu::noinline]] void applyTextures(const Ray& ray, const Hit& hit, LocalFrame& f,
+                                       const SurfaceDifferentials* sd) const {
+    (void)ray;
     Vec2f uv;
     Vec3f dpdu, dpdv;
     if (!surfaceUv(scene_, hit, f.sp.p, uv, dpdu, dpdv)) return;
     UvFootprint fp;
-    if (steps_ && ray.kind == RayKind::Primary && textures_->filters()) {
-      // The neighbouring pixels' rays meet the tangent plane at p + dpdx, p + dpdy.
-      const float along = dot(f.d, steps_->forward);
-      if (along > 0.f) {
-        const Vec3f D = f.d * (1.f / along);  // the unnormalized direction of this ray
-        const Vec3f& n = f.sp.ng;
-        auto onPlane = [&](const Vec3f& step) {
-          const Vec3f dir = D + step * steps_->scale;
-          const float dn = dot(n, dir);
-          if (dn == 0.f) return Vec3f(0.f);
-          const float t = dot(n, f.sp.p - ray.org) / dn;
-          return ray.org + dir * t - f.sp.p;
-        };
-        fp = uvFootprint(dpdu, dpdv, onPlane(steps_->dDdx), onPlane(steps_->dDdy));
-      }
-    }
+    if (sd && sd->valid) fp = uvFootprint(dpdu, dpdv, sd->dpdx, sd->dpdy);
     textures_->shade(f.sp.materialIndex, uv, fp, f.sp.textured);
     f.sp.usesTextured = true;
     if (textures_->bends(f.sp.materialIndex)) {

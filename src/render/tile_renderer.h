@@ -102,6 +102,11 @@ struct Packet {
   Hit hits[kLanes];
   LocalFrame frames[kLanes];
   Color direct[kLanes];
+  // Scenes with filtered maps only (WhittedIntegrator::differentials): the rays'
+  // differentials (camera rays have none here: the camera gives them) and the hits'.
+  bool hasDiff[kLanes];
+  RayDifferential diffs[kLanes];
+  SurfaceDifferentials surface[kLanes];
 };
 
 // The shadow rays of a packet toward one light.
@@ -117,9 +122,13 @@ struct ShadowPacket {
 template <class Accel>
 void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts) {
   int hitLanes[kLanes], nh = 0;
+  const bool differentials = integrator.differentials();
   for (int i = 0; i < n; ++i) {
     if (p.hits[i].geomId == UINT32_MAX) continue;
-    integrator.frame(p.rays[i], p.hits[i], p.frames[i]);
+    if (differentials)
+      integrator.frame(p.rays[i], p.hits[i], p.frames[i], p.hasDiff[i] ? &p.diffs[i] : nullptr, &p.surface[i]);
+    else
+      integrator.frame(p.rays[i], p.hits[i], p.frames[i]);
     p.direct[i] = Color(0.f);
     hitLanes[nh++] = i;
   }
@@ -155,8 +164,11 @@ struct SecondaryWave {
     Color scale;
     float weight;
     int lane, depth;  // depth: of the surface the ray is about to hit
+    uint32_t seed;    // the hit's emitter-sample seed (LocalFrame::seed)
   };
   Item items[kCapacity];
+  bool hasDiff[kCapacity];  // scenes with filtered maps only: the items' differentials
+  RayDifferential diffs[kCapacity];
   int count = 0;
   int perLane[kLanes] = {};
 
@@ -169,15 +181,21 @@ struct SecondaryWave {
   // worth `scale` to pixel `lane`; a branch over the pixel's cap is traced at once.
   template <class Accel>
   [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth, float weight, const Color& scale,
-             int lane, Color* colour, RayCounts& counts) {
+             int lane, Color* colour, RayCounts& counts, const SurfaceDifferentials* surface = nullptr) {
     Branch next[2];
-    const int n = integrator.branches(f, depth, weight, next);
+    const int n = integrator.branches(f, depth, weight, next, surface);
     for (int k = 0; k < n; ++k) {
       if (perLane[lane] < kPerLane) {
         ++perLane[lane];
-        items[count++] = {next[k].ray, scale * next[k].coefficient, next[k].weight, lane, depth + 1};
+        if (surface) {
+          hasDiff[count] = next[k].hasDiff;
+          diffs[count] = next[k].diff;
+        }
+        items[count++] = {next[k].ray, scale * next[k].coefficient, next[k].weight, lane, depth + 1, childSeed(f.seed, k)};
       } else {
-        colour[lane] += integrator.trace(next[k].ray, depth + 1, next[k].weight, counts) * (scale * next[k].coefficient);
+        colour[lane] += integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
+                                         next[k].hasDiff ? &next[k].diff : nullptr, childSeed(f.seed, k)) *
+                        (scale * next[k].coefficient);
       }
     }
   }
@@ -196,9 +214,15 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
     for (int base = 0; base < wave->count; base += kLanes) {
       const int n = std::min(kLanes, wave->count - base);
       const SecondaryWave::Item* item = wave->items + base;
+      const bool differentials = integrator.differentials();
       for (int k = 0; k < n; ++k) {
         p.rays[k] = item[k].ray;
+        p.frames[k].seed = item[k].seed;  // frame() keeps it: the shadow tests read it
         counts.add(p.rays[k].kind);
+        if (differentials) {
+          p.hasDiff[k] = wave->hasDiff[base + k];
+          p.diffs[k] = wave->diffs[base + k];
+        }
       }
       integrator.accel().intersect(p.rays, p.hits, size_t(n));
       directLight(integrator, p, n, sh, counts);
@@ -209,7 +233,8 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
           continue;
         }
         colour[it.lane] += integrator.local(p.frames[k], p.hits[k], nullptr, p.direct[k]) * it.scale;
-        next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts);
+        next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts,
+                    differentials ? &p.surface[k] : nullptr);
       }
     }
     std::swap(wave, next);
@@ -238,8 +263,9 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     Color colour[kLanes];
     FirstHit first[kLanes];
   };
-  Scratch t;  // ~20 KB of stack, no allocation (TBB's workers have megabytes of stack)
+  Scratch t;  // ~30 KB of stack, no allocation (TBB's workers have megabytes of stack)
   Packet& p = t.primary;
+  const bool differentials = integrator.differentials();
   for (int by = tile.y0; by < tile.y1; by += kBlock) {
     for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
       if (cancel && cancel->load(std::memory_order_relaxed)) return false;
@@ -260,6 +286,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
           t.py[i] = float(ys[i]) + t.ps[i].dy;
         }
         camera.generate(t.px, t.py, n, p.rays);
+        for (int i = 0; i < n; ++i) p.frames[i].seed = pixelSeed(xs[i], ys[i], s, scene.render.sampleSeed);
+        if (differentials) std::fill(p.hasDiff, p.hasDiff + n, false);  // the camera gives them
         counts.add(RayKind::Primary, uint64_t(n));
         integrator.accel().intersect(p.rays, p.hits, size_t(n));
         directLight(integrator, p, n, t.shadow, counts);
@@ -272,7 +300,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
             continue;
           }
           t.colour[i] = integrator.local(p.frames[i], p.hits[i], &t.first[i], p.direct[i]);
-          wave.spawn(integrator, p.frames[i], 0, 1.f, Color(1.f), i, t.colour, counts);
+          wave.spawn(integrator, p.frames[i], 0, 1.f, Color(1.f), i, t.colour, counts,
+                     differentials ? &p.surface[i] : nullptr);
         }
         traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts);
         for (int i = 0; i < n; ++i) {

@@ -121,7 +121,7 @@ TEST(Emitters, AnEmitterIsSeenWithItsRadianceFromTheFront) {
   EXPECT_EQ(above.trace(test::ray({0.5f, 0.5f, 0}, {0, 1, 0}), 0, 1.f, counts), Color(0.f));
 }
 
-TEST(Emitters, SamplesDependOnThePointAloneSoRendersAreThreadIndependent) {
+TEST(Emitters, SamplesDependOnThePixelAloneSoRendersAreThreadIndependent) {
   Scene s = floorUnderEmitter(0.5f, 8);
   s.camera.width = 48;
   s.camera.height = 32;

@@ -273,6 +273,67 @@ TEST_F(TextureRender, BumpMapsBendByTheirSlopeAndNormalMapsNamedBumpAreRecognise
   EXPECT_EQ(litCentre(ddn, MapSlot::Bump, {-1, 0, -1}), litCentre(ddn, MapSlot::Normal, {-1, 0, -1}));
 }
 
+// The same through a mirror and through a glass slab: reflection and refraction rays carry
+// their differentials (pbrt-v3), so the far floor seen in them is filtered too.
+TEST_F(TextureRender, DifferentialsCarryThroughMirrorsAndGlass) {
+  const int n = 256;
+  std::vector<uint8_t> checker(size_t(n) * n * 4, 255);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      for (int c = 0; c < 3; ++c) checker[(size_t(y) * n + x) * 4 + c] = (x + y) % 2 ? 255 : 0;
+  const std::string tex = writeTexture(file("checker.png"), n, n, checker);
+  for (const bool mirror : {true, false}) {
+    SCOPED_TRACE(mirror ? "mirror" : "glass slab");
+    Scene s = test::emptyScene(48, 48);
+    s.camera.position = {0, 0.3f, 0};
+    s.camera.lookAt = mirror ? Vec3f(0, 0, -10) : Vec3f(0, 0, 10);
+    Mesh f;  // the floor, behind the camera as seen in the mirror, in front through the slab
+    f.positions = {{-20, 0, -2}, {20, 0, -2}, {20, 0, 60}, {-20, 0, 60}};
+    f.positions.reserve(5);
+    f.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    f.indices = {0, 2, 1, 0, 3, 2};
+    f.material = test::addMaterial(s, unlitWithMap(tex));
+    s.meshes.push_back(f);
+    Material m = defaultMaterial();
+    m.ambient = m.diffuse = m.specular = Color(0.f);
+    if (mirror) {
+      m.reflect = 1.f;
+      addQuad(s, -30, -0.01f, 30, 30, -1, test::addMaterial(s, m));
+    } else {
+      m.transmit = 1.f;
+      m.ior = 1.5f;
+      const uint32_t glass = test::addMaterial(s, m);
+      // A slab between z = 1 and z = 1.2, its faces facing out of it.
+      Mesh front, back;
+      front.positions = {{-30, -0.01f, 1}, {-30, 30, 1}, {30, 30, 1}, {30, -0.01f, 1}};
+      back.positions = {{-30, -0.01f, 1.2f}, {30, -0.01f, 1.2f}, {30, 30, 1.2f}, {-30, 30, 1.2f}};
+      for (Mesh* q : {&front, &back}) {
+        q->positions.reserve(5);
+        q->indices = {0, 1, 2, 0, 2, 3};
+        q->material = glass;
+        s.meshes.push_back(*q);
+      }
+    }
+    auto spread = [&](bool filter) {
+      const Film film = renderWith(s, IntersectorKind::Embree, filter).film;
+      double sum = 0, sum2 = 0;
+      int count = 0;
+      for (int y = 25; y < 30; ++y)
+        for (int x = 0; x < 48; ++x) {
+          const double v = test::pixel(film, x, y).y;
+          sum += v;
+          sum2 += v * v;
+          ++count;
+        }
+      const double mean = sum / count;
+      return std::sqrt(std::max(0.0, sum2 / count - mean * mean));
+    };
+    const double filtered = spread(true), point = spread(false);
+    EXPECT_GT(point, 0.15);  // as for camera rays: the far checks alias unfiltered
+    EXPECT_LT(filtered, point / 3);
+  }
+}
+
 TEST_F(TextureRender, MissingMapWarnsNamingFileAndMaterialAndRendersThePlainColour) {
   const std::string scene = write("s.json", R"({
     "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "width": 8, "height": 8},

@@ -84,14 +84,16 @@ TEST(Mtl, MalformedOptionsNameFileAndLine) {
 TEST(Mtl, DWinsOverTrWithOneWarning) {
   for (const char* text : {"newmtl m\nd 0.75\nTr 0.5\n", "newmtl m\nTr 0.5\nd 0.75\n"}) {
     Warnings w;
-    const Material& m = only(parse(text, w));
+    const MtlLibrary lib = parse(text, w);
+    const Material& m = only(lib);
     EXPECT_EQ(m.opacity, 0.75f) << text;
     EXPECT_FLOAT_EQ(m.transmit, 0.25f) << text;
     ASSERT_EQ(w.lines.size(), 1u) << text;
     EXPECT_NE(w.lines[0].find("both d and Tr"), std::string::npos);
   }
   Warnings w;
-  EXPECT_FLOAT_EQ(only(parse("newmtl m\nTr 0.2\n", w)).opacity, 0.8f);  // Tr alone is 1 - d
+  const MtlLibrary tr = parse("newmtl m\nTr 0.2\n", w);
+  EXPECT_FLOAT_EQ(only(tr).opacity, 0.8f);  // Tr alone is 1 - d
 }
 
 // The table of docs/scene-format.md, value by value.
