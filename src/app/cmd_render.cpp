@@ -34,7 +34,7 @@ struct RenderArgs {
   std::string preview;
   std::string statsJson;
   std::string aovs;
-  int width = 0, height = 0, spp = 0, maxDepth = -1, threads = 0, tileSize = 0;
+  int width = 0, height = 0, spp = 0, maxDepth = -1, threads = 0, tileSize = 0, emitterSamples = 0;
   bool fullFloat = false, quiet = false;
   std::string compression = compressionName(kDefaultCompression);
   int zipLevel = kDefaultZipLevel;
@@ -96,6 +96,7 @@ void applyOverrides(const RenderArgs& a, Scene& scene) {
   }
   if (a.spp > 0) scene.render.spp = a.spp;
   if (a.maxDepth >= 0) scene.render.maxDepth = std::min(a.maxDepth, SceneLimits::kMaxDepth);
+  if (a.emitterSamples > 0) scene.render.emitterSamples = a.emitterSamples;
 }
 
 std::string millions(uint64_t n) {
@@ -278,6 +279,10 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
   cmd->add_option("--height", a->height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--spp", a->spp, "Samples per pixel, stratified jitter (overrides the scene)")
       ->check(CLI::Range(1, SceneLimits::kMaxSpp));
+  cmd->add_option("--emitter-samples", a->emitterSamples,
+                  "Shadow rays toward emitters (MTL Ke, JSON emission) per shading point (overrides the scene's "
+                  "render.emitter_samples; default 4)")
+      ->check(CLI::Range(1, 4096));
   cmd->add_option("--max-depth", a->maxDepth, "Maximum reflection/refraction depth (overrides the scene; capped at 64)")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 4096))->capture_default_str();
