@@ -11,15 +11,6 @@ namespace {
 
 float luminance(const Color& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
 
-// A 32-bit finalizer (the "lowbias32" mix): every input bit affects every output bit.
-uint32_t mix(uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352du;
-  x ^= x >> 15;
-  x *= 0x846ca68bu;
-  x ^= x >> 16;
-  return x;
-}
 
 
 }  // namespace
@@ -80,24 +71,22 @@ EmitterPattern::EmitterPattern(int n) : n_(std::max(1, n)) {
   if (multipliers_.empty()) multipliers_.push_back(1);
 }
 
-uint32_t mixBits(uint32_t x) { return mix(x); }
-
 void EmitterPattern::uniforms(uint32_t seed, uint32_t k, float out[3]) const {
   const uint32_t n = uint32_t(n_);
   // Per point: the two permutations.
-  uint32_t point = mix(seed + 0x9e3779b9u);
+  uint32_t point = mixBits(seed + 0x9e3779b9u);
   uint32_t perm[2][2];
   for (auto& ab : perm) {
-    point = mix(point + 0x632be59bu);
+    point = mixBits(point + 0x632be59bu);
     ab[0] = multipliers_[point % multipliers_.size()];
-    point = mix(point + 0x632be59bu);
+    point = mixBits(point + 0x632be59bu);
     ab[1] = point % n;
   }
   // Per sample: the jitter inside each stratum.
-  uint32_t h = mix(point ^ mix(k + 0x85ebca6bu));
+  uint32_t h = mixBits(point ^ mixBits(k + 0x85ebca6bu));
   float jitter[3];
   for (float& j : jitter) {
-    h = mix(h + 0x9e3779b9u);
+    h = mixBits(h + 0x9e3779b9u);
     j = float(h >> 8) * (1.f / 16777216.f);
   }
   const uint32_t strata[3] = {k % n, uint32_t((uint64_t(k) * perm[0][0] + perm[0][1]) % n),

@@ -52,8 +52,16 @@ class Emitters {
 // pixel, sample and path: LocalFrame::seed) and k, so they depend on nothing else: not on
 // threads or tiles, nor on the last bits of a hit point (Embree and the reference then
 // draw the same samples).
-// A 32-bit mix (every input bit affects every output bit), for seeds.
-uint32_t mixBits(uint32_t x);
+// A 32-bit mix (the "lowbias32" finalizer: every input bit affects every output bit), for
+// seeds. Inline: the tile loop seeds every sample and every branch with it.
+inline uint32_t mixBits(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
 
 class EmitterPattern {
  public:

@@ -35,11 +35,12 @@ struct SurfacePoint {
   const Material* material;
   uint32_t objectId;
   uint32_t materialIndex;
-  bool usesTextured;       // `textured` holds the material's values at this point
-  ShadingValues textured;  // filled only for materials with maps (render/texture.h)
+  // What shading reads: the material's own values, or, for a material with maps, its
+  // textures' values here, kept by the caller (WhittedIntegrator::frame's `textured`:
+  // 68 bytes that untextured scenes' frames need not carry).
+  const ShadingValues* shading;
 
-  // What shading reads: the material's own values, or its textures' here.
-  const ShadingValues& values() const { return usesTextured ? textured : *material; }
+  const ShadingValues& values() const { return *shading; }
 };
 
 // Resolves a hit into what shading needs, in place (a SurfacePoint returned by value
@@ -53,7 +54,7 @@ inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hi
     sp.ng = sp.n = normalize(sp.p - s.center);
     sp.materialIndex = s.material;
     sp.material = &scene.materials[s.material];
-    sp.usesTextured = false;
+    sp.shading = sp.material;
     sp.objectId = s.objectId;
     return;
   }
@@ -83,7 +84,7 @@ inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hi
   }
   sp.materialIndex = mesh.materialOf(hit.primId);
   sp.material = &scene.materials[sp.materialIndex];
-  sp.usesTextured = false;
+  sp.shading = sp.material;
   sp.objectId = instance ? scene.instanceOf(hit.geomId).objectId : mesh.objectId;
 }
 
@@ -186,19 +187,26 @@ class WhittedIntegrator {
     LocalFrame f;
     f.seed = seed;
     SurfaceDifferentials sd;
-    frame(ray, hit, f, diff, &sd);
+    ShadingValues textured;
+    frame(ray, hit, f, diff, &sd, &textured);
     return shade(f, hit, depth, weight, counts, first, direct(f, counts), &sd);
   }
 
   // Whether rays carry differentials: only scenes with filtered maps need them.
   bool differentials() const { return textures_ && textures_->filters(); }
+  // Whether the scene has usable maps (frames then need storage for textured values).
+  bool textured() const { return textures_ != nullptr; }
+  // Whether shading points need seeds (LocalFrame::seed): only for emitter samples.
+  bool seeded() const { return emitters_ != nullptr; }
 
   // Fills `f` in place: the tile loop keeps 16 frames in an array, and building one in a
   // temporary and copying it in costs store-forwarding stalls on every field.
   // With `sd` (and differentials()), also how the point moves per pixel, from `diff` (the
   // ray's differentials) or, for camera rays without them, from the camera.
+  // A material with maps shades with their values at the hit, written to `textured`
+  // (which must outlive the frame's use); without it, with its plain values.
   void frame(const Ray& ray, const Hit& hit, LocalFrame& f, const RayDifferential* diff = nullptr,
-             SurfaceDifferentials* sd = nullptr) const {
+             SurfaceDifferentials* sd = nullptr, ShadingValues* textured = nullptr) const {
     resolveSurfaceInto(scene_, ray, hit, f.sp);
     f.d = normalize(ray.dir);
     f.entering = dot(f.d, f.sp.ng) < 0.f;
@@ -207,8 +215,8 @@ class WhittedIntegrator {
     f.nFacing = f.entering ? f.sp.n : -f.sp.n;
     if (sd) sd->valid = false;
     if (sd && differentials()) surfaceDifferentials(ray, hit, f, diff, *sd);
-    if (textures_ && (textures_->shades(f.sp.materialIndex) || textures_->bends(f.sp.materialIndex)))
-      applyTextures(ray, hit, f, sd);
+    if (textured && textures_ && (textures_->shades(f.sp.materialIndex) || textures_->bends(f.sp.materialIndex)))
+      applyTextures(ray, hit, f, sd, *textured);
   }
 
   // Everything but the direct light, which the caller traced (singly, or for the
@@ -456,15 +464,15 @@ class WhittedIntegrator {
   // The material's values at the hit from its maps, filtered over the pixel's footprint
   // for camera rays (secondary rays look up the finest level).
   [[gnu::noinline]] void applyTextures(const Ray& ray, const Hit& hit, LocalFrame& f,
-                                       const SurfaceDifferentials* sd) const {
+                                       const SurfaceDifferentials* sd, ShadingValues& textured) const {
     (void)ray;
     Vec2f uv;
     Vec3f dpdu, dpdv;
     if (!surfaceUv(scene_, hit, f.sp.p, uv, dpdu, dpdv)) return;
     UvFootprint fp;
     if (sd && sd->valid) fp = uvFootprint(dpdu, dpdv, sd->dpdx, sd->dpdy);
-    textures_->shade(f.sp.materialIndex, uv, fp, f.sp.textured);
-    f.sp.usesTextured = true;
+    textures_->shade(f.sp.materialIndex, uv, fp, textured);
+    f.sp.shading = &textured;
     if (textures_->bends(f.sp.materialIndex)) {
       Vec3f n = f.sp.n;
       textures_->bend(f.sp.materialIndex, uv, fp, dpdu, dpdv, n);

@@ -107,6 +107,7 @@ struct Packet {
   bool hasDiff[kLanes];
   RayDifferential diffs[kLanes];
   SurfaceDifferentials surface[kLanes];
+  ShadingValues textured[kLanes];  // scenes with maps: the frames' textured values
 };
 
 // The shadow rays of a packet toward one light.
@@ -122,11 +123,12 @@ struct ShadowPacket {
 template <class Accel>
 void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts) {
   int hitLanes[kLanes], nh = 0;
-  const bool differentials = integrator.differentials();
+  const bool differentials = integrator.differentials(), textured = integrator.textured();
   for (int i = 0; i < n; ++i) {
     if (p.hits[i].geomId == UINT32_MAX) continue;
-    if (differentials)
-      integrator.frame(p.rays[i], p.hits[i], p.frames[i], p.hasDiff[i] ? &p.diffs[i] : nullptr, &p.surface[i]);
+    if (textured)
+      integrator.frame(p.rays[i], p.hits[i], p.frames[i], differentials && p.hasDiff[i] ? &p.diffs[i] : nullptr,
+                       differentials ? &p.surface[i] : nullptr, &p.textured[i]);
     else
       integrator.frame(p.rays[i], p.hits[i], p.frames[i]);
     p.direct[i] = Color(0.f);
@@ -191,7 +193,8 @@ struct SecondaryWave {
           hasDiff[count] = next[k].hasDiff;
           diffs[count] = next[k].diff;
         }
-        items[count++] = {next[k].ray, scale * next[k].coefficient, next[k].weight, lane, depth + 1, childSeed(f.seed, k)};
+        items[count++] = {next[k].ray, scale * next[k].coefficient, next[k].weight, lane, depth + 1,
+                          integrator.seeded() ? childSeed(f.seed, k) : 0u};
       } else {
         colour[lane] += integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
                                          next[k].hasDiff ? &next[k].diff : nullptr, childSeed(f.seed, k)) *
@@ -214,10 +217,10 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
     for (int base = 0; base < wave->count; base += kLanes) {
       const int n = std::min(kLanes, wave->count - base);
       const SecondaryWave::Item* item = wave->items + base;
-      const bool differentials = integrator.differentials();
+      const bool differentials = integrator.differentials(), seeded = integrator.seeded();
       for (int k = 0; k < n; ++k) {
         p.rays[k] = item[k].ray;
-        p.frames[k].seed = item[k].seed;  // frame() keeps it: the shadow tests read it
+        if (seeded) p.frames[k].seed = item[k].seed;  // frame() keeps it: the shadow tests read it
         counts.add(p.rays[k].kind);
         if (differentials) {
           p.hasDiff[k] = wave->hasDiff[base + k];
@@ -265,7 +268,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   };
   Scratch t;  // ~30 KB of stack, no allocation (TBB's workers have megabytes of stack)
   Packet& p = t.primary;
-  const bool differentials = integrator.differentials();
+  const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   for (int by = tile.y0; by < tile.y1; by += kBlock) {
     for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
       if (cancel && cancel->load(std::memory_order_relaxed)) return false;
@@ -286,7 +289,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
           t.py[i] = float(ys[i]) + t.ps[i].dy;
         }
         camera.generate(t.px, t.py, n, p.rays);
-        for (int i = 0; i < n; ++i) p.frames[i].seed = pixelSeed(xs[i], ys[i], s, scene.render.sampleSeed);
+        if (seeded)
+          for (int i = 0; i < n; ++i) p.frames[i].seed = pixelSeed(xs[i], ys[i], s, scene.render.sampleSeed);
         if (differentials) std::fill(p.hasDiff, p.hasDiff + n, false);  // the camera gives them
         counts.add(RayKind::Primary, uint64_t(n));
         integrator.accel().intersect(p.rays, p.hits, size_t(n));
