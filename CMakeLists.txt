@@ -53,7 +53,7 @@ add_library(lumina_core STATIC
   src/scene/scene_json.cpp
   src/scene/obj_mesh.cpp
   src/scene/mtl.cpp
-  src/scene/fast_obj.cpp
+  src/scene/obj_parser.cpp
   src/scene/bare_obj.cpp
   src/scene/load_scene.cpp
   src/scene/sandbox.cpp

@@ -36,7 +36,7 @@
 
 #include "render/memory_estimate.h"
 #include "render/renderer.h"
-#include "scene/fast_obj.h"
+#include "scene/obj_parser.h"
 #include "scene/mtl.h"
 #include "scene/obj_mesh.h"
 #include "scene/scene_json.h"
@@ -206,10 +206,10 @@ inline void fuzzSceneJson(const uint8_t* data, size_t size) {
 // fuzz_obj: both OBJ parsers (readObj with LoadOptions::ObjParser::Fast and ::Tinyobj),
 // and Lumina's parser again with 7-byte chunks. Cross-checks, where the project states
 // them as invariants:
-// - the chunk size never changes the result (fast_obj.h: chunks split at line
-//   boundaries; FastObj.ChunkSizeDoesNotChangeTheResult): the same mesh or the same error;
-// - fast_obj.h: the parser "accepts what tinyobjloader accepts for geometry", and the
-//   README and FastObj.MatchesTinyobjloaderOnEveryObjInTheRepository hold the two to the
+// - the chunk size never changes the result (obj_parser.h: chunks split at line
+//   boundaries; ObjParser.ChunkSizeDoesNotChangeTheResult): the same mesh or the same error;
+// - obj_parser.h: the parser "accepts what tinyobjloader accepts for geometry", and the
+//   README and ObjParser.MatchesTinyobjloaderOnEveryObjInTheRepository hold the two to the
 //   same triangles. Only the triangle count is compared, and only when both accept the
 //   file: tinyobjloader accepts much that Lumina's stricter parser refuses, and refusals
 //   are not promised to match on arbitrary input.
@@ -226,11 +226,11 @@ inline void fuzzObj(const uint8_t* data, size_t size) {
   LoadOptions fastOptions, tinyOptions;
   fastOptions.objParser = LoadOptions::ObjParser::Fast;
   tinyOptions.objParser = LoadOptions::ObjParser::Tinyobj;
-  FastObjOptions small;
+  ObjParserOptions small;
   small.chunkBytes = 7;
   const auto fast = attempt([&] { return readObj(path, w1, fastOptions); });
   const auto tiny = attempt([&] { return readObj(path, w2, tinyOptions); });
-  const auto chunked = attempt([&] { return parseObjFast(path, w3, small); });
+  const auto chunked = attempt([&] { return parseObjParallel(path, w3, small); });
   for (const Warnings* w : {&w1, &w2, &w3}) expectOneLine(*w);
 
   auto said = [](const Outcome<ObjData>& r) {

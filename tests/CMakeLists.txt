@@ -16,7 +16,7 @@ add_executable(lumina_tests
   scene/scene_json_test.cpp
   scene/obj_mesh_test.cpp
   scene/mtl_test.cpp
-  scene/fast_obj_test.cpp
+  scene/obj_parser_test.cpp
   scene/sandbox_test.cpp
   output/image_writer_test.cpp
   output/crop_merge_test.cpp

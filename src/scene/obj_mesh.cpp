@@ -1,7 +1,7 @@
 #include "scene/obj_mesh.h"
 #include "scene/sandbox.h"
 
-#include "scene/fast_obj.h"
+#include "scene/obj_parser.h"
 
 #include <tiny_obj_loader.h>
 
@@ -376,10 +376,10 @@ ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& 
     }
     return loadObj(path, warnings, options.sandboxRoot);
   }
-  FastObjOptions fast;
+  ObjParserOptions fast;
   fast.progress = options.progress;
   fast.sandboxRoot = options.sandboxRoot;
-  return parseObjFast(path, warnings, fast);
+  return parseObjParallel(path, warnings, fast);
 }
 
 }  // namespace lumina

@@ -1,7 +1,7 @@
 // Lumina's parallel OBJ parser against tinyobjloader on every OBJ in the repository:
 // the same triangles (corner positions and normals, in order), the same materials, and
 // the same errors (message and line).
-#include "scene/fast_obj.h"
+#include "scene/obj_parser.h"
 
 #include <gtest/gtest.h>
 
@@ -43,7 +43,7 @@ void expectSameMesh(const ObjData& a, const ObjData& b) {
   }
 }
 
-TEST(FastObj, MatchesTinyobjloaderOnEveryObjInTheRepository) {
+TEST(ObjParser, MatchesTinyobjloaderOnEveryObjInTheRepository) {
   size_t loaded = 0, refused = 0;
   for (const std::string& file : repositoryObjs()) {
     SCOPED_TRACE(file);
@@ -56,10 +56,10 @@ TEST(FastObj, MatchesTinyobjloaderOnEveryObjInTheRepository) {
       errA = e.what();
     }
     // Tiny chunks, so that every file is split across many and the joins are exercised.
-    FastObjOptions tiny;
+    ObjParserOptions tiny;
     tiny.chunkBytes = 97;
     try {
-      b = parseObjFast(file, wb, tiny);
+      b = parseObjParallel(file, wb, tiny);
     } catch (const InputError& e) {
       errB = e.what();
     }
@@ -78,27 +78,27 @@ TEST(FastObj, MatchesTinyobjloaderOnEveryObjInTheRepository) {
   EXPECT_GE(refused, 3u);
 }
 
-TEST(FastObj, ChunkSizeDoesNotChangeTheResult) {
+TEST(ObjParser, ChunkSizeDoesNotChangeTheResult) {
   const std::string file = test::sourcePath("scenes/models/bunny.obj");
   Warnings w;
-  FastObjOptions big, small;
+  ObjParserOptions big, small;
   small.chunkBytes = 4096;
-  const ObjData a = parseObjFast(file, w, big), b = parseObjFast(file, w, small);
+  const ObjData a = parseObjParallel(file, w, big), b = parseObjParallel(file, w, small);
   EXPECT_EQ(a.mesh.indices, b.mesh.indices);
   EXPECT_EQ(a.mesh.positions.size(), b.mesh.positions.size());
   EXPECT_EQ(a.mesh.triangleCount(), 69451u);
 }
 
-TEST(FastObj, NegativeIndicesReachAcrossChunks) {
+TEST(ObjParser, NegativeIndicesReachAcrossChunks) {
   const std::string path = (std::filesystem::temp_directory_path() / "lumina-relative.obj").string();
   {
     std::ofstream out(path);
     for (int i = 0; i < 50; ++i) out << "v " << i << " 0 0\nv " << i << " 1 0\nv " << i << " 0 1\nf -3 -2 -1\n";
   }
   Warnings w;
-  FastObjOptions tiny;
+  ObjParserOptions tiny;
   tiny.chunkBytes = 13;
-  const ObjData fast = parseObjFast(path, w, tiny), ref = loadObj(path, w);
+  const ObjData fast = parseObjParallel(path, w, tiny), ref = loadObj(path, w);
   expectSameMesh(fast, ref);
   EXPECT_EQ(fast.mesh.triangleCount(), 50u);
   std::filesystem::remove(path);

@@ -1,4 +1,4 @@
-#include "scene/fast_obj.h"
+#include "scene/obj_parser.h"
 #include "scene/sandbox.h"
 
 #include <fcntl.h>
@@ -373,7 +373,7 @@ Vec3d firstVertex(const File& f, size_t size) {
 
 }  // namespace
 
-ObjData parseObjFast(const std::string& path, Warnings& warnings, const FastObjOptions& options) {
+ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjParserOptions& options) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not an OBJ file");
   const File file(path);
