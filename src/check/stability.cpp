@@ -501,38 +501,32 @@ std::vector<StabilityCase> scaleCases(const StabilityOptions& opt) {
       img.rows.push_back(row);
 
       if (p.rebase && p.scale == 1.0 && p.offset == Vec3d(0.0)) {
-        // The far, inexact copies, compared with this render.
-        for (const LoadedPlacement& lp : kLoadedPlacements) {
-          Warnings w;
-          Scene loaded = parseSceneJson(scaleTestSceneJson(1.0, lp.offset, 160, 120), "moved.json", w);
-          rebaseNearCamera(loaded);
-          forEachIntersector(loaded, false, [&](const char* other, const auto& far, const auto&) {
+        // The far, inexact copies, compared with this render: loaded from JSON in double,
+        // and, for contrast, rounded to float before the camera shift (how every loader
+        // read coordinates before).
+        auto compare = [&](const Scene& far, const std::string& label, const char* note) {
+          forEachIntersector(far, false, [&](const char* other, const auto& farAccel, const auto&) {
             if (std::strcmp(other, name) != 0) return;
-            const Film g = renderWith(loaded, far);
+            const Film g = renderWith(far, farAccel);
             StabilityRow lr;
-            lr.caseName = std::string("image: ") + lp.label;
+            lr.caseName = "image: " + label;
             lr.intersector = name;
             lr.rays = g.color.size();
             for (const Color& c : g.color) lr.nanHits += !isFinite(c);
             lr.psnr = std::min(200.0, compareFilms(g, f).psnr);
-            lr.note = "PSNR against the same intersector's scale-1 camera-relative render";
+            lr.note = note;
             img.rows.push_back(lr);
           });
-          // For contrast, the same offset rounded to float before the camera shift (how
-          // every loader read coordinates before): what the double path saves.
+        };
+        for (const LoadedPlacement& lp : kLoadedPlacements) {
+          Warnings w;
+          Scene loaded = parseSceneJson(scaleTestSceneJson(1.0, lp.offset, 160, 120), "moved.json", w);
+          rebaseNearCamera(loaded);
+          compare(loaded, lp.label, "PSNR against the same intersector's scale-1 camera-relative render");
           Scene rounded = scaleTestScene(1.0, lp.offset, 160, 120);
           rebaseNearCamera(rounded);
-          forEachIntersector(rounded, false, [&](const char* other, const auto& far, const auto&) {
-            if (std::strcmp(other, name) != 0) return;
-            const Film g = renderWith(rounded, far);
-            StabilityRow lr;
-            lr.caseName = std::string("image: ") + lp.label + ", read in float first";
-            lr.intersector = name;
-            lr.rays = g.color.size();
-            lr.psnr = std::min(200.0, compareFilms(g, f).psnr);
-            lr.note = "the comparison: coordinates rounded to float, then made camera-relative";
-            img.rows.push_back(lr);
-          });
+          compare(rounded, std::string(lp.label) + ", read in float first",
+                  "the comparison: coordinates rounded to float, then made camera-relative");
         }
       }
 

@@ -53,12 +53,39 @@ RenderResult renderWith(const Scene& s, IntersectorKind kind = IntersectorKind::
   return render(s, o);
 }
 
+// The spread (standard deviation) of the rows just below the horizon of a 48 x 48 render:
+// the floor far away, where each pixel covers many checks.
+double farRowSpread(const Scene& s, bool filter) {
+  const Film film = renderWith(s, IntersectorKind::Embree, filter).film;
+  double sum = 0, sum2 = 0;
+  int count = 0;
+  for (int y = 25; y < 30; ++y)
+    for (int x = 0; x < 48; ++x) {
+      const double v = test::pixel(film, x, y).y;
+      sum += v;
+      sum2 += v * v;
+      ++count;
+    }
+  const double mean = sum / count;
+  return std::sqrt(std::max(0.0, sum2 / count - mean * mean));
+}
+
 Material unlitWithMap(const std::string& file) {
   Material m = defaultMaterial();
   m.unlit = true;  // MTL illum 0: the texture's colour as it is
   m.diffuse = Color(1.f);
   m.map(MapSlot::Diffuse).file = file;
   return m;
+}
+
+// A 256 x 256 checker of one-texel black and white squares.
+std::string writeFineChecker(const std::string& path) {
+  const int n = 256;
+  std::vector<uint8_t> checker(size_t(n) * n * 4, 255);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      for (int c = 0; c < 3; ++c) checker[(size_t(y) * n + x) * 4 + c] = (x + y) % 2 ? 255 : 0;
+  return writeTexture(path, n, n, checker);
 }
 
 class TextureRender : public test::TempDirTest {};
@@ -155,12 +182,7 @@ TEST_F(TextureRender, CutOutQuadRendersLikeTheHalfItLeaves) {
 // At 1 spp a finely tiled floor aliases unless lookups are filtered over each camera
 // ray's footprint: far away, each pixel covers many checks and should show their mean.
 TEST_F(TextureRender, DifferentialsRemoveAliasingOfAFineChecker) {
-  const int n = 256;
-  std::vector<uint8_t> checker(size_t(n) * n * 4, 255);
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x)
-      for (int c = 0; c < 3; ++c) checker[(size_t(y) * n + x) * 4 + c] = (x + y) % 2 ? 255 : 0;
-  const std::string tex = writeTexture(file("checker.png"), n, n, checker);
+  const std::string tex = writeFineChecker(file("checker.png"));
   Scene s = test::emptyScene(48, 48);
   s.camera.position = {0, 0.3f, 2};
   s.camera.lookAt = {0, 0, -10};
@@ -172,22 +194,7 @@ TEST_F(TextureRender, DifferentialsRemoveAliasingOfAFineChecker) {
   Material m = unlitWithMap(tex);
   f.material = test::addMaterial(s, m);
   s.meshes.push_back(f);
-  auto spread = [&](bool filter) {
-    const Film film = renderWith(s, IntersectorKind::Embree, filter).film;
-    // The rows just below the horizon: the floor far away.
-    double sum = 0, sum2 = 0;
-    int count = 0;
-    for (int y = 25; y < 30; ++y)
-      for (int x = 0; x < 48; ++x) {
-        const double v = test::pixel(film, x, y).y;
-        sum += v;
-        sum2 += v * v;
-        ++count;
-      }
-    const double mean = sum / count;
-    return std::sqrt(std::max(0.0, sum2 / count - mean * mean));
-  };
-  const double filtered = spread(true), point = spread(false);
+  const double filtered = farRowSpread(s, true), point = farRowSpread(s, false);
   // Point lookups interpolate between a black and a white check at wherever they land:
   // raw values spread over [0, 1], about 0.2 once decoded from sRGB (0.20 measured).
   // Filtered, each pixel is close to the mean of many checks (0.03 measured); the bound
@@ -276,12 +283,7 @@ TEST_F(TextureRender, BumpMapsBendByTheirSlopeAndNormalMapsNamedBumpAreRecognise
 // The same through a mirror and through a glass slab: reflection and refraction rays carry
 // their differentials (pbrt-v3), so the far floor seen in them is filtered too.
 TEST_F(TextureRender, DifferentialsCarryThroughMirrorsAndGlass) {
-  const int n = 256;
-  std::vector<uint8_t> checker(size_t(n) * n * 4, 255);
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x)
-      for (int c = 0; c < 3; ++c) checker[(size_t(y) * n + x) * 4 + c] = (x + y) % 2 ? 255 : 0;
-  const std::string tex = writeTexture(file("checker.png"), n, n, checker);
+  const std::string tex = writeFineChecker(file("checker.png"));
   for (const bool mirror : {true, false}) {
     SCOPED_TRACE(mirror ? "mirror" : "glass slab");
     Scene s = test::emptyScene(48, 48);
@@ -314,21 +316,7 @@ TEST_F(TextureRender, DifferentialsCarryThroughMirrorsAndGlass) {
         s.meshes.push_back(*q);
       }
     }
-    auto spread = [&](bool filter) {
-      const Film film = renderWith(s, IntersectorKind::Embree, filter).film;
-      double sum = 0, sum2 = 0;
-      int count = 0;
-      for (int y = 25; y < 30; ++y)
-        for (int x = 0; x < 48; ++x) {
-          const double v = test::pixel(film, x, y).y;
-          sum += v;
-          sum2 += v * v;
-          ++count;
-        }
-      const double mean = sum / count;
-      return std::sqrt(std::max(0.0, sum2 / count - mean * mean));
-    };
-    const double filtered = spread(true), point = spread(false);
+    const double filtered = farRowSpread(s, true), point = farRowSpread(s, false);
     EXPECT_GT(point, 0.15);  // as for camera rays: the far checks alias unfiltered
     EXPECT_LT(filtered, point / 3);
   }
