@@ -131,7 +131,6 @@ inline uint32_t pixelSeed(int x, int y, int sample, uint32_t sceneSeed) {
 }
 inline uint32_t childSeed(uint32_t parent, int k) { return mixBits(parent ^ (0x9e3779b9u * uint32_t(k + 1))); }
 
-// A reflection or refraction ray and what its radiance is worth to its parent.
 // The rays through the neighbouring pixels (x + 1 and y + 1) that a ray stands for: how
 // its footprint grows (pbrt-v3's ray differentials). Camera rays get theirs from the
 // camera; reflection and refraction carry them through perfect specular bounces.
@@ -147,6 +146,7 @@ struct SurfaceDifferentials {
   Vec3f rxDir, ryDir;            // the incoming neighbours' directions, unit
 };
 
+// A reflection or refraction ray and what its radiance is worth to its parent.
 struct Branch {
   Ray ray;
   Color coefficient;  // the parent material's reflect, or transmit times its filter
@@ -216,7 +216,7 @@ class WhittedIntegrator {
     if (sd) sd->valid = false;
     if (sd && differentials()) surfaceDifferentials(ray, hit, f, diff, *sd);
     if (textured && textures_ && (textures_->shades(f.sp.materialIndex) || textures_->bends(f.sp.materialIndex)))
-      applyTextures(ray, hit, f, sd, *textured);
+      applyTextures(hit, f, sd, *textured);
   }
 
   // Everything but the direct light, which the caller traced (singly, or for the
@@ -461,11 +461,10 @@ class WhittedIntegrator {
     out.ryDir = wi - dwody * eta + sd.dndy * mu + ns * (k * dDNdy);
   }
 
-  // The material's values at the hit from its maps, filtered over the pixel's footprint
-  // for camera rays (secondary rays look up the finest level).
-  [[gnu::noinline]] void applyTextures(const Ray& ray, const Hit& hit, LocalFrame& f,
-                                       const SurfaceDifferentials* sd, ShadingValues& textured) const {
-    (void)ray;
+  // The material's values at the hit from its maps, filtered over the footprint the
+  // ray's differentials give (unfiltered, the finest level, without them).
+  [[gnu::noinline]] void applyTextures(const Hit& hit, LocalFrame& f, const SurfaceDifferentials* sd,
+                                       ShadingValues& textured) const {
     Vec2f uv;
     Vec3f dpdu, dpdv;
     if (!surfaceUv(scene_, hit, f.sp.p, uv, dpdu, dpdv)) return;

@@ -24,11 +24,7 @@ bool holeAt(const void* context, const Mesh& mesh, uint32_t primId, float u, flo
   const auto* t = static_cast<const Textures*>(context);
   const uint32_t m = mesh.materialOf(primId);
   if (!t->cuts(m) || mesh.uvs.empty()) return false;
-  const uint32_t* idx = &mesh.indices[3 * size_t(primId)];
-  const float w = 1.f - u - v;
-  const Vec2f uv{mesh.uvs[idx[0]].u * w + mesh.uvs[idx[1]].u * u + mesh.uvs[idx[2]].u * v,
-                 mesh.uvs[idx[0]].v * w + mesh.uvs[idx[1]].v * u + mesh.uvs[idx[2]].v * v};
-  return !t->opaque(m, uv);
+  return !t->opaque(m, meshUv(mesh, primId, u, v));
 }
 
 }  // namespace
@@ -256,6 +252,15 @@ Textures::Memory Textures::memory() const {
   return m;
 }
 
+Vec2f meshUv(const Mesh& mesh, uint32_t primId, float u, float v) {
+  const uint32_t* idx = &mesh.indices[3 * size_t(primId)];
+  const Vec2f& a = mesh.uvs[idx[0]];
+  const Vec2f& b = mesh.uvs[idx[1]];
+  const Vec2f& c = mesh.uvs[idx[2]];
+  const float w = 1.f - u - v;
+  return {a.u * w + b.u * u + c.u * v, a.v * w + b.v * u + c.v * v};
+}
+
 bool surfaceUv(const Scene& scene, const Hit& hit, const Vec3f& p, Vec2f& uv, Vec3f& dpdu, Vec3f& dpdv) {
   if (hit.geomId == scene.sphereGeom()) {
     // Longitude around +y from +x, latitude from the south pole: v = 1 at the top, as a
@@ -279,8 +284,7 @@ bool surfaceUv(const Scene& scene, const Hit& hit, const Vec3f& p, Vec2f& uv, Ve
   const Vec2f& a = mesh.uvs[idx[0]];
   const Vec2f& b = mesh.uvs[idx[1]];
   const Vec2f& c = mesh.uvs[idx[2]];
-  const float w = 1.f - hit.u - hit.v;
-  uv = {a.u * w + b.u * hit.u + c.u * hit.v, a.v * w + b.v * hit.u + c.v * hit.v};
+  uv = meshUv(mesh, hit.primId, hit.u, hit.v);
   Vec3f v[3];
   scene.triangle(hit.geomId, hit.primId, v);
   // dp = dpdu du + dpdv dv along two edges (pbrt's triangle derivatives).

@@ -109,6 +109,10 @@ class Textures {
   bool filter_ = true;
 };
 
+// A mesh triangle's uv at barycentric weights (u, v) of its 2nd and 3rd vertex (the mesh
+// must have uvs).
+Vec2f meshUv(const Mesh& mesh, uint32_t primId, float u, float v);
+
 // The texture coordinates of a hit (its mesh's uvs, or a sphere's longitude and
 // latitude) and their derivatives along the surface; false when the surface has none.
 bool surfaceUv(const Scene& scene, const Hit& hit, const Vec3f& p, Vec2f& uv, Vec3f& dpdu, Vec3f& dpdv);

@@ -141,6 +141,11 @@ TextureMap parseTextureArguments(const std::string& args, const std::string& whe
   return map;
 }
 
+namespace {
+// illum 4, 6, 7 and 9 are glass (docs/scene-format.md's table).
+bool isGlass(int illum) { return illum == 4 || illum == 6 || illum == 7 || illum == 9; }
+}  // namespace
+
 Material materialFromMtl(const std::string& name, const MtlValues& v) {
   Material m;
   m.name = name;
@@ -152,7 +157,7 @@ Material materialFromMtl(const std::string& name, const MtlValues& v) {
   m.opacity = std::clamp(v.dissolve, 0.f, 1.f);
   m.emission = {std::max(0.f, v.ke[0]), std::max(0.f, v.ke[1]), std::max(0.f, v.ke[2])};
   const float ksMax = std::max(v.ks[0], std::max(v.ks[1], v.ks[2]));
-  const bool glass = v.illum == 4 || v.illum == 6 || v.illum == 7 || v.illum == 9;
+  const bool glass = isGlass(v.illum);
   switch (v.illum) {
     case 0: m.unlit = true; break;
     case 1: m.specular = Color(0.f); break;
@@ -194,7 +199,7 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
     const int il = cur.v.illum;
     // With map_d, d scales the map's opacity (a cut-out) instead of making the surface
     // transmit; glass keeps its transmission.
-    if (m.cutout() && !(il == 4 || il == 6 || il == 7 || il == 9)) m.transmit = 0.f;
+    if (m.cutout() && !isGlass(il)) m.transmit = 0.f;
     const std::string where = file + ":" + std::to_string(cur.line);
     if (cur.v.illum < 0 || cur.v.illum > 10) warnings.add(where, "illum " + std::to_string(cur.v.illum) + " is not 0 to 10; shaded as illum 2");
     if (cur.v.illum == 10) warnings.add(where, "illum 10 (shadow matte) is shaded as illum 2");
