@@ -72,9 +72,12 @@ add_library(lumina_core STATIC
   src/output/image_writer.cpp
   src/output/exr_file.cpp
   src/output/png_file.cpp
+  src/output/module_loader.cpp
   src/output/oiio_module.cpp
+  src/output/ocio_module.cpp
   src/output/atomic_file.cpp
   src/output/exr_merge.cpp
+  src/output/cryptomatte.cpp
 )
 target_include_directories(lumina_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lumina_core PUBLIC
@@ -82,7 +85,8 @@ target_link_libraries(lumina_core PUBLIC
   nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 # Where lumina-oiio.so is looked for last (after $LUMINA_MODULE_DIR and the executable's
 # folder): the build folder, so that tests and tools in subfolders find it.
-target_compile_definitions(lumina_core PRIVATE LUMINA_MODULE_DIR="${CMAKE_BINARY_DIR}")
+target_compile_definitions(lumina_core PRIVATE LUMINA_MODULE_DIR="${CMAKE_BINARY_DIR}"
+  PUBLIC LUMINA_VERSION="${PROJECT_VERSION}")
 
 # OpenImageIO in a module of its own, opened only by runs that need it (output/oiio_module.h).
 add_library(lumina_oiio MODULE src/output/oiio_plugin.cpp)
@@ -90,6 +94,22 @@ target_include_directories(lumina_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lumina_oiio PRIVATE OpenImageIO::OpenImageIO)
 set_target_properties(lumina_oiio PROPERTIES PREFIX "" OUTPUT_NAME "lumina-oiio"
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+
+# OpenColorIO, for the preview's view transforms, in a module of its own as well
+# (output/ocio_module.h). Optional: without it, --view and --ocio-config are refused.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(OCIO QUIET IMPORTED_TARGET OpenColorIO)
+endif()
+if(OCIO_FOUND)
+  add_library(lumina_ocio MODULE src/output/ocio_plugin.cpp)
+  target_include_directories(lumina_ocio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(lumina_ocio PRIVATE PkgConfig::OCIO)
+  set_target_properties(lumina_ocio PROPERTIES PREFIX "" OUTPUT_NAME "lumina-ocio"
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+else()
+  message(STATUS "OpenColorIO not found: previews without view transforms (apt-get install libopencolorio-dev)")
+endif()
 
 # MPI (Debian's OpenMPI) is optional: with it, the same binary renders alone or as one
 # rank of an mpirun job; without it, mpirun jobs are refused with a message.
@@ -119,6 +139,9 @@ add_executable(lumina
 )
 target_link_libraries(lumina PRIVATE lumina_core CLI11::CLI11)
 add_dependencies(lumina lumina_oiio)
+if(OCIO_FOUND)
+  add_dependencies(lumina lumina_ocio)
+endif()
 if(lumina_with_mpi)
   target_link_libraries(lumina PRIVATE MPI::MPI_CXX)
 endif()

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   cmake g++ pkg-config
   libembree-dev libtbb-dev
-  libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev
+  libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev libopencolorio-dev
   libtinyobjloader-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev
   libopenmpi-dev openmpi-bin

@@ -13,6 +13,7 @@ add_executable(lumina_tests
   render/camera_test.cpp
   render/texture_test.cpp
   render/emitters_test.cpp
+  render/light_passes_test.cpp
   scene/scene_json_test.cpp
   scene/obj_mesh_test.cpp
   scene/mtl_test.cpp
@@ -20,6 +21,8 @@ add_executable(lumina_tests
   scene/sandbox_test.cpp
   output/image_writer_test.cpp
   output/crop_merge_test.cpp
+  output/cryptomatte_test.cpp
+  output/compositing_exr_test.cpp
   distributed/mpi_test.cpp
   app/cli_test.cpp
   app/faults_test.cpp

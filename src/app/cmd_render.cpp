@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -11,6 +12,8 @@
 #include "distributed/cluster.h"
 #include "output/atomic_file.h"
 #include "output/image_writer.h"
+#include "render/camera.h"
+#include "render/cryptomatte_names.h"
 #include "render/memory_estimate.h"
 #include "render/renderer.h"
 #include "render/texture.h"
@@ -50,6 +53,8 @@ struct RenderArgs {
   std::string memoryLimit;        // empty: what the machine has available
   bool sandbox = false;
   int textureMemoryMB = TextureOptions{}.maxMemoryMB;
+  int cryptoRanks = kDefaultCryptoRanks;
+  PreviewOptions view;
 };
 
 WriteOptions writeOptionsOf(const RenderArgs& a) {
@@ -58,7 +63,26 @@ WriteOptions writeOptionsOf(const RenderArgs& a) {
   wo.compression = parseCompression(a.compression, "--compression");
   wo.zipLevel = a.zipLevel;
   wo.threads = a.threads;
+  wo.preview = a.view;
   return wo;
+}
+
+// What the EXR header records of the frame: OpenEXR's standard camera matrices (world
+// space, so that a compositor can rebuild the camera and use Z, N and P with it), and
+// the renderer, its version, the scene, spp and the render time; the Cryptomatte names.
+void describeFrame(const Scene& scene, const RenderArgs& a, const RenderResult& r, WriteOptions& wo) {
+  const CameraMatrices m = cameraMatrices(scene.camera, scene.origin);
+  wo.attributes = {{"worldToCamera", m.worldToCamera},
+                   {"worldToNDC", m.worldToNDC},
+                   {"lumina:version", std::string(LUMINA_VERSION)},
+                   {"lumina:scene", a.scene},
+                   {"lumina:spp", scene.render.spp},
+                   {"lumina:maxDepth", scene.render.maxDepth},
+                   {"lumina:renderSeconds", float(r.renderSeconds)}};
+  if (r.film.aovs().cryptoRanks > 0) {
+    wo.cryptoObjectNames = cryptoObjectNames(scene);
+    wo.cryptoMaterialNames = cryptoMaterialNames(scene);
+  }
 }
 
 // Writes the finished tiles so far as an EXR with a "finished" mask channel.
@@ -210,6 +234,7 @@ struct Prepared {
 Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
   Prepared p;
   p.aovs = parseAovList(a.aovs);
+  if (p.aovs.cryptoRanks > 0) p.aovs.cryptoRanks = a.cryptoRanks;
   if (a.memoryLimit == "none") p.memoryLimit = UINT64_MAX;
   else if (!a.memoryLimit.empty()) p.memoryLimit = std::max<uint64_t>(1, parseByteSize(a.memoryLimit, "--memory-limit"));
   const ImageFormat format = formatForPath(a.output);
@@ -218,6 +243,8 @@ Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
     throw InputError(a.output, "--partial needs an .exr output (the unfinished pixels are marked in a channel)");
   if (!a.preview.empty() && formatForPath(a.preview) == ImageFormat::Exr)
     throw InputError(a.preview, "--preview must be .png or .jpg");
+  const bool previews = !a.preview.empty() || format != ImageFormat::Exr;
+  if (previews) checkPreview(a.view, "--view");
   // Only rank 0 writes, so only its view of the output folder matters.
   if (cluster.isRoot()) {
     checkWritable(a.output);
@@ -287,8 +314,15 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 4096))->capture_default_str();
   cmd->add_option("--tile-size", a->tileSize, "Tile edge in pixels (overrides the scene; default 32)")->check(CLI::Range(1, 4096));
-  cmd->add_option("--aov", a->aovs, "Extra EXR channels, comma-separated: depth (Z), normal (N.X/N.Y/N.Z), "
-                                    "albedo (albedo.R/G/B), object (object id), all");
+  cmd->add_option("--aov", a->aovs,
+                  "Extra EXR channels, comma-separated: depth (Z), normal (N.X/N.Y/N.Z), albedo (albedo.R/G/B), "
+                  "object (object id), position (P.X/P.Y/P.Z, world space), passes (light passes ambient, diffuse, "
+                  "specular, emission, reflection, refraction, background: .R/.G/.B each, summing to the beauty), "
+                  "cryptomatte (CryptoObject and CryptoMaterial), all");
+  cmd->add_option("--crypto-ranks", a->cryptoRanks,
+                  "Cryptomatte ids kept per pixel and layer, by coverage (2 per RGBA group)")
+      ->check(CLI::Range(1, 32))
+      ->capture_default_str();
   cmd->add_option("--intersector", a->intersector,
                   "embree (default), reference (Cramer's rule + analytic spheres in double over a plain BVH), "
                   "or reference-float")
@@ -331,9 +365,25 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
                   "Most memory the texture cache may hold, in MB (OpenImageIO's max_memory_MB; default " +
                       std::to_string(a->textureMemoryMB) + ")")
       ->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--exposure", a->view.exposure,
+                  "Preview (.png/.jpg) exposure in stops: values are scaled by 2^STOPS before the view")
+      ->capture_default_str();
+  cmd->add_option("--view", a->view.view,
+                  "Preview view transform: clip (default: sRGB, over 1.0 clips), standard (OpenColorIO's sRGB), "
+                  "filmic (ACES 1.0 SDR output transform: highlights roll off), or with --ocio-config a view of "
+                  "that config (default: its default view)");
+  cmd->add_option("--display", a->view.display, "With --ocio-config: the display (default: the config's default)");
+  cmd->add_option("--ocio-config", a->view.config,
+                  "OpenColorIO config (.ocio) for the preview's view (default: $OCIO when set); the render's "
+                  "colours are its scene_linear role");
   cmd->add_option("--stats-json", a->statsJson, "Write the render summary as JSON to this file");
   cmd->add_flag("-q,--quiet", a->quiet, "No progress bar, no summary (errors and warnings still print)");
-  return [a, &cluster]() {
+  return [a, cmd, &cluster]() {
+    // $OCIO names the config, as for every OpenColorIO application, unless one is given;
+    // a view named on the command line without a config stays a built-in one.
+    if (a->view.config.empty() && cmd->count("--view") == 0)
+      if (const char* env = std::getenv("OCIO"); env && *env) a->view.config = env;
+    if (!a->view.config.empty() && a->view.view == "clip") a->view.view.clear();
     // main() installed the handlers before anything else; this is the flag they set.
     const std::atomic<bool>& interrupted = InterruptFlag::install();
     // Everything bad input can break happens first, on every rank; the ranks agree on
@@ -379,7 +429,9 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       options.checkpointSeconds = a->partialEvery;
       options.checkpoint = [&](const RenderResult& inProgress) {
         try {
-          writePartial(inProgress, a->output, writeOptionsOf(*a));
+          WriteOptions wo = writeOptionsOf(*a);
+          describeFrame(scene, *a, inProgress, wo);
+          writePartial(inProgress, a->output, wo);
         } catch (const std::exception& e) {
           // A failed checkpoint must not stop the render; say so once.
           if (!checkpointFailed.exchange(true)) std::fprintf(stderr, "lumina: warning: checkpoint: %s\n", e.what());
@@ -400,7 +452,9 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     if (result.cancelled || options.cancel->load()) {
       const int sig = InterruptFlag::signal();
       if (partial && cluster.isRoot()) {
-        const size_t done = writePartial(result, a->output, writeOptionsOf(*a));
+        WriteOptions wo = writeOptionsOf(*a);
+        describeFrame(scene, *a, result, wo);
+        const size_t done = writePartial(result, a->output, wo);
         std::fprintf(stderr, "lumina: interrupted by signal %d; wrote %zu of %zu tiles to %s (--partial)\n", sig, done,
                      result.grid.count(), a->output.c_str());
       } else {
@@ -413,7 +467,8 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
 
     Stopwatch writeClock;
     const ReuseFreedBlocks reuse;  // main() set keepLargeAllocationsInTheirOwnMappings()
-    const WriteOptions wo = writeOptionsOf(*a);
+    WriteOptions wo = writeOptionsOf(*a);
+    describeFrame(scene, *a, result, wo);
     std::vector<std::string> written;
     writeImage(result.film, a->output, wo);
     written.push_back(a->output);

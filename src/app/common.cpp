@@ -18,8 +18,15 @@ AovSet parseAovList(const std::string& list) {
     else if (name == "normal" || name == "N") a.normal = true;
     else if (name == "albedo") a.albedo = true;
     else if (name == "object") a.object = true;
-    else if (name == "all") a.depth = a.normal = a.albedo = a.object = true;
-    else throw InputError("--aov", "unknown AOV \"" + name + "\" (depth, normal, albedo, object, all)");
+    else if (name == "position" || name == "P") a.position = true;
+    else if (name == "passes") a.passes = true;
+    else if (name == "cryptomatte") a.cryptoRanks = kDefaultCryptoRanks;
+    else if (name == "all") {
+      a.depth = a.normal = a.albedo = a.object = a.position = a.passes = true;
+      a.cryptoRanks = kDefaultCryptoRanks;
+    } else
+      throw InputError("--aov", "unknown AOV \"" + name +
+                                    "\" (depth, normal, albedo, object, position, passes, cryptomatte, all)");
   }
   return a;
 }

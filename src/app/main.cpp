@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     return code;
   CLI::App app{"Lumina: a Whitted ray tracer on Embree. Renders JSON scenes or bare .obj files to HDR EXR."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "lumina 0.1.0");
+  app.set_version_flag("--version", std::string("lumina ") + LUMINA_VERSION);
   const lumina::Command render = lumina::addRenderCommand(app, *cluster);
   const lumina::Command info = lumina::addInfoCommand(app);
   const lumina::Command check = lumina::addCheckCommand(app);

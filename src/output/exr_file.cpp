@@ -6,12 +6,16 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <ImfFloatAttribute.h>
+#include <ImfIntAttribute.h>
+#include <ImfMatrixAttribute.h>
 #include <ImfStringAttribute.h>
 #include <ImfThreading.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "util/error.h"
@@ -61,11 +65,51 @@ const char* compressionName(ExrCompression c) { return kCompressionNames[size_t(
 
 std::vector<std::string> compressionNames() { return {std::begin(kCompressionNames), std::end(kCompressionNames)}; }
 
+const ExrAttribute* findAttribute(const std::vector<ExrAttribute>& list, const std::string& name) {
+  for (const ExrAttribute& a : list)
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+namespace {
+
+void insertAttribute(Imf::Header& header, const ExrAttribute& a) {
+  struct Insert {
+    Imf::Header& h;
+    const std::string& name;
+    void operator()(const std::string& v) const { h.insert(name, Imf::StringAttribute(v)); }
+    void operator()(int v) const { h.insert(name, Imf::IntAttribute(v)); }
+    void operator()(float v) const { h.insert(name, Imf::FloatAttribute(v)); }
+    void operator()(const Matrix44f& v) const {
+      const auto& m = v.m;
+      h.insert(name, Imf::M44fAttribute(Imath::M44f(m[0][0], m[0][1], m[0][2], m[0][3], m[1][0], m[1][1], m[1][2],
+                                                    m[1][3], m[2][0], m[2][1], m[2][2], m[2][3], m[3][0], m[3][1],
+                                                    m[3][2], m[3][3])));
+    }
+  };
+  std::visit(Insert{header, a.name}, a.value);
+}
+
+std::optional<ExrAttribute> readAttribute(const char* name, const Imf::Attribute& a) {
+  if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a)) return ExrAttribute{name, s->value()};
+  if (const auto* i = dynamic_cast<const Imf::IntAttribute*>(&a)) return ExrAttribute{name, i->value()};
+  if (const auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a)) return ExrAttribute{name, f->value()};
+  if (const auto* m = dynamic_cast<const Imf::M44fAttribute*>(&a)) {
+    Matrix44f out;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) out.m[r][c] = m->value()[r][c];
+    return ExrAttribute{name, out};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 void writeExrFile(const std::string& path, const ExrLayout& layout, const std::vector<ExrChannel>& channels) {
   try {
     Imf::Header header(box({0, layout.frameWidth, 0, layout.frameHeight}), box(layout.dataWindow), 1.f,
                        Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::Compression(layout.compression));
-    for (const auto& [key, value] : layout.attributes) header.insert(key, Imf::StringAttribute(value));
+    for (const ExrAttribute& a : layout.attributes) insertAttribute(header, a);
     header.zipCompressionLevel() = layout.zipLevel;
     size_t halfChannels = 0;
     for (const ExrChannel& c : channels) {
@@ -146,8 +190,7 @@ ExrInfo readExrInfo(const std::string& path, const std::vector<std::string>& onl
     info.displayAtOrigin = disp.min.x == 0 && disp.min.y == 0;
     info.compression = ExrCompression(std::min(int(h.compression()), int(ExrCompression::Dwab)));
     for (auto a = h.begin(); a != h.end(); ++a)
-      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a.attribute()))
-        info.attributes.emplace_back(a.name(), s->value());
+      if (std::optional<ExrAttribute> kept = readAttribute(a.name(), a.attribute())) info.attributes.push_back(*kept);
     for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
       if (!only.empty() && std::find(only.begin(), only.end(), c.name()) == only.end()) continue;
       if (c.channel().type == Imf::UINT) throw InputError(path, std::string("channel ") + c.name() + " is unsigned int");

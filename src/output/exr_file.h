@@ -3,6 +3,7 @@
 // then loads OpenEXR's five small libraries instead of OpenImageIO's ~260, and the
 // write compresses scanline blocks on OpenEXR's thread pool.
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "output/film.h"
@@ -24,6 +25,19 @@ std::vector<std::string> compressionNames();
 
 enum class ExrType { Half, Float };
 
+// A 4x4 matrix as OpenEXR's M44f attributes hold it: row vectors, p' = p M (Imath's
+// convention), so the translation is the last row.
+struct Matrix44f {
+  float m[4][4];
+};
+// A header attribute of one of the types Lumina writes and reads back.
+struct ExrAttribute {
+  std::string name;
+  std::variant<std::string, int, float, Matrix44f> value;
+};
+// The attribute named `name`, or null.
+const ExrAttribute* findAttribute(const std::vector<ExrAttribute>& list, const std::string& name);
+
 // One channel to write: `base` points at the value of the data window's first pixel,
 // `stride` is the distance in floats between two pixels' values (3 for a colour plane).
 struct ExrChannel {
@@ -39,7 +53,7 @@ struct ExrLayout {
   ExrCompression compression = kDefaultCompression;
   int zipLevel = kDefaultZipLevel;   // 1 (fastest) to 9 (smallest), for zip and zips
   int threads = 0;                   // OpenEXR's pool size for this write; 0 = all cores
-  std::vector<std::pair<std::string, std::string>> attributes;  // string attributes
+  std::vector<ExrAttribute> attributes;
 };
 
 // Writes the channels as one scanline EXR to `path` (the caller handles atomicity).
@@ -53,7 +67,7 @@ struct ExrInfo {
   bool displayAtOrigin = true;  // the display window starts at (0, 0)
   std::vector<std::string> names;  // OpenEXR's order (sorted by name)
   std::vector<ExrType> types;
-  std::vector<std::pair<std::string, std::string>> attributes;  // string attributes
+  std::vector<ExrAttribute> attributes;  // string, int, float and M44f attributes
   ExrCompression compression = kDefaultCompression;
   int channelIndex(const std::string& name) const;
 };

@@ -28,6 +28,23 @@ Film::Film(int frameWidth, int frameHeight, const PixelBounds& window, const Aov
   if (aovs.normal) fill(normal, Vec3f(0.f));
   if (aovs.albedo) fill(albedo, Color(0.f));
   if (aovs.object) fill(objectId, 0.f);
+  if (aovs.position) fill(position, Vec3f(0.f));
+  if (aovs.passes)
+    for (auto& pass : passes) fill(pass, Color(0.f));
+  if (aovs.cryptoRanks > 0) {
+    const auto fillRanks = [&](std::vector<float>& plane) {
+      reservePopulated(plane, n * size_t(2 * aovs.cryptoRanks));
+      plane.assign(n * size_t(2 * aovs.cryptoRanks), 0.f);
+    };
+    fillRanks(cryptoObject);
+    fillRanks(cryptoMaterial);
+  }
+}
+
+const char* passName(Pass p) {
+  static constexpr const char* kNames[kPasses] = {"ambient",    "diffuse",    "specular",  "emission",
+                                                  "reflection", "refraction", "background"};
+  return kNames[size_t(p)];
 }
 
 PixelBounds cropWindowToPixels(double x0, double x1, double y0, double y1, int frameWidth, int frameHeight,
@@ -51,7 +68,8 @@ void validatePixelBounds(const PixelBounds& b, int frameWidth, int frameHeight, 
 }
 
 size_t Film::floatsPerPixelFor(const AovSet& a) {
-  return 4 + (a.depth ? 1 : 0) + (a.normal ? 3 : 0) + (a.albedo ? 3 : 0) + (a.object ? 1 : 0);
+  return 4 + (a.depth ? 1 : 0) + (a.normal ? 3 : 0) + (a.albedo ? 3 : 0) + (a.object ? 1 : 0) +
+         (a.position ? 3 : 0) + (a.passes ? 3 * kPasses : 0) + size_t(4 * std::max(0, a.cryptoRanks));
 }
 
 namespace {

@@ -13,9 +13,28 @@
 
 namespace lumina {
 
+// The light passes: one RGB group per term of the shading model. Summed, they give the
+// beauty (R, G, B) to float rounding.
+// - ambient, diffuse, specular: the terms at the surface the camera sees (emitters'
+//   light included in diffuse and specular);
+// - emission: what that surface emits (Ke), and the colour of an unlit (MTL illum 0) one;
+// - reflection, refraction: everything that arrives through the first mirror or glass
+//   bounce, whatever it met further on;
+// - background: camera rays that hit nothing.
+enum class Pass : uint8_t { Ambient, Diffuse, Specular, Emission, Reflection, Refraction, Background, Count };
+constexpr size_t kPasses = size_t(Pass::Count);
+const char* passName(Pass p);  // "diffuse", ...: the EXR group's name
+
+// Cryptomatte's default rank depth (the specification's suggestion): 6 ids per pixel
+// and layer, in 3 RGBA groups.
+constexpr int kDefaultCryptoRanks = 6;
+
 struct AovSet {
   bool depth = false, normal = false, albedo = false, object = false;
-  bool any() const { return depth || normal || albedo || object; }
+  bool position = false;  // P.X/P.Y/P.Z: world position of the first hit
+  bool passes = false;    // the light passes (Pass)
+  int cryptoRanks = 0;    // Cryptomatte ids per pixel and layer; 0: no Cryptomatte
+  bool any() const { return depth || normal || albedo || object || position || passes || cryptoRanks > 0; }
 };
 
 // Pixels [x0, x1) x [y0, y1) of a frame, as pbrt's pixel bounds and EXR's data window
@@ -84,6 +103,11 @@ class Film {
   std::vector<Vec3f> normal;   // empty unless aovs.normal
   std::vector<Color> albedo;   // empty unless aovs.albedo
   std::vector<float> objectId; // empty unless aovs.object
+  std::vector<Vec3f> position; // empty unless aovs.position
+  std::vector<Color> passes[kPasses];  // each empty unless aovs.passes
+  // Cryptomatte, 2 * aovs.cryptoRanks floats per pixel (id, coverage; ranked by coverage),
+  // for the object names and the material names. Empty unless aovs.cryptoRanks > 0.
+  std::vector<float> cryptoObject, cryptoMaterial;
 
  private:
   template <class Self, class F>
@@ -95,6 +119,13 @@ class Film {
     if (film.aovs_.normal) f(reinterpret_cast<P>(film.normal.data()), size_t(3));
     if (film.aovs_.albedo) f(reinterpret_cast<P>(film.albedo.data()), size_t(3));
     if (film.aovs_.object) f(film.objectId.data(), size_t(1));
+    if (film.aovs_.position) f(reinterpret_cast<P>(film.position.data()), size_t(3));
+    if (film.aovs_.passes)
+      for (auto& pass : film.passes) f(reinterpret_cast<P>(pass.data()), size_t(3));
+    if (film.aovs_.cryptoRanks > 0) {
+      f(film.cryptoObject.data(), size_t(2 * film.aovs_.cryptoRanks));
+      f(film.cryptoMaterial.data(), size_t(2 * film.aovs_.cryptoRanks));
+    }
   }
 
   int frameWidth_, frameHeight_;

@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
 #include <tbb/parallel_for.h>
 
 #include "output/atomic_file.h"
+#include "output/cryptomatte.h"
 #include "output/exr_file.h"
+#include "output/ocio_module.h"
 #include "output/oiio_module.h"
 #include "output/png_file.h"
 #include "util/error.h"
@@ -90,20 +93,42 @@ float srgbToLinear(float encoded) {
 
 namespace {
 
-// Depth and ids need more than half's 11 bits of precision, so they are float always.
+// Depth, normals, positions and ids need more than half's 11 bits of precision, so
+// they are float always.
 std::vector<ExrChannel> exrChannels(const Film& film, const WriteOptions& o) {
   const ExrType colour = o.fullFloat ? ExrType::Float : ExrType::Half;
   const AovSet& a = film.aovs();
   std::vector<ExrChannel> c;
-  const auto addVec = [&](const char* const (&names)[3], const float* base) {
-    for (int k = 0; k < 3; ++k) c.push_back({names[k], colour, base + k, 3});
+  const auto addVec = [&](const char* const (&names)[3], const float* base, ExrType type) {
+    for (int k = 0; k < 3; ++k) c.push_back({names[k], type, base + k, 3});
   };
-  addVec({"R", "G", "B"}, &film.color[0].x);
+  addVec({"R", "G", "B"}, &film.color[0].x, colour);
   c.push_back({"A", colour, film.alpha.data(), 1});
   if (a.depth) c.push_back({"Z", ExrType::Float, film.depth.data(), 1});
-  if (a.normal) addVec({"N.X", "N.Y", "N.Z"}, &film.normal[0].x);
-  if (a.albedo) addVec({"albedo.R", "albedo.G", "albedo.B"}, &film.albedo[0].x);
+  // Normals and positions are data a compositor computes with (relighting, masks by
+  // height): float, as Z.
+  if (a.normal) addVec({"N.X", "N.Y", "N.Z"}, &film.normal[0].x, ExrType::Float);
+  if (a.albedo) addVec({"albedo.R", "albedo.G", "albedo.B"}, &film.albedo[0].x, colour);
   if (a.object) c.push_back({"object", ExrType::Float, film.objectId.data(), 1});
+  if (a.position) addVec({"P.X", "P.Y", "P.Z"}, &film.position[0].x, ExrType::Float);
+  if (a.passes)
+    for (size_t p = 0; p < kPasses; ++p)
+      for (int k = 0; k < 3; ++k)
+        c.push_back({std::string(passName(Pass(p))) + "." + "RGB"[k], colour, &film.passes[p][0].x + k, 3});
+  // Cryptomatte ids are float bit patterns: they must stay float.
+  const auto addCrypto = [&](const char* layer, const std::vector<float>& plane) {
+    const size_t stride = size_t(2 * a.cryptoRanks);
+    for (int rank = 0; rank < a.cryptoRanks; ++rank)
+      for (int k = 0; k < 2; ++k) {
+        char name[64];
+        std::snprintf(name, sizeof name, "%s%02d.%c", layer, rank / 2, "RGBA"[2 * (rank % 2) + k]);
+        c.push_back({name, ExrType::Float, plane.data() + 2 * rank + k, stride});
+      }
+  };
+  if (a.cryptoRanks > 0) {
+    addCrypto(kCryptoObjectLayer, film.cryptoObject);
+    addCrypto(kCryptoMaterialLayer, film.cryptoMaterial);
+  }
   if (o.finished) c.push_back({"finished", ExrType::Half, o.finished->data(), 1});
   return c;
 }
@@ -117,21 +142,66 @@ void writeExr(const Film& film, const std::string& tmp, const WriteOptions& o) {
   layout.compression = o.compression;
   layout.zipLevel = o.zipLevel;
   layout.threads = o.threads;
-  layout.attributes.emplace_back("software", "Lumina");
+  layout.attributes.push_back({"software", std::string("Lumina ") + LUMINA_VERSION});
   if (o.finished)
-    layout.attributes.emplace_back("lumina:partial", std::to_string(o.tilesFinished) + " of " +
-                                                         std::to_string(o.tiles) +
-                                                         " tiles finished; channel \"finished\" is 1 where a pixel is");
+    layout.attributes.push_back({"lumina:partial", std::to_string(o.tilesFinished) + " of " + std::to_string(o.tiles) +
+                                                       " tiles finished; channel \"finished\" is 1 where a pixel is"});
+  layout.attributes.insert(layout.attributes.end(), o.attributes.begin(), o.attributes.end());
+  if (film.aovs().cryptoRanks > 0) {
+    const auto describe = [&](const char* layer, const std::vector<std::string>& names) {
+      const std::string prefix = "cryptomatte/" + cryptoKey(layer) + "/";
+      layout.attributes.push_back({prefix + "name", std::string(layer)});
+      layout.attributes.push_back({prefix + "hash", std::string("MurmurHash3_32")});
+      layout.attributes.push_back({prefix + "conversion", std::string("uint32_to_float32")});
+      layout.attributes.push_back({prefix + "manifest", cryptoManifest(names)});
+    };
+    describe(kCryptoObjectLayer, o.cryptoObjectNames);
+    describe(kCryptoMaterialLayer, o.cryptoMaterialNames);
+  }
   writeExrFile(tmp, layout, exrChannels(film, o));
 }
 
-std::vector<uint8_t> previewPixels(const Film& film) {
-  const Srgb8Encoder encode;
+ViewRequest viewRequest(const PreviewOptions& p) { return {p.config, p.display, p.view == "clip" ? "" : p.view}; }
+
+const OcioApi& ocioFor(const std::string& what) {
+  try {
+    return ocio();
+  } catch (const std::exception& e) {
+    throw InputError(what, e.what());
+  }
+}
+
+std::vector<uint8_t> previewPixels(const Film& film, const PreviewOptions& o, const std::string& path) {
   const size_t n = size_t(film.width()) * size_t(film.height());
   std::vector<uint8_t> px(n * 3);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i)
-      for (int c = 0; c < 3; ++c) px[3 * i + size_t(c)] = encode(film.color[i][c]);
+  const float scale = std::exp2(o.exposure);  // exactly 1 at 0 stops: today's preview bit for bit
+  const auto rows = [n](auto&& body) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) body(i);
+    });
+  };
+  if (o.plain()) {
+    const Srgb8Encoder encode;
+    rows([&](size_t i) {
+      for (int c = 0; c < 3; ++c) px[3 * i + size_t(c)] = encode(film.color[i][c] * scale);
+    });
+    return px;
+  }
+  std::vector<float> rgb(n * 3);
+  rows([&](size_t i) {
+    for (int c = 0; c < 3; ++c) {
+      const float v = film.color[i][c] * scale;
+      rgb[3 * i + size_t(c)] = std::isfinite(v) ? v : 0.f;
+    }
+  });
+  std::string error;
+  if (!ocioFor(path).apply(viewRequest(o), rgb.data(), n, &error)) throw InputError(path, error);
+  // The view's output is display-encoded: quantized as it is, with rounding.
+  rows([&](size_t i) {
+    for (int c = 0; c < 3; ++c) {
+      const float v = rgb[3 * i + size_t(c)];
+      px[3 * i + size_t(c)] = uint8_t(std::lround(255.f * std::clamp(std::isfinite(v) ? v : 0.f, 0.f, 1.f)));
+    }
   });
   return px;
 }
@@ -152,7 +222,16 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
   if (formatForPath(path) == ImageFormat::Exr)
     writeThroughTemporary(path, [&](const std::string& tmp) { writeExr(film, tmp, options); });
   else
-    writeRgb8(path, film.width(), film.height(), previewPixels(film));
+    writeRgb8(path, film.width(), film.height(), previewPixels(film, options.preview, path));
+}
+
+std::string checkPreview(const PreviewOptions& preview, const std::string& what) {
+  if (!std::isfinite(preview.exposure) || std::fabs(preview.exposure) > 64.f)
+    throw InputError(what, "exposure must be a finite number of stops in [-64, 64]");
+  if (preview.plain()) return "clip (sRGB, values over 1 clip)";
+  std::string resolved, error;
+  if (!ocioFor(what).describe(viewRequest(preview), &resolved, &error)) throw InputError(what, error);
+  return resolved;
 }
 
 Film readColorImage(const std::string& path) {

@@ -15,6 +15,19 @@ namespace lumina {
 
 enum class ImageFormat { Exr, Png, Jpeg };
 
+// How the 8-bit preview shows the linear HDR values: scaled by 2^exposure, then through
+// a view. "clip" (the default) is the plain sRGB encoding below, over 1.0 clipping;
+// "standard" and "filmic" are OpenColorIO's built-in sRGB encoding and the ACES 1.0 SDR
+// output transform (highlights roll off); with `config` (an .ocio file), `view` and
+// `display` name that config's view (empty: its defaults).
+struct PreviewOptions {
+  float exposure = 0.f;  // stops
+  std::string view = "clip";
+  std::string display;
+  std::string config;
+  bool plain() const { return config.empty() && view == "clip"; }
+};
+
 struct WriteOptions {
   bool fullFloat = false;  // EXR colour/alpha/normal/albedo as 32-bit float instead of half
   // A partial render (--partial): one value per pixel, 1 where the pixel is finished and 0
@@ -24,7 +37,16 @@ struct WriteOptions {
   ExrCompression compression = kDefaultCompression;
   int zipLevel = kDefaultZipLevel;
   int threads = 0;  // compression threads; 0 = all cores
+  PreviewOptions preview;  // for .png and .jpg
+  // Header attributes beyond Lumina's own (the camera's matrices, the render's figures).
+  std::vector<ExrAttribute> attributes;
+  // Cryptomatte's manifests: every object and material name the scene has.
+  std::vector<std::string> cryptoObjectNames, cryptoMaterialNames;
 };
+
+// Cryptomatte's two layers, as the EXR names them.
+constexpr const char* kCryptoObjectLayer = "CryptoObject";
+constexpr const char* kCryptoMaterialLayer = "CryptoMaterial";
 
 // Format from the file extension; throws InputError for an unknown one.
 ImageFormat formatForPath(const std::string& path);
@@ -51,6 +73,10 @@ class Srgb8Encoder {
 float srgbToLinear(float encoded);
 
 void writeImage(const Film& film, const std::string& path, const WriteOptions& options = {});
+// Checks before rendering that a preview view can be used (loads OpenColorIO's module and
+// resolves the config, display and view); returns what it resolved to, e.g. "built-in
+// filmic". Throws InputError naming `what`.
+std::string checkPreview(const PreviewOptions& preview, const std::string& what);
 // Writes interleaved 8-bit sRGB RGB pixels as PNG or JPEG (by extension), atomically.
 void writeRgb8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
 

@@ -22,13 +22,26 @@ constexpr float kSpecularFloor = 4.2e-8f;  // > e^-17
   return std::pow(nh, shininess);
 }
 
-// n, l, v unit; l points toward the light, v toward the viewer.
-[[gnu::always_inline]] inline Color blinnPhong(const ShadingValues& m, const Vec3f& n, const Vec3f& l, const Vec3f& v, const Color& radiance) {
+// A light's term split in two, for the light passes (film.h's Pass).
+struct LightTerms {
+  Color diffuse, specular;
+};
+
+// n, l, v unit; l points toward the light, v toward the viewer. With `terms`, also the
+// diffuse and specular parts apart (their sum is the result to float rounding; the
+// result itself is computed as without them, so the beauty does not change).
+[[gnu::always_inline]] inline Color blinnPhong(const ShadingValues& m, const Vec3f& n, const Vec3f& l, const Vec3f& v,
+                                               const Color& radiance, LightTerms* terms = nullptr) {
   const float nl = dot(n, l);
   if (nl <= 0.f) return Color(0.f);
   const Vec3f h = normalize(l + v);
   const float nh = std::max(0.f, dot(n, h));
-  return (m.diffuse * nl + m.specular * specularPower(nh, m.shininess)) * radiance;
+  const float power = specularPower(nh, m.shininess);
+  if (terms) {
+    terms->diffuse = m.diffuse * nl * radiance;
+    terms->specular = m.specular * power * radiance;
+  }
+  return (m.diffuse * nl + m.specular * power) * radiance;
 }
 
 }  // namespace lumina

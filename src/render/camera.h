@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "math/ray.h"
+#include "output/exr_file.h"
 #include "scene/scene.h"
 
 namespace lumina {
@@ -93,5 +94,40 @@ class PinholeCamera {
   Vec3f origin_, forward_, right_, up_;
   int width_, height_;
 };
+
+// OpenEXR's standard camera attributes for this camera, whose render space starts at
+// world position `origin` (Scene::origin): worldToCamera (left-handed camera space: x
+// right, y up, z the viewing direction, the origin at the camera) and worldToNDC ((0, 0)
+// the display window's top-left corner, (1, 1) its bottom-right, after the homogeneous
+// divide; z is to be discarded). Computed in double from the camera's own float axes;
+// rounded to float only at the end, as the M44f attributes hold them.
+struct CameraMatrices {
+  Matrix44f worldToCamera, worldToNDC;
+};
+
+inline CameraMatrices cameraMatrices(const Camera& c, const Vec3d& origin) {
+  const Vec3d forward(normalize(c.lookAt - c.position));
+  const Vec3d right(normalize(cross(Vec3f(forward), c.up)));
+  const Vec3d up = cross(right, forward);
+  const double halfHeight = double(std::tan(0.5f * c.fovDegrees * float(M_PI) / 180.f));
+  const double halfWidth = halfHeight * double(c.width) / double(c.height);
+  const Vec3d eye = origin + Vec3d(c.position);
+  const double w2c[4][4] = {{right.x, up.x, forward.x, 0},
+                            {right.y, up.y, forward.y, 0},
+                            {right.z, up.z, forward.z, 0},
+                            {-dot(eye, right), -dot(eye, up), -dot(eye, forward), 1}};
+  // Camera to NDC, row vectors: X = x / (2 halfWidth) + z / 2, Y = -y / (2 halfHeight) + z / 2,
+  // W = z; so X / W and Y / W are the image fractions. Z = 1 keeps the matrix invertible.
+  const double c2n[4][4] = {{0.5 / halfWidth, 0, 0, 0}, {0, -0.5 / halfHeight, 0, 0}, {0.5, 0.5, 0, 1}, {0, 0, 1, 0}};
+  CameraMatrices out;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) {
+      double sum = 0;
+      for (int j = 0; j < 4; ++j) sum += w2c[r][j] * c2n[j][k];
+      out.worldToCamera.m[r][k] = float(w2c[r][k]);
+      out.worldToNDC.m[r][k] = float(sum);
+    }
+  return out;
+}
 
 }  // namespace lumina

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "math/spawn.h"
+#include "output/film.h"
 #include "render/blinn_phong.h"
 #include "render/camera.h"
 #include "render/emitters.h"
@@ -21,9 +22,11 @@ namespace lumina {
 struct FirstHit {
   bool hit = false;
   float t = 0.f;
+  Vec3f p;  // render space
   Vec3f normal;
   Color albedo;
   uint32_t objectId = 0;
+  uint32_t geomId = 0, primId = 0, materialIndex = 0;  // for the Cryptomatte names
 };
 
 // Where a ray hit, resolved into what shading needs.
@@ -243,6 +246,10 @@ class WhittedIntegrator {
       first->normal = f.nFacing;
       first->albedo = m.diffuse;
       first->objectId = f.sp.objectId;
+      first->p = f.sp.p;
+      first->geomId = hit.geomId;
+      first->primId = hit.primId;
+      first->materialIndex = f.sp.materialIndex;
     }
     const Material& mat = *f.sp.material;
     // Emitters emit on their front side only (counter-clockwise winding, as pbrt's
@@ -250,6 +257,18 @@ class WhittedIntegrator {
     const Color emitted = f.entering ? mat.emission : Color(0.f);
     if (mat.unlit) return m.diffuse + emitted;  // MTL illum 0: colour only
     return emitted + m.ambient * scene_.ambient + directLight;
+  }
+
+  // local()'s terms apart, for the light passes: `diffuse` and `specular` are the traced
+  // direct light's parts (directLight with terms). Writes the first four passes.
+  void localPasses(const LocalFrame& f, const LightTerms& direct, Color passes[]) const {
+    const ShadingValues& m = f.sp.values();
+    const Material& mat = *f.sp.material;
+    const Color emitted = f.entering ? mat.emission : Color(0.f);
+    passes[size_t(Pass::Emission)] = mat.unlit ? m.diffuse + emitted : emitted;
+    passes[size_t(Pass::Ambient)] = mat.unlit ? Color(0.f) : m.ambient * scene_.ambient;
+    passes[size_t(Pass::Diffuse)] = direct.diffuse;
+    passes[size_t(Pass::Specular)] = direct.specular;
   }
 
   // The reflection and refraction rays leaving a surface hit at `depth` by a ray of
@@ -306,9 +325,11 @@ class WhittedIntegrator {
   // so that no shadow ray is spent on it.
   // Always inlined, with what it calls: the hot loop of every shading point (see
   // emitterTest).
-  [[gnu::always_inline]] bool shadowTest(const LocalFrame& f, size_t i, Ray& ray, Color& contribution) const {
+  // With `terms`, also the contribution's diffuse and specular parts (light passes).
+  [[gnu::always_inline]] bool shadowTest(const LocalFrame& f, size_t i, Ray& ray, Color& contribution,
+                                         LightTerms* terms = nullptr) const {
     if (f.sp.material->unlit) return false;  // MTL illum 0 ignores every light
-    if (i >= scene_.lights.size()) return emitterTest(f, i - scene_.lights.size(), ray, contribution);
+    if (i >= scene_.lights.size()) return emitterTest(f, i - scene_.lights.size(), ray, contribution, terms);
     if (!features_.lightActive[i]) return false;
     const Light& light = scene_.lights[i];
     Vec3f l;
@@ -326,7 +347,7 @@ class WhittedIntegrator {
       radiance = radiance * (1.f / (k.x + k.y * distance + k.z * distance * distance));
     }
     if (dot(f.ngFacing, l) <= 0.f) return false;
-    contribution = blinnPhong(f.sp.values(), f.nFacing, l, -f.d, radiance);
+    contribution = blinnPhong(f.sp.values(), f.nFacing, l, -f.d, radiance, terms);
     if (contribution.x <= 0.f && contribution.y <= 0.f && contribution.z <= 0.f) return false;
     spawnRayInto(f.sp, l, RayKind::Shadow, ray);
     ray.tfar = distance;  // the shadow ray ends at the light itself (lights are not geometry)
@@ -356,7 +377,8 @@ class WhittedIntegrator {
   // straight above it would (docs/scene-format.md).
   // Kept out of line: inlined, it pushed shadowTest's point-light path (and blinnPhong,
   // normalize, spawnRayInto inside it) over GCC's inlining budget, 12% of the showcase.
-  [[gnu::noinline]] bool emitterTest(const LocalFrame& f, size_t k, Ray& ray, Color& contribution) const {
+  [[gnu::noinline]] bool emitterTest(const LocalFrame& f, size_t k, Ray& ray, Color& contribution,
+                                     LightTerms* terms) const {
     float u[3];
     pattern_.uniforms(f.seed, uint32_t(k), u);
     EmitterPoint e;
@@ -370,7 +392,7 @@ class WhittedIntegrator {
     const float cosE = -dot(e.n, l);  // light leaves the emitter's front side only
     if (!(cosE > 0.f) || !(e.pdfArea > 0.f)) return false;
     const float g = cosE / (d2 * e.pdfArea * float(emitterSamples_) * float(M_PI));
-    contribution = blinnPhong(f.sp.values(), f.nFacing, l, -f.d, e.radiance * g);
+    contribution = blinnPhong(f.sp.values(), f.nFacing, l, -f.d, e.radiance * g, terms);
     if (contribution.x <= 0.f && contribution.y <= 0.f && contribution.z <= 0.f) return false;
     spawnRayInto(f.sp, l, RayKind::Shadow, ray);
     // The ray stops short of the emitter it aims at: the point lies on it exactly.

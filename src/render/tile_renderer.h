@@ -10,7 +10,9 @@
 #include <thread>
 #include <optional>
 
+#include "output/cryptomatte.h"
 #include "render/camera.h"
+#include "render/cryptomatte_names.h"
 #include "render/integrator.h"
 #include "render/renderer.h"
 #include "render/sampler.h"
@@ -57,6 +59,7 @@ struct PixelAccumulator {
   double depthSum = 0.0;
   int hits = 0;
   Vec3f normalSum{0.f};
+  Vec3d positionSum{0.0};
   Color albedoSum{0.f};
   float bestCentreDistance = INFINITY;
   uint32_t objectId = 0;
@@ -68,6 +71,7 @@ struct PixelAccumulator {
     ++hits;
     depthSum += depth;
     normalSum += first.normal;
+    positionSum += Vec3d(first.p);
     albedoSum += first.albedo;
     // The object id cannot be averaged: take the hit sample nearest the pixel centre.
     const float dc = (s.dx - 0.5f) * (s.dx - 0.5f) + (s.dy - 0.5f) * (s.dy - 0.5f);
@@ -77,7 +81,8 @@ struct PixelAccumulator {
     }
   }
 
-  void store(Film& film, size_t i, int spp) const {
+  // `origin`: the world position of render space's origin (P is written in world space).
+  void store(Film& film, size_t i, int spp, const Vec3d& origin) const {
     const float inv = 1.f / float(spp);
     film.color[i] = color * inv;
     film.alpha[i] = coverage * inv;
@@ -89,6 +94,7 @@ struct PixelAccumulator {
     }
     if (a.albedo) film.albedo[i] = albedoSum * inv;
     if (a.object) film.objectId[i] = float(objectId);
+    if (a.position && hits) film.position[i] = Vec3f(origin + positionSum * (1.0 / hits));
   }
 };
 
@@ -108,20 +114,24 @@ struct Packet {
   RayDifferential diffs[kLanes];
   SurfaceDifferentials surface[kLanes];
   ShadingValues textured[kLanes];  // scenes with maps: the frames' textured values
+  LightTerms terms[kLanes];        // light passes only: `direct` split (directLight's split)
 };
 
 // The shadow rays of a packet toward one light.
 struct ShadowPacket {
   Ray rays[kLanes];
   Color contribution[kLanes];
+  LightTerms terms[kLanes];  // with directLight's split only
   bool blocked[kLanes];
   int lane[kLanes];
 };
 
 // Frames and traced direct light for the first n rays of a packet and their hits (misses
-// are left alone): the shadow rays go light by light, as packets too.
+// are left alone): the shadow rays go light by light, as packets too. With `split`, the
+// direct light's diffuse and specular parts also go to p.terms (the light passes).
 template <class Accel>
-void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts) {
+void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts,
+                 bool split = false) {
   int hitLanes[kLanes], nh = 0;
   const bool differentials = integrator.differentials(), textured = integrator.textured();
   for (int i = 0; i < n; ++i) {
@@ -132,6 +142,7 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     else
       integrator.frame(p.rays[i], p.hits[i], p.frames[i]);
     p.direct[i] = Color(0.f);
+    if (split) p.terms[i] = {Color(0.f), Color(0.f)};
     hitLanes[nh++] = i;
   }
   const size_t lights = integrator.lightSlots();
@@ -139,14 +150,20 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     int ns = 0;
     for (int k = 0; k < nh; ++k) {
       const int i = hitLanes[k];
-      if (!integrator.shadowTest(p.frames[i], l, sh.rays[ns], sh.contribution[ns])) continue;
+      if (!integrator.shadowTest(p.frames[i], l, sh.rays[ns], sh.contribution[ns], split ? &sh.terms[ns] : nullptr))
+        continue;
       sh.lane[ns++] = i;
     }
     if (ns == 0) continue;
     integrator.accel().occluded(sh.rays, sh.blocked, size_t(ns));
     for (int k = 0; k < ns; ++k) {
       counts.add(RayKind::Shadow);
-      if (!sh.blocked[k]) p.direct[sh.lane[k]] += sh.contribution[k];
+      if (sh.blocked[k]) continue;
+      p.direct[sh.lane[k]] += sh.contribution[k];
+      if (split) {
+        p.terms[sh.lane[k]].diffuse += sh.terms[k].diffuse;
+        p.terms[sh.lane[k]].specular += sh.terms[k].specular;
+      }
     }
   }
 }
@@ -159,6 +176,9 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
 // the recursion at once. Both the cap and the order in which a pixel's terms are summed
 // depend on that pixel's own rays alone, so the image does not depend on which pixels
 // share a block.
+// With light passes (`passes`, one set per lane), each ray also carries the pass its
+// light goes to: reflection or refraction, by the first bounce of its chain.
+using LanePasses = Color[kPasses];
 struct SecondaryWave {
   static constexpr int kPerLane = 4, kCapacity = kLanes * kPerLane;
   struct Item {
@@ -167,6 +187,7 @@ struct SecondaryWave {
     float weight;
     int lane, depth;  // depth: of the surface the ray is about to hit
     uint32_t seed;    // the hit's emitter-sample seed (LocalFrame::seed)
+    Pass pass;        // the light pass its light adds to
   };
   Item items[kCapacity];
   bool hasDiff[kCapacity];  // scenes with filtered maps only: the items' differentials
@@ -181,12 +202,17 @@ struct SecondaryWave {
 
   // Queues the branches of a surface at `depth`, reached with cutoff weight `weight` and
   // worth `scale` to pixel `lane`; a branch over the pixel's cap is traced at once.
+  // `pass`: the parent ray's light pass (camera hits, depth 0: none, each branch starts its own).
   template <class Accel>
-  [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth, float weight, const Color& scale,
-             int lane, Color* colour, RayCounts& counts, const SurfaceDifferentials* surface = nullptr) {
+  [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth,
+                                    float weight, const Color& scale, int lane, Color* colour, RayCounts& counts,
+                                    const SurfaceDifferentials* surface = nullptr, Pass pass = Pass::Count,
+                                    LanePasses* passes = nullptr) {
     Branch next[2];
     const int n = integrator.branches(f, depth, weight, next, surface);
     for (int k = 0; k < n; ++k) {
+      const Pass branchPass =
+          depth > 0 ? pass : next[k].ray.kind == RayKind::Reflection ? Pass::Reflection : Pass::Refraction;
       if (perLane[lane] < kPerLane) {
         ++perLane[lane];
         if (surface) {
@@ -194,21 +220,24 @@ struct SecondaryWave {
           diffs[count] = next[k].diff;
         }
         items[count++] = {next[k].ray, scale * next[k].coefficient, next[k].weight, lane, depth + 1,
-                          integrator.seeded() ? childSeed(f.seed, k) : 0u};
+                          integrator.seeded() ? childSeed(f.seed, k) : 0u, branchPass};
       } else {
-        colour[lane] += integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
+        const Color c = integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
                                          next[k].hasDiff ? &next[k].diff : nullptr, childSeed(f.seed, k)) *
                         (scale * next[k].coefficient);
+        colour[lane] += c;
+        if (passes) passes[lane][size_t(branchPass)] += c;
       }
     }
   }
 };
 
 // Traces waves[0] and the waves it spawns until none is left, adding to each pixel's
-// colour; waves[1], p and sh are scratch. (All live as long as the tile.)
+// colour (and, with `passes`, to the pixel's light passes); waves[1], p and sh are
+// scratch. (All live as long as the tile.)
 template <class Accel>
 void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Packet& p, ShadowPacket& sh,
-                Color* colour, RayCounts& counts) {
+                Color* colour, RayCounts& counts, LanePasses* passes) {
   const Scene& scene = integrator.scene();
   SecondaryWave* wave = &waves[0];
   SecondaryWave* next = &waves[1];
@@ -231,13 +260,14 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       directLight(integrator, p, n, sh, counts);
       for (int k = 0; k < n; ++k) {
         const SecondaryWave::Item& it = item[k];
-        if (p.hits[k].geomId == UINT32_MAX) {
-          colour[it.lane] += scene.render.background * it.scale;
-          continue;
-        }
-        colour[it.lane] += integrator.local(p.frames[k], p.hits[k], nullptr, p.direct[k]) * it.scale;
+        const bool miss = p.hits[k].geomId == UINT32_MAX;
+        const Color c = miss ? scene.render.background * it.scale
+                             : integrator.local(p.frames[k], p.hits[k], nullptr, p.direct[k]) * it.scale;
+        colour[it.lane] += c;
+        if (passes) passes[it.lane][size_t(it.pass)] += c;
+        if (miss) continue;
         next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts,
-                    differentials ? &p.surface[k] : nullptr);
+                    differentials ? &p.surface[k] : nullptr, it.pass, passes);
       }
     }
     std::swap(wave, next);
@@ -246,10 +276,11 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
 
 // Returns false if `cancel` was set part-way (checked between 4x4 blocks, so that a
 // signal stops even a render of very slow tiles within a fraction of a second).
+// `crypto`: the Cryptomatte ids, when the film has Cryptomatte planes.
 template <class Accel>
 bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera& camera,
                 const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts,
-                const std::atomic<bool>* cancel) {
+                const std::atomic<bool>* cancel, const CryptoIds* crypto = nullptr) {
   // Camera rays go to the intersector 4x4 pixels at a time (one sample index across the
   // block): coherent packets, which Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
@@ -265,10 +296,16 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     float px[kLanes], py[kLanes];
     Color colour[kLanes];
     FirstHit first[kLanes];
+    LanePasses passes[kLanes];   // this sample's light passes (light passes only)
+    LanePasses passSum[kLanes];  // the pixel's sums of them
+    CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];  // Cryptomatte only
   };
   Scratch t;  // ~30 KB of stack, no allocation (TBB's workers have megabytes of stack)
   Packet& p = t.primary;
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
+  const bool passes = film.aovs().passes;
+  const int ranks = crypto ? film.aovs().cryptoRanks : 0;
+  LanePasses* lanePasses = passes ? t.passes : nullptr;
   for (int by = tile.y0; by < tile.y1; by += kBlock) {
     for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
       if (cancel && cancel->load(std::memory_order_relaxed)) return false;
@@ -282,6 +319,11 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       std::optional<PixelSampler> samplers[kLanes];
       PixelAccumulator acc[kLanes];
       for (int i = 0; i < n; ++i) samplers[i].emplace(xs[i], ys[i], spp, scene.render.sampleSeed);
+      if (passes) std::fill(&t.passSum[0][0], &t.passSum[0][0] + kLanes * kPasses, Color(0.f));
+      for (int i = 0; i < (ranks > 0 ? n : 0); ++i) {
+        t.cryptoObject[i].clear();
+        t.cryptoMaterial[i].clear();
+      }
       for (int s = 0; s < spp; ++s) {
         for (int i = 0; i < n; ++i) {
           t.ps[i] = samplers[i]->sample(s);
@@ -294,26 +336,44 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         if (differentials) std::fill(p.hasDiff, p.hasDiff + n, false);  // the camera gives them
         counts.add(RayKind::Primary, uint64_t(n));
         integrator.accel().intersect(p.rays, p.hits, size_t(n));
-        directLight(integrator, p, n, t.shadow, counts);
+        directLight(integrator, p, n, t.shadow, counts, passes);
+        if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + kLanes * kPasses, Color(0.f));
         SecondaryWave& wave = t.waves[0];
         wave.clear();
         for (int i = 0; i < n; ++i) {
           t.first[i].hit = false;
           if (p.hits[i].geomId == UINT32_MAX) {
             t.colour[i] = scene.render.background;
+            if (passes) t.passes[i][size_t(Pass::Background)] = scene.render.background;
             continue;
           }
           t.colour[i] = integrator.local(p.frames[i], p.hits[i], &t.first[i], p.direct[i]);
+          if (passes) integrator.localPasses(p.frames[i], p.terms[i], t.passes[i]);
           wave.spawn(integrator, p.frames[i], 0, 1.f, Color(1.f), i, t.colour, counts,
-                     differentials ? &p.surface[i] : nullptr);
+                     differentials ? &p.surface[i] : nullptr, Pass::Count, lanePasses);
         }
-        traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts);
+        traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
         for (int i = 0; i < n; ++i) {
           const FirstHit& first = t.first[i];
           acc[i].add(t.colour[i], first, first.hit ? first.t * dot(p.rays[i].dir, camera.forward()) : 0.f, t.ps[i]);
+          if (passes)
+            for (size_t k = 0; k < kPasses; ++k) t.passSum[i][k] += t.passes[i][k];
+          if (ranks > 0 && first.hit) {
+            t.cryptoObject[i].add(crypto->object(scene.nameOf(first.geomId, first.primId)), 1.f);
+            t.cryptoMaterial[i].add(crypto->material(first.materialIndex), 1.f);
+          }
         }
       }
-      for (int i = 0; i < n; ++i) acc[i].store(film, film.index(xs[i], ys[i]), spp);
+      for (int i = 0; i < n; ++i) {
+        const size_t at = film.index(xs[i], ys[i]);
+        acc[i].store(film, at, spp, scene.origin);
+        if (passes)
+          for (size_t k = 0; k < kPasses; ++k) film.passes[k][at] = t.passSum[i][k] * (1.f / float(spp));
+        if (ranks > 0) {
+          t.cryptoObject[i].store(&film.cryptoObject[at * size_t(2 * ranks)], ranks, float(spp));
+          t.cryptoMaterial[i].store(&film.cryptoMaterial[at * size_t(2 * ranks)], ranks, float(spp));
+        }
+      }
     }
   }
   return true;
@@ -327,12 +387,14 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const PixelSteps steps = camera.pixelSteps(scene.render.spp);
   const Emitters emitters(scene);
   const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters);
+  const bool crypto = result.film.aovs().cryptoRanks > 0;
+  const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   const TileGrid grid(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
   result.tiles = grid.count();
   result.grid = grid;
   result.ledger = std::make_shared<TileLedger>(grid.count());
   const TileFunction renderOne = [&](const PixelBounds& tile, Film& film, RayCounts& counts) {
-    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel);
+    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel, crypto ? &cryptoIds : nullptr);
   };
   Stopwatch clock;
   const Checkpointer checkpointer(options, result);

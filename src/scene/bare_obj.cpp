@@ -55,7 +55,8 @@ Scene loadBareObj(const std::string& path, Warnings& warnings, const LoadOptions
   scene.materials.push_back(defaultMaterial());
   ObjData data = readObj(path, warnings, options);
   scene.origin = data.anchor;  // render space starts at the model; the camera shift follows
-  addObjToScene(std::move(data), path, std::nullopt, Transform(), 1, scene, warnings);
+  // A bare OBJ's parts are named by their o/g lines alone (no object above them).
+  addObjToScene(std::move(data), path, "", std::nullopt, Transform(), 1, scene, warnings);
   frameBounds(scene.bounds(), scene.camera);
   scene.autoFramed = true;
   // The key-and-fill rig only for a model that does not light itself (MTL Ke).

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 
@@ -267,10 +268,19 @@ ObjData loadObj(const std::string& path, Warnings& warnings, const std::filesyst
   Mesh& mesh = out.mesh;
   std::unordered_map<VertexKey, uint32_t, VertexKeyHash> vertexOf;
   vertexOf.reserve(vertexCount);
-  bool anyMaterial = false;
+  bool anyMaterial = false, anyPart = false;
   size_t faceOrdinal = 0;  // counts 'f' lines across shapes, in file order
+  std::map<std::string, uint32_t> partIds;
   for (const tinyobj::shape_t& shape : reader.GetShapes()) {
     size_t corner = 0;
+    // tinyobjloader names a shape by its o/g line; "" before any.
+    uint32_t part = UINT32_MAX;
+    if (!shape.name.empty()) {
+      const auto [it, inserted] = partIds.emplace(shape.name, uint32_t(out.partNames.size()));
+      if (inserted) out.partNames.push_back(shape.name);
+      part = it->second;
+      anyPart = true;
+    }
     for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f, ++faceOrdinal) {
       const size_t n = shape.mesh.num_face_vertices[f];
       const int materialId = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
@@ -318,19 +328,30 @@ ObjData loadObj(const std::string& path, Warnings& warnings, const std::filesyst
         mesh.indices.insert(mesh.indices.end(), {local[0], local[k], local[k + 1]});
         const uint32_t id = materialId < 0 ? UINT32_MAX : uint32_t(materialId);
         mesh.triangleMaterials.push_back(id);
+        mesh.triangleNames.push_back(part);
         anyMaterial = anyMaterial || id != UINT32_MAX;
       }
     }
   }
   if (!anyMaterial) mesh.triangleMaterials.clear();
+  if (!anyPart) mesh.triangleNames.clear();
   return out;
 }
 
-size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
-                     const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings, bool asPrototype) {
+size_t addObjToScene(ObjData data, const std::string& path, const std::string& objectName,
+                     std::optional<uint32_t> material, const Transform& xf, uint32_t objectId, Scene& scene,
+                     Warnings& warnings, bool asPrototype) {
   Mesh& mesh = data.mesh;
   mesh.name = path;
   mesh.objectId = objectId;
+  // An unnamed object (a bare OBJ) takes its file's stem, and its parts their own names.
+  mesh.nameId = scene.addObjectName(objectName.empty() ? std::filesystem::path(path).stem().string() : objectName);
+  if (!mesh.triangleNames.empty()) {
+    const std::string prefix = objectName.empty() ? "" : objectName + "/";
+    std::vector<uint32_t> parts;
+    for (const std::string& part : data.partNames) parts.push_back(scene.addObjectName(prefix + part));
+    for (uint32_t& n : mesh.triangleNames) n = n == UINT32_MAX ? mesh.nameId : parts[n];
+  }
   if (material) {
     mesh.material = *material;
     mesh.triangleMaterials.clear();

@@ -22,6 +22,7 @@ struct ObjData {
   Vec3d anchor{0, 0, 0};
   Mesh mesh;                       // triangleMaterials index `materials` (empty if no MTL use)
   std::vector<Material> materials; // from the MTL files, in file order
+  std::vector<std::string> partNames;  // the o/g names; mesh.triangleNames index them
   size_t skippedDegenerate = 0;
 };
 
@@ -49,15 +50,16 @@ ObjData readObj(const std::string& path, Warnings& warnings, const LoadOptions& 
 // they see the same lines and name the same line in errors.
 bool getObjLine(std::istream& in, std::string& line);
 
-// Adds a loaded OBJ to the scene as one mesh: placed by `xf` and made relative to
+// Adds a loaded OBJ to the scene as one mesh named `objectName` (its o/g parts as
+// "objectName/part", see Scene::objectNames): placed by `xf` and made relative to
 // scene.origin, composed in double with the file's anchor; its MTL materials appended
 // (unless `material` overrides them all), zero-area triangles removed and counted.
 // Throws InputError when nothing usable is left.
 // With asPrototype, the mesh goes to scene.prototypes (for instances) as it is, relative
 // to its anchor (the instances' transforms carry the rest); returns its index in the list
 // it went to.
-size_t addObjToScene(ObjData data, const std::string& path, std::optional<uint32_t> material,
-                     const Transform& xf, uint32_t objectId, Scene& scene, Warnings& warnings,
-                     bool asPrototype = false);
+size_t addObjToScene(ObjData data, const std::string& path, const std::string& objectName,
+                     std::optional<uint32_t> material, const Transform& xf, uint32_t objectId, Scene& scene,
+                     Warnings& warnings, bool asPrototype = false);
 
 }  // namespace lumina

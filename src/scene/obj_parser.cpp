@@ -43,6 +43,7 @@ struct Chunk {
   bool anyCornerWithoutUv = false, anyCornerWithUv = false;
   bool anyVt = false;  // vt is kept (parallel to v) from the first corner naming one
   std::vector<std::pair<size_t, std::string>> usemtl;  // (first triangle in chunk, name)
+  std::vector<std::pair<size_t, std::string>> groups;  // o and g lines, the same way
   std::vector<std::string> mtllibs;
   std::vector<ChunkError> warnings;
   ChunkError error;  // first error, if any
@@ -262,7 +263,15 @@ class ChunkParser {
         a = skipSpace(e, end);
       }
     }
-    // o, g, s, l, p and anything else: not needed for rendering.
+    if (len == 1 && (*p == 'o' || *p == 'g')) {
+      // The whole rest of the line: names may hold spaces ("g" alone ends the group).
+      const char* a = skipSpace(ke, end);
+      const char* e = end;
+      while (e > a && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r')) --e;
+      c_.groups.emplace_back(c_.v.size() / 3, std::string(a, e));
+      return;
+    }
+    // s, l, p and anything else: not needed for rendering.
   }
 
   Chunk& c_;
@@ -371,6 +380,35 @@ Vec3d firstVertex(const File& f, size_t size) {
   }
 }
 
+}  // namespace
+
+namespace {
+// Per-triangle ids from runs of lines (usemtl, o/g) that each hold from their first
+// triangle on; `idOf` maps a run's name to its id, UINT32_MAX for none. `out` stays
+// empty when no triangle gets an id.
+template <class IdOf>
+void fillRuns(const std::vector<Chunk>& chunks, const std::vector<size_t>& tOffset,
+              std::vector<std::pair<size_t, std::string>> Chunk::*runs, size_t triangles, std::vector<uint32_t>& out,
+              IdOf&& idOf) {
+  bool any = false;
+  for (const Chunk& c : chunks) any = any || !(c.*runs).empty();
+  if (!any) return;
+  out.assign(triangles, UINT32_MAX);
+  uint32_t current = UINT32_MAX;
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    const Chunk& c = chunks[i];
+    size_t t = 0;
+    const size_t n = c.v.size() / 3;
+    for (const auto& [first, name] : c.*runs) {
+      for (; t < first; ++t) out[tOffset[i] + t] = current;
+      current = idOf(name);
+    }
+    for (; t < n; ++t) out[tOffset[i] + t] = current;
+  }
+  bool assigned = false;
+  for (uint32_t id : out) assigned = assigned || id != UINT32_MAX;
+  if (!assigned) out.clear();
+}
 }  // namespace
 
 ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjParserOptions& options) {
@@ -578,32 +616,25 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
     }
   }
 
-  // Per-triangle materials from the usemtl runs (the last one seen carries across chunks).
-  bool anyMaterial = false;
-  for (const Chunk& c : chunks) anyMaterial = anyMaterial || !c.usemtl.empty();
-  if (anyMaterial) {
-    mesh.triangleMaterials.assign(triangles, UINT32_MAX);
-    uint32_t current = UINT32_MAX;
-    std::map<std::string, bool> warned;
-    for (size_t i = 0; i < chunks.size(); ++i) {
-      const Chunk& c = chunks[i];
-      size_t t = 0;
-      const size_t n = c.v.size() / 3;
-      for (const auto& [first, name] : c.usemtl) {
-        for (; t < first; ++t) mesh.triangleMaterials[tOffset[i] + t] = current;
-        const auto it = materialIds.find(name);
-        current = it == materialIds.end() ? UINT32_MAX : it->second;
-        if (it == materialIds.end() && !warned[name]) {
-          warned[name] = true;
-          warnings.add(path, "material [ '" + name + "' ] not found in .mtl");
-        }
-      }
-      for (; t < n; ++t) mesh.triangleMaterials[tOffset[i] + t] = current;
+  // Per-triangle materials from the usemtl runs, and part names from the o/g runs (the
+  // last one seen carries across chunks).
+  std::map<std::string, bool> warned;
+  fillRuns(chunks, tOffset, &Chunk::usemtl, triangles, mesh.triangleMaterials, [&](const std::string& name) {
+    const auto it = materialIds.find(name);
+    if (it != materialIds.end()) return it->second;
+    if (!warned[name]) {
+      warned[name] = true;
+      warnings.add(path, "material [ '" + name + "' ] not found in .mtl");
     }
-    bool anyAssigned = false;
-    for (uint32_t m : mesh.triangleMaterials) anyAssigned = anyAssigned || m != UINT32_MAX;
-    if (!anyAssigned) mesh.triangleMaterials.clear();
-  }
+    return UINT32_MAX;
+  });
+  std::map<std::string, uint32_t> partIds;
+  fillRuns(chunks, tOffset, &Chunk::groups, triangles, mesh.triangleNames, [&](const std::string& name) {
+    if (name.empty()) return UINT32_MAX;
+    const auto [it, inserted] = partIds.emplace(name, uint32_t(out.partNames.size()));
+    if (inserted) out.partNames.push_back(name);
+    return it->second;
+  });
   return out;
 }
 

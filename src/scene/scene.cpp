@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "scene/scene.h"
 
 #include <utility>
@@ -91,9 +92,16 @@ Bounds3f Scene::bounds() const {
 
 namespace lumina {
 
+uint32_t Scene::addObjectName(const std::string& name) {
+  const auto it = std::find(objectNames.begin(), objectNames.end(), name);
+  if (it != objectNames.end()) return uint32_t(it - objectNames.begin());
+  objectNames.push_back(name);
+  return uint32_t(objectNames.size() - 1);
+}
+
 size_t removeDegenerateTriangles(Mesh& mesh) {
   size_t kept = 0, removed = 0;
-  const bool perTriangle = !mesh.triangleMaterials.empty();
+  const bool perTriangle = !mesh.triangleMaterials.empty(), named = !mesh.triangleNames.empty();
   for (size_t t = 0; t < mesh.triangleCount(); ++t) {
     const Vec3d a(mesh.positions[mesh.indices[3 * t]]);
     const Vec3d b(mesh.positions[mesh.indices[3 * t + 1]]);
@@ -105,10 +113,12 @@ size_t removeDegenerateTriangles(Mesh& mesh) {
     }
     for (int k = 0; k < 3; ++k) mesh.indices[3 * kept + k] = mesh.indices[3 * t + k];
     if (perTriangle) mesh.triangleMaterials[kept] = mesh.triangleMaterials[t];
+    if (named) mesh.triangleNames[kept] = mesh.triangleNames[t];
     ++kept;
   }
   mesh.indices.resize(3 * kept);
   if (perTriangle) mesh.triangleMaterials.resize(kept);
+  if (named) mesh.triangleNames.resize(kept);
   return removed;
 }
 

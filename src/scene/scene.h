@@ -105,6 +105,7 @@ struct Sphere {
   float radius = 1.f;
   uint32_t material = 0;
   uint32_t objectId = 0;  // 1-based position in the scene's objects; 0 is the background
+  uint32_t nameId = 0;    // Scene::objectNames
 };
 
 struct Vec2f {
@@ -121,13 +122,17 @@ struct Mesh {
   std::vector<Vec2f> uvs;  // OBJ vt: v up
   std::vector<uint32_t> indices;  // 3 per triangle
   std::vector<uint32_t> triangleMaterials;
+  // Scene::objectNames of each triangle (OBJ o/g parts), or empty: all are nameId.
+  std::vector<uint32_t> triangleNames;
   uint32_t material = 0;
   uint32_t objectId = 0;
+  uint32_t nameId = 0;
 
   size_t triangleCount() const { return indices.size() / 3; }
   uint32_t materialOf(size_t tri) const {
     return triangleMaterials.empty() ? material : triangleMaterials[tri];
   }
+  uint32_t nameOf(size_t tri) const { return triangleNames.empty() ? nameId : triangleNames[tri]; }
 };
 
 // One placement of a prototype mesh (kept once, in object space) by a transform.
@@ -152,6 +157,9 @@ struct Scene {
   std::vector<Mesh> prototypes;    // meshes placed by instances, in object space
   std::vector<Instance> instances;
   SceneStats stats;
+  // The objects' names, for Cryptomatte (docs/scene-format.md): a JSON object's "name"
+  // (or its default), an OBJ part's "object/part". Meshes and spheres hold indices.
+  std::vector<std::string> objectNames;
   // World position of the coordinates' origin: non-zero after rebaseNearCamera().
   Vec3d origin{0, 0, 0};
   bool autoFramed = false;  // camera and lights were derived from the bounds (bare OBJ)
@@ -172,6 +180,12 @@ struct Scene {
     return isInstance(geomId) ? prototypes[instanceOf(geomId).prototype] : meshes[geomId];
   }
   void triangle(uint32_t geomId, uint32_t primId, Vec3f out[3]) const;
+  // The objectNames index of a hit.
+  uint32_t nameOf(uint32_t geomId, uint32_t primId) const {
+    return geomId == sphereGeom() ? spheres[primId].nameId : meshOf(geomId).nameOf(primId);
+  }
+  // Adds a name to objectNames (once) and returns its index.
+  uint32_t addObjectName(const std::string& name);
   // Some material names a texture map.
   bool hasMaps() const;
   // Some triangle's material emits (spheres do not light the scene, see docs).

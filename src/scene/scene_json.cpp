@@ -373,9 +373,10 @@ class SceneParser {
     return name;
   }
 
-  void addTriangles(const Node& obj, std::vector<Vec3f> vertices, uint32_t objectId, Scene& scene) {
+  void addTriangles(const Node& obj, std::vector<Vec3f> vertices, uint32_t objectId, uint32_t nameId, Scene& scene) {
     Mesh mesh;
     mesh.name = "object " + std::to_string(objectId);
+    mesh.nameId = nameId;
     mesh.positions = std::move(vertices);
     for (uint32_t i = 2; i < mesh.positions.size(); ++i) mesh.indices.insert(mesh.indices.end(), {0, i - 1, i});
     mesh.material = materialRef(obj);
@@ -419,12 +420,26 @@ class SceneParser {
     return pts;
   }
 
+  // An object's Cryptomatte name: its "name", or by default its OBJ file's stem for
+  // meshes and instances and "<type><position>" ("sphere3") for the rest.
+  std::string objectName(const Node& obj, const std::string& type, uint32_t objectId) {
+    if (obj.has("name")) {
+      const std::string name = obj["name"].string();
+      if (name.empty()) obj["name"].fail("must not be empty");
+      return name;
+    }
+    if ((type == "mesh" || type == "instances") && obj.has("file"))
+      return fs::path(obj["file"].string()).stem().string();
+    return type + std::to_string(objectId);
+  }
+
   void parseObject(const Node& obj, uint32_t objectId, Scene& scene) {
     obj.expectObject();
     if (!obj.has("type")) obj.fail("missing \"type\" (sphere, triangle, quad, mesh, instances)");
     const std::string type = obj["type"].string();
+    const std::string name = objectName(obj, type, objectId);
     if (type == "sphere") {
-      obj.warnUnknownKeys({"type", "center", "radius", "material"});
+      obj.warnUnknownKeys({"type", "name", "center", "radius", "material"});
       Sphere s;
       ifHas(obj, "center", [&](const Node& v) {
         s.center = Vec3f(v.vec3d() - origin_);
@@ -436,23 +451,25 @@ class SceneParser {
       });
       s.material = materialRef(obj);
       s.objectId = objectId;
+      s.nameId = scene.addObjectName(name);
       scene.spheres.push_back(s);
     } else if (type == "triangle") {
-      obj.warnUnknownKeys({"type", "vertices", "normals", "uvs", "material"});
-      addTriangles(obj, vertexList(obj, 3), objectId, scene);
+      obj.warnUnknownKeys({"type", "name", "vertices", "normals", "uvs", "material"});
+      addTriangles(obj, vertexList(obj, 3), objectId, scene.addObjectName(name), scene);
     } else if (type == "quad") {
-      obj.warnUnknownKeys({"type", "vertices", "normals", "uvs", "material"});
-      addTriangles(obj, vertexList(obj, 4), objectId, scene);
+      obj.warnUnknownKeys({"type", "name", "vertices", "normals", "uvs", "material"});
+      addTriangles(obj, vertexList(obj, 4), objectId, scene.addObjectName(name), scene);
     } else if (type == "mesh") {
-      obj.warnUnknownKeys({"type", "file", "translate", "scale", "rotate", "material"});
+      obj.warnUnknownKeys({"type", "name", "file", "translate", "scale", "rotate", "material"});
       if (!obj.has("file")) obj.fail("missing \"file\"");
       const fs::path file = baseDir_ / fileName(obj["file"]);
       const Transform xf = parseMeshTransform(obj);
       const std::optional<uint32_t> material =
           obj.has("material") ? std::optional<uint32_t>(materialRef(obj)) : std::nullopt;
-      addObjToScene(readObj(file.string(), warnings_, options_), file.string(), material, xf, objectId, scene, warnings_);
+      addObjToScene(readObj(file.string(), warnings_, options_), file.string(), name, material, xf, objectId, scene,
+                    warnings_);
     } else if (type == "instances") {
-      obj.warnUnknownKeys({"type", "file", "material", "transforms", "grid"});
+      obj.warnUnknownKeys({"type", "name", "file", "material", "transforms", "grid"});
       if (!obj.has("file")) obj.fail("missing \"file\"");
       const fs::path file = baseDir_ / fileName(obj["file"]);
       const std::optional<uint32_t> material =
@@ -503,7 +520,7 @@ class SceneParser {
               obj.fail("an instance transform is out of single-precision range");
       }
       const size_t proto =
-          addObjToScene(std::move(data), file.string(), material, Transform(), objectId, scene, warnings_, true);
+          addObjToScene(std::move(data), file.string(), name, material, Transform(), objectId, scene, warnings_, true);
       for (const Transform& t : placements) scene.instances.push_back({uint32_t(proto), t, objectId});
     } else {
       obj["type"].fail("unknown object type \"" + printable(type) + "\" (sphere, triangle, quad, mesh, instances)");

@@ -73,10 +73,22 @@ TEST_F(CropMerge, MergeReassemblesTheFrameBitForBit) {
   EXPECT_EQ(merged.spec.y, 0);
   EXPECT_EQ(merged.spec.width, 101);
   EXPECT_EQ(merged.spec.height, 67);
-  EXPECT_EQ(merged.spec.nchannels, 12);
+  // RGBA, Z, N, albedo, object, P, 7 light passes, 2 Cryptomatte layers of 3 RGBA groups.
+  EXPECT_EQ(merged.spec.nchannels, 4 + 1 + 3 + 3 + 1 + 3 + 21 + 24);
   for (int c = 0; c < merged.spec.nchannels; ++c)
     EXPECT_EQ(merged.spec.channelformat(c), full.spec.channelformat(c)) << merged.spec.channelnames[size_t(c)];
   EXPECT_EQ(test::differingValues(merged, full), 0);
+  // The Cryptomatte metadata and the camera come along: the merged frame keys as the whole one.
+  int manifests = 0;
+  for (const OIIO::ParamValue& p : full.spec.extra_attribs) {
+    const std::string name = p.name().string();
+    if (name.rfind("cryptomatte/", 0) != 0 && name != "worldToNDC") continue;
+    const OIIO::ParamValue* m = merged.spec.find_attribute(name);
+    ASSERT_NE(m, nullptr) << name;
+    EXPECT_EQ(m->get_string(), p.get_string()) << name;
+    manifests += name.find("/manifest") != std::string::npos;
+  }
+  EXPECT_EQ(manifests, 2);
 }
 
 TEST_F(CropMerge, MergeRefusesOverlapsGapsAndMismatchedParts) {
