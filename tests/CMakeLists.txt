@@ -23,6 +23,7 @@ add_executable(lumina_tests
   output/crop_merge_test.cpp
   output/cryptomatte_test.cpp
   output/compositing_exr_test.cpp
+  output/preview_test.cpp
   distributed/mpi_test.cpp
   app/cli_test.cpp
   app/faults_test.cpp

@@ -75,6 +75,7 @@ struct SceneFigures {
   double efficiencyN = 0;
   std::string stages;
   double aovCostSeconds = 0;
+  double passesCostSeconds = 0, cryptoCostSeconds = 0;  // light passes; Cryptomatte (6 ranks)
 };
 
 template <class Accel>
@@ -219,6 +220,11 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
     AovSet all;
     all.depth = all.normal = all.albedo = all.object = true;
     f.aovCostSeconds = renderSeconds(s, accel, frames, nullptr, all) - f.renderSeconds;
+    AovSet passes, crypto;
+    passes.passes = true;
+    crypto.cryptoRanks = kDefaultCryptoRanks;
+    f.passesCostSeconds = renderSeconds(s, accel, frames, nullptr, passes) - f.renderSeconds;
+    f.cryptoCostSeconds = renderSeconds(s, accel, frames, nullptr, crypto) - f.renderSeconds;
   }
   return f;
 }
@@ -466,8 +472,9 @@ int main(int argc, char** argv) {
   row("large_viewer_bytes_per_triangle", "%.1f", "");
   md << "\n## Per scene\n\n| scene | triangles | spheres | image | parse s | parse MB/s | build s | build Mtri/s | "
         "render s | primary | shadow | reflection | refraction | Mrays/s | raw Mrays/s | raw fraction | "
-        "efficiency " << threads << " thr | whole s | peak MB | bytes/tri | stages | AOV cost s |\n"
-     << "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n";
+        "efficiency " << threads << " thr | whole s | peak MB | bytes/tri | stages | AOV cost s | passes cost s | "
+        "Cryptomatte cost s |\n"
+     << "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|\n";
   json scenes = json::array();
   for (const SceneFigures& f : figs) {
     md << "| " << f.name << " | " << f.triangles << " | " << f.spheres << " | " << f.width << "x" << f.height << "x"
@@ -478,7 +485,9 @@ int main(int argc, char** argv) {
        << " | " << fmt("%.3f", f.rawFraction) << " | " << fmt("%.3f", f.efficiencyN) << " | "
        << fmt("%.2f", f.wholeSeconds) << " | " << fmt("%.0f", double(f.peakRss) / 1e6) << " | "
        << (f.triangles >= 1000 ? fmt("%.0f", f.bytesPerTriangle) : "-") << " | " << f.stages << " | "
-       << (f.aovCostSeconds != 0 ? fmt("%+.3f", f.aovCostSeconds) : "-") << " |\n";
+       << (f.aovCostSeconds != 0 ? fmt("%+.3f", f.aovCostSeconds) : "-") << " | "
+       << (f.passesCostSeconds != 0 ? fmt("%+.3f", f.passesCostSeconds) : "-") << " | "
+       << (f.cryptoCostSeconds != 0 ? fmt("%+.3f", f.cryptoCostSeconds) : "-") << " |\n";
     json sc = {{"name", f.name}, {"triangles", f.triangles}, {"mrays_per_second", f.mrays},
                {"raw_mrays_per_second", f.rawMrays}, {"raw_fraction", f.rawFraction}, {"render_seconds", f.renderSeconds},
                {"parse_seconds", f.parseSeconds}, {"build_seconds", f.buildSeconds}, {"peak_rss_bytes", f.peakRss},
@@ -494,8 +503,9 @@ int main(int argc, char** argv) {
         "parallel loop and nothing else: the limit of this machine for that work, and *raw fraction* is the "
         "render's Mrays/s over it. "
         "*efficiency* is Mrays/s at all threads over (threads x Mrays/s at one thread). *peak MB* and "
-        "*bytes/tri* are the whole process's peak RSS. *AOV cost* is the extra render time with all four "
-        "AOVs on (the buffers exist only when asked for). *stages* are those the scene needs (lumina info); "
+        "*bytes/tri* are the whole process's peak RSS. *AOV cost* is the extra render time with depth, "
+        "normal, albedo and object on (the buffers exist only when asked for); *passes cost* the same for the "
+        "light passes alone, *Cryptomatte cost* for Cryptomatte alone (6 ranks). *stages* are those the scene needs (lumina info); "
         "the others were not set up at all.\n\n"
         "The viewer figures are Embree's `viewer` (embree-tools) on the same OBJ, camera and size, "
         "`--benchmark 5 20`, which traces primary rays only with its default eyelight shading; Lumina's "

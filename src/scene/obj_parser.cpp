@@ -264,11 +264,15 @@ class ChunkParser {
       }
     }
     if (len == 1 && (*p == 'o' || *p == 'g')) {
-      // The whole rest of the line: names may hold spaces ("g" alone ends the group).
-      const char* a = skipSpace(ke, end);
-      const char* e = end;
-      while (e > a && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r')) --e;
-      c_.groups.emplace_back(c_.v.size() / 3, std::string(a, e));
+      // Every name on the line, one space apart ("g a b" is in groups a and b; "g" alone
+      // ends the group), as tinyobjloader names the shape.
+      std::string name;
+      for (const char* a = skipSpace(ke, end); a < end; a = skipSpace(a, end)) {
+        const char* e = tokenEnd(a, end);
+        name += (name.empty() ? "" : " ") + std::string(a, e);
+        a = e;
+      }
+      c_.groups.emplace_back(c_.v.size() / 3, std::move(name));
       return;
     }
     // s, l, p and anything else: not needed for rendering.

@@ -22,6 +22,12 @@ std::vector<std::string> repositoryObjs() {
   return files;
 }
 
+// The o/g name a triangle belongs to ("" before any).
+std::string partName(const ObjData& d, size_t t) {
+  if (d.mesh.triangleNames.empty() || d.mesh.triangleNames[t] == UINT32_MAX) return "";
+  return d.partNames.at(d.mesh.triangleNames[t]);
+}
+
 void expectSameMesh(const ObjData& a, const ObjData& b) {
   ASSERT_EQ(a.mesh.triangleCount(), b.mesh.triangleCount());
   ASSERT_EQ(a.mesh.normals.empty(), b.mesh.normals.empty());
@@ -33,6 +39,7 @@ void expectSameMesh(const ObjData& a, const ObjData& b) {
       if (!a.mesh.normals.empty()) ASSERT_EQ(a.mesh.normals[ia], b.mesh.normals[ib]) << "triangle " << t;
     }
     if (!a.mesh.triangleMaterials.empty()) ASSERT_EQ(a.mesh.triangleMaterials[t], b.mesh.triangleMaterials[t]);
+    ASSERT_EQ(partName(a, t), partName(b, t)) << "triangle " << t;
   }
   ASSERT_EQ(a.materials.size(), b.materials.size());
   for (size_t m = 0; m < a.materials.size(); ++m) {
@@ -76,6 +83,28 @@ TEST(ObjParser, MatchesTinyobjloaderOnEveryObjInTheRepository) {
   }
   EXPECT_GE(loaded, 10u);
   EXPECT_GE(refused, 3u);
+}
+
+// o and g name the parts that follow them (Cryptomatte's object names), whole lines with
+// their spaces; both parsers agree, across chunk joins.
+TEST(ObjParser, PartNamesFollowOAndGLines) {
+  const std::string path = (std::filesystem::temp_directory_path() / "lumina-parts.obj").string();
+  std::ofstream(path) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+                         "f 1 2 3\n"
+                         "o Body Part\nf 2 4 3\nf 1 2 4\n"
+                         "g wheel\nf 1 3 4\n"
+                         "o Body Part\nf 1 4 2\n";
+  Warnings w;
+  ObjParserOptions tiny;
+  tiny.chunkBytes = 16;
+  const ObjData fast = parseObjParallel(path, w, tiny), reference = loadObj(path, w);
+  std::filesystem::remove(path);
+  for (const ObjData* d : {&fast, &reference}) {
+    ASSERT_EQ(d->mesh.triangleCount(), 5u);
+    const std::string expected[5] = {"", "Body Part", "Body Part", "wheel", "Body Part"};
+    for (size_t t = 0; t < 5; ++t) EXPECT_EQ(partName(*d, t), expected[t]) << t;
+    EXPECT_EQ(d->partNames.size(), 2u);  // each name once
+  }
 }
 
 TEST(ObjParser, ChunkSizeDoesNotChangeTheResult) {

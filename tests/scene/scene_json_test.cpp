@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "support/test_scenes.h"
 
 namespace lumina {
@@ -110,6 +112,26 @@ TEST(SceneJson, MeshWithoutMaterialKeepsItsMtl) {
   for (size_t t = 0; t < mesh.triangleCount(); ++t)
     sawRed = sawRed || s.materials[mesh.materialOf(t)].name == "red";
   EXPECT_TRUE(sawRed);
+}
+
+// Cryptomatte's object names: "name", or the documented default; an OBJ's o/g parts
+// under its object's name (cube.obj's groups are "front cube", "back cube", ...).
+TEST(SceneJson, ObjectsAreNamedByNameOrByDefault) {
+  const Scene s = parse(R"({"objects":[
+    {"type":"sphere","center":[0,0,0],"radius":1,"name":"ball"},
+    {"type":"sphere","center":[3,0,0],"radius":1},
+    {"type":"mesh","file":"obj-edge-cases/cube.obj","name":"box"},
+    {"type":"mesh","file":"obj-edge-cases/cube.obj"}]})");
+  auto nameOf = [&](uint32_t id) { return s.objectNames.at(id); };
+  EXPECT_EQ(nameOf(s.spheres[0].nameId), "ball");
+  EXPECT_EQ(nameOf(s.spheres[1].nameId), "sphere2");
+  ASSERT_EQ(s.meshes.size(), 2u);
+  std::set<std::string> box, plain;
+  for (size_t t = 0; t < s.meshes[0].triangleCount(); ++t) box.insert(nameOf(s.meshes[0].nameOf(t)));
+  for (size_t t = 0; t < s.meshes[1].triangleCount(); ++t) plain.insert(nameOf(s.meshes[1].nameOf(t)));
+  EXPECT_TRUE(box.count("box/front cube") && box.count("box/back cube")) << *box.begin();
+  EXPECT_TRUE(plain.count("cube/top cube")) << *plain.begin();  // the file's stem by default
+  expectError(R"({"objects":[{"type":"sphere","name":""}]})", "/objects/0/name", "must not be empty");
 }
 
 TEST(SceneJson, UnknownKeysWarnButDoNotFail) {
