@@ -175,5 +175,8 @@ target_link_libraries(speed-vs-error PRIVATE lumina_core)
 add_executable(bench-mpi tools/bench_mpi.cpp)
 target_link_libraries(bench-mpi PRIVATE lumina_core)
 
+add_executable(exr-compose tools/exr_compose.cpp)
+target_link_libraries(exr-compose PRIVATE lumina_core CLI11::CLI11)
+
 add_executable(soak tools/soak.cpp)
 target_link_libraries(soak PRIVATE lumina_core)
