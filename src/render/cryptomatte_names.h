@@ -18,13 +18,12 @@ inline std::vector<std::string> cryptoMaterialNames(const Scene& scene) {
   return names;
 }
 
-// The object names a manifest lists: Scene::objectNames, and kUnnamedObject for a scene
+// The object names a manifest lists: Scene::objectNames, or kUnnamedObject for a scene
 // built without names (by code, not a loader), whose objects all take that name.
 constexpr const char* kUnnamedObject = "object";
 inline std::vector<std::string> cryptoObjectNames(const Scene& scene) {
-  std::vector<std::string> names = scene.objectNames;
-  names.push_back(kUnnamedObject);
-  return names;
+  if (scene.objectNames.empty()) return {kUnnamedObject};
+  return scene.objectNames;
 }
 
 // The ids of every object name and material, hashed once per render.
