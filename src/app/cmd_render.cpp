@@ -55,6 +55,9 @@ struct RenderArgs {
   int textureMemoryMB = TextureOptions{}.maxMemoryMB;
   int cryptoRanks = kDefaultCryptoRanks;
   PreviewOptions view;
+  std::optional<double> targetError;  // adaptive sampling, when given
+  int minSpp = 0;
+  std::optional<double> timeLimit;    // progressive passes, when given
 };
 
 WriteOptions writeOptionsOf(const RenderArgs& a) {
@@ -76,9 +79,13 @@ void describeFrame(const Scene& scene, const RenderArgs& a, const RenderResult& 
                    {"worldToNDC", m.worldToNDC},
                    {"lumina:version", std::string(LUMINA_VERSION)},
                    {"lumina:scene", a.scene},
-                   {"lumina:spp", scene.render.spp},
+                   {"lumina:spp", r.passSpp > 0 ? r.passSpp : scene.render.spp},
                    {"lumina:maxDepth", scene.render.maxDepth},
                    {"lumina:renderSeconds", float(r.renderSeconds)}};
+  if (scene.render.adaptive()) {
+    wo.attributes.push_back({"lumina:targetError", scene.render.targetError});
+    wo.attributes.push_back({"lumina:minSpp", scene.render.minSpp});
+  }
   if (r.film.aovs().cryptoRanks > 0) {
     wo.cryptoObjectNames = cryptoObjectNames(scene);
     wo.cryptoMaterialNames = cryptoMaterialNames(scene);
@@ -121,6 +128,15 @@ void applyOverrides(const RenderArgs& a, Scene& scene) {
   if (a.spp > 0) scene.render.spp = a.spp;
   if (a.maxDepth >= 0) scene.render.maxDepth = std::min(a.maxDepth, SceneLimits::kMaxDepth);
   if (a.emitterSamples > 0) scene.render.emitterSamples = a.emitterSamples;
+  if (a.targetError) {
+    if (!(*a.targetError > 0.0) || !std::isfinite(*a.targetError) || *a.targetError > 1e30)
+      throw InputError("--target-error", "must be a positive finite number, got " + std::to_string(*a.targetError));
+    scene.render.targetError = float(*a.targetError);
+  }
+  if (a.minSpp > 0) scene.render.minSpp = a.minSpp;
+  if (scene.render.adaptive() && scene.render.minSpp > scene.render.spp)
+    throw InputError("--min-spp", std::to_string(scene.render.minSpp) + " is above --spp " +
+                                      std::to_string(scene.render.spp) + " (--spp is the adaptive cap)");
 }
 
 std::string millions(uint64_t n) {
@@ -131,6 +147,7 @@ std::string millions(uint64_t n) {
 
 struct Summary {
   double loadSeconds, writeSeconds, previewSeconds;  // writeSeconds includes the preview's
+  double timeLimit;  // 0: not progressive
   int threads;
   std::string compression;
   size_t textureMaps;
@@ -148,6 +165,13 @@ nlohmann::json statsJson(const Scene& scene, const RenderResult& r, const Summar
           {"height", scene.camera.height},
           {"window", {r.film.window().x0, r.film.window().x1, r.film.window().y0, r.film.window().y1}},
           {"spp", scene.render.spp},
+          {"samples", {{"mean", r.rays.pixels ? double(r.rays.pixelSamples) / double(r.rays.pixels) : 0.0},
+                       {"max", r.rays.maxPixelSamples},
+                       {"adaptive", scene.render.adaptive()},
+                       {"target_error", scene.render.targetError},
+                       {"min_spp", scene.render.minSpp}}},
+          {"progressive", {{"time_limit", s.timeLimit}, {"passes", r.passes}, {"spp", r.passSpp},
+                           {"stopped_by_time", r.stoppedByTime}}},
           {"threads", s.threads},
           {"tiles", r.tiles},
           {"load_seconds", s.loadSeconds},
@@ -186,6 +210,14 @@ void printSummary(const nlohmann::json& j, const std::vector<std::string>& writt
   std::printf("render       %.3f s  (%dx%d, %d spp, %llu tiles, %d threads)\n", j["render_seconds"].get<double>(),
               j["width"].get<int>(), j["height"].get<int>(), j["spp"].get<int>(),
               j["tiles"].get<unsigned long long>(), j["threads"].get<int>());
+  if (const auto& smp = j["samples"]; smp["adaptive"].get<bool>())
+    std::printf("samples      adaptive to error %g: mean %.2f, max %u per pixel (min %d, cap %d)\n",
+                smp["target_error"].get<double>(), smp["mean"].get<double>(), smp["max"].get<unsigned>(),
+                smp["min_spp"].get<int>(), j["spp"].get<int>());
+  if (const auto& pr = j["progressive"]; pr["time_limit"].get<double>() > 0)
+    std::printf("progressive  %d passes in the %g s limit, the last at %d spp%s\n", pr["passes"].get<int>(),
+                pr["time_limit"].get<double>(), pr["spp"].get<int>(),
+                pr["stopped_by_time"].get<bool>() ? " (stopped by the time limit)" : "");
   if (const auto& t = j["textures"]; t["maps"].get<size_t>() > 0)
     std::printf("textures     %zu maps, cache %.1f MB of %.0f MB\n", t["maps"].get<size_t>(),
                 t["cache_used_mb"].get<double>(), t["cache_limit_mb"].get<double>());
@@ -237,6 +269,12 @@ Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
   if (p.aovs.cryptoRanks > 0) p.aovs.cryptoRanks = a.cryptoRanks;
   if (a.memoryLimit == "none") p.memoryLimit = UINT64_MAX;
   else if (!a.memoryLimit.empty()) p.memoryLimit = std::max<uint64_t>(1, parseByteSize(a.memoryLimit, "--memory-limit"));
+  if (a.timeLimit) {
+    if (!(*a.timeLimit > 0.0) || !std::isfinite(*a.timeLimit))
+      throw InputError("--time-limit", "must be a positive number of seconds, got " + std::to_string(*a.timeLimit));
+    if (cluster.distributed())
+      throw InputError("--time-limit", "is not supported under mpirun (the ranks would end passes apart)");
+  }
   const ImageFormat format = formatForPath(a.output);
   if (p.aovs.any() && format != ImageFormat::Exr) throw InputError(a.output, "AOVs need an .exr output");
   if ((a.partial || a.partialEvery > 0) && format != ImageFormat::Exr)
@@ -305,6 +343,15 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
   cmd->add_option("--width", a->width, "Image width (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--height", a->height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--spp", a->spp, "Samples per pixel, stratified jitter (overrides the scene)")
+      ->check(CLI::Range(1, SceneLimits::kMaxSpp));
+  cmd->add_option("--target-error", a->targetError,
+                  "Adaptive sampling: each pixel takes samples in rounds of --min-spp until the relative standard "
+                  "error of its mean luminance is at most E (docs/adaptive.md), --spp at most");
+  cmd->add_option("--time-limit", a->timeLimit,
+                  "Render progressively, whole-frame passes of doubling samples up to --spp, and write the last "
+                  "pass that finished when SECONDS have passed (or --target-error is met everywhere)");
+  cmd->add_option("--min-spp", a->minSpp,
+                  "With --target-error: the samples of a round, and the fewest a pixel takes (default 8)")
       ->check(CLI::Range(1, SceneLimits::kMaxSpp));
   cmd->add_option("--emitter-samples", a->emitterSamples,
                   "Shadow rays toward emitters (MTL Ke, JSON emission) per shading point (overrides the scene's "
@@ -421,11 +468,12 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     options.cancel = &interrupted;
     options.window = p.window;
     options.memoryLimit = p.memoryLimit;
+    if (a->timeLimit) options.timeLimit = *a->timeLimit;
     std::vector<RankStats> ranks;
     options.driver = cluster.tileDriver(options, ranks);
     const bool partial = a->partial || a->partialEvery > 0;
     std::atomic<bool> checkpointFailed{false};
-    if (a->partialEvery > 0 && cluster.isRoot()) {
+    if ((a->partialEvery > 0 || (a->timeLimit && partial)) && cluster.isRoot()) {
       options.checkpointSeconds = a->partialEvery;
       options.checkpoint = [&](const RenderResult& inProgress) {
         try {
@@ -478,6 +526,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       written.push_back(a->preview);
     }
     const Summary s{p.loadSeconds, writeClock.seconds(), a->preview.empty() ? 0.0 : previewClock.seconds(),
+                    a->timeLimit.value_or(0.0),
                     a->threads > 0 ? a->threads : int(std::thread::hardware_concurrency()), a->compression,
                     textures.usableMaps(), textures.memory()};
     nlohmann::json j = statsJson(scene, result, s);

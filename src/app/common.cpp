@@ -21,12 +21,13 @@ AovSet parseAovList(const std::string& list) {
     else if (name == "position" || name == "P") a.position = true;
     else if (name == "passes") a.passes = true;
     else if (name == "cryptomatte") a.cryptoRanks = kDefaultCryptoRanks;
+    else if (name == "samples") a.samples = true;
     else if (name == "all") {
       a.depth = a.normal = a.albedo = a.object = a.position = a.passes = true;
       a.cryptoRanks = kDefaultCryptoRanks;
     } else
       throw InputError("--aov", "unknown AOV \"" + name +
-                                    "\" (depth, normal, albedo, object, position, passes, cryptomatte, all)");
+                                    "\" (depth, normal, albedo, object, position, passes, cryptomatte, samples, all)");
   }
   return a;
 }

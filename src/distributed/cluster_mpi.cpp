@@ -94,16 +94,23 @@ void sendAssignment(int to, int64_t tile) { MPI_Send(&tile, 1, MPI_INT64_T, to, 
 
 // Every rank's RankStats to rank 0, as doubles (counts stay exact below 2^53).
 std::vector<RankStats> gatherStats(const RankStats& mine, int size) {
-  constexpr int kFields = 3 + int(RayKind::Count);
+  constexpr int kRays = 3 + int(RayKind::Count), kFields = kRays + 3;
   double out[kFields] = {double(mine.tiles), mine.busySeconds, double(mine.bytesSent)};
   for (int k = 0; k < int(RayKind::Count); ++k) out[3 + k] = double(mine.rays.byKind[k]);
+  out[kRays] = double(mine.rays.pixels);
+  out[kRays + 1] = double(mine.rays.pixelSamples);
+  out[kRays + 2] = double(mine.rays.maxPixelSamples);
   std::vector<double> all(size_t(size) * kFields);
   MPI_Gather(out, kFields, MPI_DOUBLE, all.data(), kFields, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   std::vector<RankStats> stats(static_cast<size_t>(size));
   for (int r = 0; r < size; ++r) {
     const double* f = &all[size_t(r) * kFields];
     stats[size_t(r)] = {r, uint64_t(f[0]), f[1], uint64_t(f[2]), {}};
-    for (int k = 0; k < int(RayKind::Count); ++k) stats[size_t(r)].rays.byKind[k] = uint64_t(f[3 + k]);
+    RayCounts& rays = stats[size_t(r)].rays;
+    for (int k = 0; k < int(RayKind::Count); ++k) rays.byKind[k] = uint64_t(f[3 + k]);
+    rays.pixels = uint64_t(f[kRays]);
+    rays.pixelSamples = uint64_t(f[kRays + 1]);
+    rays.maxPixelSamples = uint32_t(f[kRays + 2]);
   }
   return stats;
 }

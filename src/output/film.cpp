@@ -39,6 +39,7 @@ Film::Film(int frameWidth, int frameHeight, const PixelBounds& window, const Aov
     fillRanks(cryptoObject);
     fillRanks(cryptoMaterial);
   }
+  if (aovs.samples) fill(samples, 0.f);
 }
 
 const char* passName(Pass p) {
@@ -69,7 +70,8 @@ void validatePixelBounds(const PixelBounds& b, int frameWidth, int frameHeight, 
 
 size_t Film::floatsPerPixelFor(const AovSet& a) {
   return 4 + (a.depth ? 1 : 0) + (a.normal ? 3 : 0) + (a.albedo ? 3 : 0) + (a.object ? 1 : 0) +
-         (a.position ? 3 : 0) + (a.passes ? 3 * kPasses : 0) + size_t(4 * std::max(0, a.cryptoRanks));
+         (a.position ? 3 : 0) + (a.passes ? 3 * kPasses : 0) + size_t(4 * std::max(0, a.cryptoRanks)) +
+         (a.samples ? 1 : 0);
 }
 
 namespace {

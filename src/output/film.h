@@ -34,7 +34,8 @@ struct AovSet {
   bool position = false;  // P.X/P.Y/P.Z: world position of the first hit
   bool passes = false;    // the light passes (Pass)
   int cryptoRanks = 0;    // Cryptomatte ids per pixel and layer; 0: no Cryptomatte
-  bool any() const { return depth || normal || albedo || object || position || passes || cryptoRanks > 0; }
+  bool samples = false;   // the camera samples each pixel took (adaptive sampling)
+  bool any() const { return depth || normal || albedo || object || position || passes || cryptoRanks > 0 || samples; }
 };
 
 // Pixels [x0, x1) x [y0, y1) of a frame, as pbrt's pixel bounds and EXR's data window
@@ -108,6 +109,7 @@ class Film {
   // Cryptomatte, 2 * aovs.cryptoRanks floats per pixel (id, coverage; ranked by coverage),
   // for the object names and the material names. Empty unless aovs.cryptoRanks > 0.
   std::vector<float> cryptoObject, cryptoMaterial;
+  std::vector<float> samples;  // empty unless aovs.samples
 
  private:
   template <class Self, class F>
@@ -126,6 +128,7 @@ class Film {
       f(film.cryptoObject.data(), size_t(2 * film.aovs_.cryptoRanks));
       f(film.cryptoMaterial.data(), size_t(2 * film.aovs_.cryptoRanks));
     }
+    if (film.aovs_.samples) f(film.samples.data(), size_t(1));
   }
 
   int frameWidth_, frameHeight_;

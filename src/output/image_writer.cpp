@@ -129,6 +129,7 @@ std::vector<ExrChannel> exrChannels(const Film& film, const WriteOptions& o) {
     addCrypto(kCryptoObjectLayer, film.cryptoObject);
     addCrypto(kCryptoMaterialLayer, film.cryptoMaterial);
   }
+  if (a.samples) c.push_back({"samples", ExrType::Float, film.samples.data(), 1});
   if (o.finished) c.push_back({"finished", ExrType::Half, o.finished->data(), 1});
   return c;
 }

@@ -9,6 +9,15 @@ namespace lumina {
 // hot loop never touches a shared counter.
 struct RayCounts {
   uint64_t byKind[size_t(RayKind::Count)] = {};
+  // Camera samples per pixel: how many pixels, their samples, and the most any one took
+  // (adaptive sampling makes them differ).
+  uint64_t pixels = 0, pixelSamples = 0;
+  uint32_t maxPixelSamples = 0;
+  void addPixel(uint32_t samples) {
+    ++pixels;
+    pixelSamples += samples;
+    if (samples > maxPixelSamples) maxPixelSamples = samples;
+  }
   void add(RayKind k) { ++byKind[size_t(k)]; }
   void add(RayKind k, uint64_t n) { byKind[size_t(k)] += n; }
   uint64_t operator[](RayKind k) const { return byKind[size_t(k)]; }
@@ -19,6 +28,9 @@ struct RayCounts {
   }
   RayCounts& operator+=(const RayCounts& o) {
     for (size_t i = 0; i < size_t(RayKind::Count); ++i) byKind[i] += o.byKind[i];
+    pixels += o.pixels;
+    pixelSamples += o.pixelSamples;
+    if (o.maxPixelSamples > maxPixelSamples) maxPixelSamples = o.maxPixelSamples;
     return *this;
   }
 };

@@ -1,5 +1,11 @@
 #include "render/renderer.h"
 
+#include <cmath>
+#include <thread>
+#include <mutex>
+#include <condition_variable>
+#include <chrono>
+
 #include <tbb/combinable.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -73,6 +79,86 @@ Film finishedTiles(const RenderResult& result, std::vector<float>& mask) {
 
 namespace {
 
+// Sets `flag` once `seconds` have passed, or as soon as `also` is set (the user's
+// interrupt), for as long as it lives.
+class Deadline {
+ public:
+  Deadline(double seconds, const std::atomic<bool>* also, std::atomic<bool>& flag)
+      : thread_([this, seconds, also, &flag] {
+          const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+          std::unique_lock<std::mutex> lock(mutex_);
+          while (!stop_) {
+            if (std::chrono::steady_clock::now() >= end || (also && also->load())) {
+              flag.store(true);
+              return;
+            }
+            wake_.wait_for(lock, std::chrono::milliseconds(5));
+          }
+        }) {}
+  ~Deadline() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+// RenderOptions::timeLimit: passes of doubling spp, each rendered anew (a pass's pixels
+// are then exactly those of a render at its spp), the last finished one kept.
+template <class Accel>
+void renderProgressively(const Scene& scene, const Accel& accel, const RenderOptions& options, RenderResult& result) {
+  Stopwatch clock;
+  const int cap = scene.render.spp;
+  std::atomic<bool> timeUp{false};
+  const Deadline deadline(options.timeLimit, options.cancel, timeUp);
+  RenderOptions pass = options;
+  pass.checkpointSeconds = 0;
+  for (int spp = scene.render.adaptive() ? scene.render.minSpp : 1;; spp = std::min(cap, 2 * spp)) {
+    // The first pass always finishes (there is no image before it), unless interrupted.
+    pass.cancel = result.passes == 0 ? options.cancel : &timeUp;
+    pass.spp = spp;
+    RenderResult r{Film(result.film.frameWidth(), result.film.frameHeight(), result.film.window(), result.film.aovs()),
+                   {}, result.features};
+    renderTiles(scene, accel, pass, r);
+    const bool interrupted = options.cancel && options.cancel->load();
+    if (r.cancelled && (interrupted || result.passes == 0)) {
+      result.cancelled = true;  // the user's signal: as a render without passes
+      if (result.passes == 0) result = std::move(r);
+      break;
+    }
+    if (r.cancelled) {  // the time ran out part-way: keep the pass before
+      result.stoppedByTime = true;
+      break;
+    }
+    const int passes = result.passes + 1;
+    RayCounts rays = result.rays;
+    rays += r.rays;  // every pass's rays count; the samples per pixel are the last pass's
+    rays.pixels = r.rays.pixels;
+    rays.pixelSamples = r.rays.pixelSamples;
+    rays.maxPixelSamples = r.rays.maxPixelSamples;
+    result = std::move(r);
+    result.rays = rays;
+    result.passes = passes;
+    result.passSpp = spp;
+    if (options.checkpoint) options.checkpoint(result);
+    // Done at the cap, or when adaptive pixels all met the target before it.
+    if (spp >= cap || (scene.render.adaptive() && rays.maxPixelSamples < uint32_t(spp))) break;
+    if (timeUp.load()) {
+      result.stoppedByTime = true;
+      break;
+    }
+  }
+  result.renderSeconds = clock.seconds();
+}
+
 // Refuses, before the BVH and the film are allocated, a render that cannot fit.
 void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBounds& window) {
   if (options.memoryLimit == UINT64_MAX) return;
@@ -99,6 +185,13 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   if (!frame.contains(window)) throw InputError("pixel bounds", "lie outside the " + std::to_string(frame.x1) + "x" +
                                                                     std::to_string(frame.y1) + " frame");
   checkMemory(scene, options, window);
+  if (scene.render.adaptive()) {
+    if (!std::isfinite(scene.render.targetError))
+      throw InputError("--target-error", "must be a positive finite number");
+    if (scene.render.minSpp < 1 || scene.render.minSpp > scene.render.spp)
+      throw InputError("--min-spp", std::to_string(scene.render.minSpp) + " must lie in [1, --spp " +
+                                        std::to_string(scene.render.spp) + "] (--spp is the cap)");
+  }
   RenderResult result{Film(frame.x1, frame.y1, window, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
   const int all = tbb::this_task_arena::max_concurrency();
   const int threads = options.threads > 0 ? options.threads : all;
@@ -113,6 +206,13 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
     opts.textures = ownTextures.get();
   }
   if (opts.textures) opts.accel.cutout = opts.textures->cutoutTest();
+  // Renders through `accel`: once, or in progressive passes.
+  const auto run = [&](const auto& accel) {
+    if (opts.timeLimit > 0)
+      renderProgressively(scene, accel, opts, result);
+    else
+      renderTiles(scene, accel, opts, result);
+  };
   const auto body = [&] {
     Stopwatch build;
     ReferenceOptions ref;
@@ -122,19 +222,19 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
       case IntersectorKind::Embree: {
         const EmbreeAccel accel(scene, opts.accel);
         result.buildSeconds = build.seconds();
-        renderTiles(scene, accel, opts, result);
+        run(accel);
         break;
       }
       case IntersectorKind::Reference: {
         const ReferenceAccel<double> accel(scene, ref);
         result.buildSeconds = build.seconds();
-        renderTiles(scene, accel, opts, result);
+        run(accel);
         break;
       }
       case IntersectorKind::ReferenceFloat: {
         const ReferenceAccel<float> accel(scene, ref);
         result.buildSeconds = build.seconds();
-        renderTiles(scene, accel, opts, result);
+        run(accel);
         break;
       }
     }

@@ -75,11 +75,20 @@ struct RenderOptions {
   // warnings. Null: render() opens them itself when the scene has maps (and drops the
   // warnings); renderTiles then renders the plain colours.
   const Textures* textures = nullptr;
-  // Called every checkpointSeconds (if > 0) from a thread of its own while tiles render,
-  // with the result so far (see finishedTiles); for --partial-every.
   // Memory the render may use in all (bytes). 0: what the machine has available now,
   // checked against the BVH and film still to be allocated. UINT64_MAX: no check.
   uint64_t memoryLimit = 0;
+  // Samples per pixel for this render instead of the scene's (0: the scene's); the
+  // progressive passes of timeLimit set it.
+  int spp = 0;
+  // > 0: render progressively (docs/adaptive.md): whole-frame passes of 1, 2, 4, ...
+  // samples per pixel (minSpp, 2 minSpp, ... with adaptive sampling) up to the scene's spp,
+  // each a complete image, until this many seconds have passed; the result is the last
+  // pass that finished. The first pass always finishes. checkpoint, if set, is called with
+  // each finished pass (checkpointSeconds is not used then).
+  double timeLimit = 0;
+  // Called every checkpointSeconds (if > 0) from a thread of its own while tiles render,
+  // with the result so far (see finishedTiles); for --partial-every.
   double checkpointSeconds = 0;
   std::function<void(const RenderResult& inProgress)> checkpoint;
 };
@@ -94,6 +103,10 @@ struct RenderResult {
   bool cancelled = false;
   TileGrid grid{};
   std::shared_ptr<TileLedger> ledger{};  // which tiles of `grid` are finished
+  // Progressive renders (RenderOptions::timeLimit): the passes that finished, and the
+  // samples per pixel of the last (the film's); renderSeconds counts every pass.
+  int passes = 0, passSpp = 0;
+  bool stoppedByTime = false;  // the time limit ended it before the scene's spp
 };
 
 // The finished tiles of a render (done or in progress) as a film of the same window:

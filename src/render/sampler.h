@@ -75,4 +75,45 @@ inline PixelSample PixelSampler::sample(int i) {
   return {rng_.uniform(), rng_.uniform()};  // large non-square counts: plain jitter
 }
 
+// Adaptive and progressive sampling (docs/adaptive.md) need a sequence whose every prefix
+// is stratified, since a pixel does not know in advance how many samples it will take:
+// the first two dimensions of Sobol's sequence, a (0, 2)-sequence in base 2, so that each
+// aligned run of 2^m samples ([k 2^m, (k + 1) 2^m)) puts one sample in every elementary
+// interval of area 2^-m (every cell of a 2^a x 2^b grid, a + b = m). Each pixel's copy is
+// shifted by a random digital XOR from its coordinates, which keeps that property and
+// decorrelates neighbouring pixels.
+class ProgressiveSampler {
+ public:
+  ProgressiveSampler() = default;
+  ProgressiveSampler(int x, int y, uint32_t seed) {
+    Pcg32 rng((uint64_t(uint32_t(y)) << 32) | uint32_t(x), uint64_t(seed) + 0x9e3779b9u);
+    shiftX_ = rng.next();
+    shiftY_ = rng.next();
+  }
+  PixelSample sample(uint32_t i) const {
+    // 24 bits: the float's resolution in [0, 1).
+    return {float((vanDerCorput(i) ^ shiftX_) >> 8) * (1.f / 16777216.f),
+            float((sobol2(i) ^ shiftY_) >> 8) * (1.f / 16777216.f)};
+  }
+
+  // The radical inverse of i in base 2 (its bits reversed): Sobol's first dimension.
+  static uint32_t vanDerCorput(uint32_t i) {
+    i = (i << 16) | (i >> 16);
+    i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
+    i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
+    i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
+    return ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
+  }
+  // Sobol's second dimension: the generator matrix is Pascal's triangle mod 2.
+  static uint32_t sobol2(uint32_t i) {
+    uint32_t r = 0;
+    for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+      if (i & 1u) r ^= v;
+    return r;
+  }
+
+ private:
+  uint32_t shiftX_ = 0, shiftY_ = 0;
+};
+
 }  // namespace lumina

@@ -9,6 +9,9 @@
 #include <mutex>
 #include <thread>
 #include <optional>
+#include <vector>
+
+#include <tbb/enumerable_thread_specific.h>
 
 #include "output/cryptomatte.h"
 #include "render/camera.h"
@@ -52,8 +55,15 @@ class Checkpointer {
   std::thread thread_;
 };
 
+// Adaptive sampling's error estimate (docs/adaptive.md): the standard error of the mean
+// of the samples' luminance, relative to that mean, which is floored here: a pixel darker
+// than this needs only absolute accuracy kDarkFloor x E.
+constexpr double kDarkFloor = 0.02;
+
 // Accumulates one pixel's samples, then stores the averages into the film.
 struct PixelAccumulator {
+  int samples = 0;
+  double luminanceSum = 0.0, luminanceSquares = 0.0;  // for the error estimate
   Color color{0.f};
   float coverage = 0.f;
   double depthSum = 0.0;
@@ -66,6 +76,10 @@ struct PixelAccumulator {
 
   void add(const Color& c, const FirstHit& first, float depth, const PixelSample& s) {
     color += c;
+    ++samples;
+    const double y = 0.2126 * double(c.x) + 0.7152 * double(c.y) + 0.0722 * double(c.z);
+    luminanceSum += y;
+    luminanceSquares += y * y;
     if (!first.hit) return;
     coverage += 1.f;
     ++hits;
@@ -81,9 +95,17 @@ struct PixelAccumulator {
     }
   }
 
+  // The relative standard error of the luminance mean (infinite under two samples).
+  double relativeError() const {
+    if (samples < 2) return INFINITY;
+    const double mean = luminanceSum / samples;
+    const double variance = std::max(0.0, (luminanceSquares - luminanceSum * mean) / (samples - 1));
+    return std::sqrt(variance / samples) / std::max(mean, kDarkFloor);
+  }
+
   // `origin`: the world position of render space's origin (P is written in world space).
-  void store(Film& film, size_t i, int spp, const Vec3d& origin) const {
-    const float inv = 1.f / float(spp);
+  void store(Film& film, size_t i, const Vec3d& origin) const {
+    const float inv = 1.f / float(samples);
     film.color[i] = color * inv;
     film.alpha[i] = coverage * inv;
     const AovSet& a = film.aovs();
@@ -95,6 +117,7 @@ struct PixelAccumulator {
     if (a.albedo) film.albedo[i] = albedoSum * inv;
     if (a.object) film.objectId[i] = float(objectId);
     if (a.position && hits) film.position[i] = Vec3f(origin + positionSum * (1.0 / hits));
+    if (a.samples) film.samples[i] = float(samples);
   }
 };
 
@@ -274,19 +297,40 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
   }
 }
 
+// One pixel's running state while it takes samples.
+struct PixelState {
+  int x = 0, y = 0;
+  PixelAccumulator acc;
+  Color* passSum = nullptr;  // kPasses sums (light passes only)
+  CryptoTally *cryptoObject = nullptr, *cryptoMaterial = nullptr;  // Cryptomatte only
+  ProgressiveSampler progressive;  // adaptive sampling only
+};
+
+// What an adaptive tile keeps across its rounds: every pixel's state, and which pixels
+// still take samples. One per thread, reused from tile to tile (no allocation once the
+// largest tile has been seen).
+struct AdaptiveScratch {
+  std::vector<PixelState> pixels;
+  std::vector<Color> passSums;
+  std::vector<CryptoTally> tallies;
+  std::vector<uint32_t> live;
+};
+
 // Returns false if `cancel` was set part-way (checked between 4x4 blocks, so that a
 // signal stops even a render of very slow tiles within a fraction of a second).
-// `crypto`: the Cryptomatte ids, when the film has Cryptomatte planes.
+// `crypto`: the Cryptomatte ids, when the film has Cryptomatte planes. `adaptive`: the
+// calling thread's scratch, for scenes with adaptive sampling.
 template <class Accel>
 bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera& camera,
                 const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts,
-                const std::atomic<bool>* cancel, const CryptoIds* crypto = nullptr) {
-  // Camera rays go to the intersector 4x4 pixels at a time (one sample index across the
-  // block): coherent packets, which Embree traverses together. Each pixel still sees
+                const std::atomic<bool>* cancel, const CryptoIds* crypto = nullptr,
+                AdaptiveScratch* adaptive = nullptr, int sppOverride = 0) {
+  // Camera rays go to the intersector 16 pixels at a time (one sample index across them):
+  // 4x4 blocks, coherent packets that Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
   constexpr int kBlock = 4;
   static_assert(kBlock * kBlock == kLanes);
-  const int spp = scene.render.spp;
+  const int spp = sppOverride > 0 ? sppOverride : scene.render.spp;
   // Everything a sample needs, made once per tile (see Packet).
   struct Scratch {
     Packet primary, secondary;
@@ -296,86 +340,151 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     float px[kLanes], py[kLanes];
     Color colour[kLanes];
     FirstHit first[kLanes];
-    LanePasses passes[kLanes];   // this sample's light passes (light passes only)
-    LanePasses passSum[kLanes];  // the pixel's sums of them
-    CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];  // Cryptomatte only
+    LanePasses passes[kLanes];  // this sample's light passes (light passes only)
+    PixelState block[kLanes];   // a 4x4 block's pixels (uniform sampling)
+    LanePasses passSum[kLanes];
+    CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];
   };
-  Scratch t;  // ~30 KB of stack, no allocation (TBB's workers have megabytes of stack)
+  Scratch t;  // ~40 KB of stack, no allocation (TBB's workers have megabytes of stack)
   Packet& p = t.primary;
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   const bool passes = film.aovs().passes;
   const int ranks = crypto ? film.aovs().cryptoRanks : 0;
   LanePasses* lanePasses = passes ? t.passes : nullptr;
-  for (int by = tile.y0; by < tile.y1; by += kBlock) {
-    for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
-      if (cancel && cancel->load(std::memory_order_relaxed)) return false;
-      int xs[kLanes], ys[kLanes], n = 0;
-      for (int y = by; y < std::min(by + kBlock, tile.y1); ++y)
-        for (int x = bx; x < std::min(bx + kBlock, tile.x1); ++x, ++n) {
-          xs[n] = x;
-          ys[n] = y;
-        }
-      // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
-      std::optional<PixelSampler> samplers[kLanes];
-      PixelAccumulator acc[kLanes];
-      for (int i = 0; i < n; ++i) samplers[i].emplace(xs[i], ys[i], spp, scene.render.sampleSeed);
-      if (passes) std::fill(&t.passSum[0][0], &t.passSum[0][0] + kLanes * kPasses, Color(0.f));
-      for (int i = 0; i < (ranks > 0 ? n : 0); ++i) {
-        t.cryptoObject[i].clear();
-        t.cryptoMaterial[i].clear();
+
+  // Traces sample s of each of the nl pixels lanes[0..nl) (at position(k) in its pixel)
+  // and adds it to their state.
+  const auto traceSample = [&](PixelState* const* lanes, int nl, int s, auto&& position) {
+    for (int k = 0; k < nl; ++k) {
+      t.ps[k] = position(k);
+      t.px[k] = float(lanes[k]->x) + t.ps[k].dx;
+      t.py[k] = float(lanes[k]->y) + t.ps[k].dy;
+    }
+    camera.generate(t.px, t.py, nl, p.rays);
+    if (seeded)
+      for (int k = 0; k < nl; ++k) p.frames[k].seed = pixelSeed(lanes[k]->x, lanes[k]->y, s, scene.render.sampleSeed);
+    if (differentials) std::fill(p.hasDiff, p.hasDiff + nl, false);  // the camera gives them
+    counts.add(RayKind::Primary, uint64_t(nl));
+    integrator.accel().intersect(p.rays, p.hits, size_t(nl));
+    directLight(integrator, p, nl, t.shadow, counts, passes);
+    if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + kLanes * kPasses, Color(0.f));
+    SecondaryWave& wave = t.waves[0];
+    wave.clear();
+    for (int k = 0; k < nl; ++k) {
+      t.first[k].hit = false;
+      if (p.hits[k].geomId == UINT32_MAX) {
+        t.colour[k] = scene.render.background;
+        if (passes) t.passes[k][size_t(Pass::Background)] = scene.render.background;
+        continue;
       }
-      for (int s = 0; s < spp; ++s) {
-        for (int i = 0; i < n; ++i) {
-          t.ps[i] = samplers[i]->sample(s);
-          t.px[i] = float(xs[i]) + t.ps[i].dx;
-          t.py[i] = float(ys[i]) + t.ps[i].dy;
-        }
-        camera.generate(t.px, t.py, n, p.rays);
-        if (seeded)
-          for (int i = 0; i < n; ++i) p.frames[i].seed = pixelSeed(xs[i], ys[i], s, scene.render.sampleSeed);
-        if (differentials) std::fill(p.hasDiff, p.hasDiff + n, false);  // the camera gives them
-        counts.add(RayKind::Primary, uint64_t(n));
-        integrator.accel().intersect(p.rays, p.hits, size_t(n));
-        directLight(integrator, p, n, t.shadow, counts, passes);
-        if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + kLanes * kPasses, Color(0.f));
-        SecondaryWave& wave = t.waves[0];
-        wave.clear();
-        for (int i = 0; i < n; ++i) {
-          t.first[i].hit = false;
-          if (p.hits[i].geomId == UINT32_MAX) {
-            t.colour[i] = scene.render.background;
-            if (passes) t.passes[i][size_t(Pass::Background)] = scene.render.background;
-            continue;
-          }
-          t.colour[i] = integrator.local(p.frames[i], p.hits[i], &t.first[i], p.direct[i]);
-          if (passes) integrator.localPasses(p.frames[i], p.terms[i], t.passes[i]);
-          wave.spawn(integrator, p.frames[i], 0, 1.f, Color(1.f), i, t.colour, counts,
-                     differentials ? &p.surface[i] : nullptr, Pass::Count, lanePasses);
-        }
-        traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
-        for (int i = 0; i < n; ++i) {
-          const FirstHit& first = t.first[i];
-          acc[i].add(t.colour[i], first, first.hit ? first.t * dot(p.rays[i].dir, camera.forward()) : 0.f, t.ps[i]);
-          if (passes)
-            for (size_t k = 0; k < kPasses; ++k) t.passSum[i][k] += t.passes[i][k];
-          if (ranks > 0 && first.hit) {
-            t.cryptoObject[i].add(crypto->object(scene.nameOf(first.geomId, first.primId)), 1.f);
-            t.cryptoMaterial[i].add(crypto->material(first.materialIndex), 1.f);
-          }
-        }
-      }
-      for (int i = 0; i < n; ++i) {
-        const size_t at = film.index(xs[i], ys[i]);
-        acc[i].store(film, at, spp, scene.origin);
-        if (passes)
-          for (size_t k = 0; k < kPasses; ++k) film.passes[k][at] = t.passSum[i][k] * (1.f / float(spp));
-        if (ranks > 0) {
-          t.cryptoObject[i].store(&film.cryptoObject[at * size_t(2 * ranks)], ranks, float(spp));
-          t.cryptoMaterial[i].store(&film.cryptoMaterial[at * size_t(2 * ranks)], ranks, float(spp));
-        }
+      t.colour[k] = integrator.local(p.frames[k], p.hits[k], &t.first[k], p.direct[k]);
+      if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
+      wave.spawn(integrator, p.frames[k], 0, 1.f, Color(1.f), k, t.colour, counts,
+                 differentials ? &p.surface[k] : nullptr, Pass::Count, lanePasses);
+    }
+    traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
+    for (int k = 0; k < nl; ++k) {
+      PixelState& px = *lanes[k];
+      const FirstHit& first = t.first[k];
+      px.acc.add(t.colour[k], first, first.hit ? first.t * dot(p.rays[k].dir, camera.forward()) : 0.f, t.ps[k]);
+      if (passes)
+        for (size_t q = 0; q < kPasses; ++q) px.passSum[q] += t.passes[k][q];
+      if (ranks > 0 && first.hit) {
+        px.cryptoObject->add(crypto->object(scene.nameOf(first.geomId, first.primId)), 1.f);
+        px.cryptoMaterial->add(crypto->material(first.materialIndex), 1.f);
       }
     }
+  };
+  const auto store = [&](const PixelState& px) {
+    const size_t at = film.index(px.x, px.y);
+    const int n = px.acc.samples;
+    px.acc.store(film, at, scene.origin);
+    counts.addPixel(uint32_t(n));
+    if (passes)
+      for (size_t q = 0; q < kPasses; ++q) film.passes[q][at] = px.passSum[q] * (1.f / float(n));
+    if (ranks > 0) {
+      px.cryptoObject->store(&film.cryptoObject[at * size_t(2 * ranks)], ranks, float(n));
+      px.cryptoMaterial->store(&film.cryptoMaterial[at * size_t(2 * ranks)], ranks, float(n));
+    }
+  };
+  // Calls f(x, y) for the tile's pixels block by block.
+  const auto forEachPixelByBlock = [&](auto&& f) {
+    for (int by = tile.y0; by < tile.y1; by += kBlock)
+      for (int bx = tile.x0; bx < tile.x1; bx += kBlock)
+        for (int y = by; y < std::min(by + kBlock, tile.y1); ++y)
+          for (int x = bx; x < std::min(bx + kBlock, tile.x1); ++x) f(x, y);
+  };
+  const auto reset = [&](PixelState& px, int x, int y, Color* passSum, CryptoTally* object, CryptoTally* material) {
+    px.x = x;
+    px.y = y;
+    px.acc = PixelAccumulator();
+    px.passSum = passSum;
+    if (passes) std::fill(passSum, passSum + kPasses, Color(0.f));
+    px.cryptoObject = object;
+    px.cryptoMaterial = material;
+    if (ranks > 0) {
+      object->clear();
+      material->clear();
+    }
+  };
+
+  if (!scene.render.adaptive() || !adaptive) {
+    // Every pixel takes spp samples, a 4x4 block at a time.
+    for (int by = tile.y0; by < tile.y1; by += kBlock) {
+      for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
+        if (cancel && cancel->load(std::memory_order_relaxed)) return false;
+        PixelState* lanes[kLanes];
+        int n = 0;
+        // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
+        std::optional<PixelSampler> samplers[kLanes];
+        for (int y = by; y < std::min(by + kBlock, tile.y1); ++y)
+          for (int x = bx; x < std::min(bx + kBlock, tile.x1); ++x, ++n) {
+            reset(t.block[n], x, y, t.passSum[n], &t.cryptoObject[n], &t.cryptoMaterial[n]);
+            samplers[n].emplace(x, y, spp, scene.render.sampleSeed);
+            lanes[n] = &t.block[n];
+          }
+        for (int s = 0; s < spp; ++s) traceSample(lanes, n, s, [&](int k) { return samplers[k]->sample(s); });
+        for (int i = 0; i < n; ++i) store(t.block[i]);
+      }
+    }
+    return true;
   }
+
+  // Adaptive: every pixel takes a round of minSpp samples; those whose error estimate is
+  // still above the target take another, and so on up to spp. After the first round the
+  // pixels left are packed 16 to a packet, in block order (still neighbours, mostly), so
+  // that packets stay full as pixels drop out.
+  AdaptiveScratch& a = *adaptive;
+  const size_t area = tile.area();
+  a.pixels.resize(area);
+  a.passSums.resize(passes ? area * kPasses : 0);
+  a.tallies.resize(ranks > 0 ? 2 * area : 0);
+  a.live.clear();
+  size_t next = 0;
+  forEachPixelByBlock([&](int x, int y) {
+    PixelState& px = a.pixels[next];
+    reset(px, x, y, passes ? &a.passSums[next * kPasses] : nullptr, ranks > 0 ? &a.tallies[2 * next] : nullptr,
+          ranks > 0 ? &a.tallies[2 * next + 1] : nullptr);
+    px.progressive = ProgressiveSampler(x, y, scene.render.sampleSeed);
+    a.live.push_back(uint32_t(next++));
+  });
+  const int round = scene.render.minSpp;
+  for (int first = 0; first < spp && !a.live.empty(); first += round) {
+    const int last = std::min(spp, first + round);
+    for (size_t c = 0; c < a.live.size(); c += kLanes) {
+      if (cancel && cancel->load(std::memory_order_relaxed)) return false;
+      PixelState* lanes[kLanes];
+      const int nl = int(std::min<size_t>(kLanes, a.live.size() - c));
+      for (int k = 0; k < nl; ++k) lanes[k] = &a.pixels[a.live[c + size_t(k)]];
+      for (int s = first; s < last; ++s)
+        traceSample(lanes, nl, s, [&](int k) { return lanes[k]->progressive.sample(uint32_t(s)); });
+    }
+    size_t kept = 0;
+    for (uint32_t i : a.live)
+      if (a.pixels[i].acc.relativeError() > double(scene.render.targetError)) a.live[kept++] = i;
+    a.live.resize(kept);
+  }
+  for (size_t i = 0; i < area; ++i) store(a.pixels[i]);
   return true;
 }
 
@@ -384,17 +493,21 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
 template <class Accel>
 void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& options, RenderResult& result) {
   const PinholeCamera camera(scene.camera);
-  const PixelSteps steps = camera.pixelSteps(scene.render.spp);
+  // Texture footprints for the samples a pixel takes: adaptive pixels take at least minSpp.
+  const int spp = options.spp > 0 ? options.spp : scene.render.spp;
+  const PixelSteps steps = camera.pixelSteps(scene.render.adaptive() ? scene.render.minSpp : spp);
   const Emitters emitters(scene);
   const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters);
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
+  tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;
   const TileGrid grid(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
   result.tiles = grid.count();
   result.grid = grid;
   result.ledger = std::make_shared<TileLedger>(grid.count());
   const TileFunction renderOne = [&](const PixelBounds& tile, Film& film, RayCounts& counts) {
-    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel, crypto ? &cryptoIds : nullptr);
+    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel, crypto ? &cryptoIds : nullptr,
+                      scene.render.adaptive() ? &adaptive.local() : nullptr, spp);
   };
   Stopwatch clock;
   const Checkpointer checkpointer(options, result);

@@ -27,6 +27,12 @@ struct RenderSettings {
   // Shadow rays toward emitters (MTL Ke, JSON emission) per shading point, at stratified
   // points spread over the emitters by power (render/emitters.h).
   int emitterSamples = 4;
+  // Adaptive sampling (docs/adaptive.md): with targetError > 0, each pixel takes samples in
+  // rounds of minSpp until its estimated relative error is at most targetError, or spp
+  // (then the cap) are taken. 0: every pixel takes spp.
+  float targetError = 0.f;
+  int minSpp = 8;
+  bool adaptive() const { return targetError > 0.f; }
 };
 
 enum class LightType { Point, Directional };

@@ -168,9 +168,14 @@ void parseCamera(const Node& n, Camera& cam, Vec3d& origin) {
 
 void parseRender(const Node& n, RenderSettings& r, Warnings& warnings) {
   n.expectObject();
-  n.warnUnknownKeys({"spp", "max_depth", "background", "tile_size", "emitter_samples"});
+  n.warnUnknownKeys({"spp", "max_depth", "background", "tile_size", "emitter_samples", "target_error", "min_spp"});
   ifHas(n, "emitter_samples", [&](const Node& v) { r.emitterSamples = int(v.integer(1, 4096)); });
   ifHas(n, "spp", [&](const Node& v) { r.spp = int(v.integer(1, SceneLimits::kMaxSpp)); });
+  ifHas(n, "target_error", [&](const Node& v) {
+    r.targetError = v.single();
+    if (!(r.targetError > 0.f)) v.fail("must be a positive number");
+  });
+  ifHas(n, "min_spp", [&](const Node& v) { r.minSpp = int(v.integer(1, SceneLimits::kMaxSpp)); });
   ifHas(n, "max_depth", [&](const Node& v) {
     r.maxDepth = int(v.integer(0, 1000000));
     if (r.maxDepth > SceneLimits::kMaxDepth) {
