@@ -40,6 +40,8 @@ struct Config {
   bool robust;
   AccelOptions::Quality quality;
   const Textures* textures = nullptr;  // the scene's maps, filtered or point-sampled
+  float targetError = 0.f;  // adaptive rows: --target-error (spp is the cap)
+  int minSpp = 16;
 };
 
 struct Row {
@@ -122,6 +124,7 @@ int main(int argc, char** argv) {
   std::string scenePath, csv = "docs/speed-vs-error.csv", md = "docs/speed-vs-error.md",
                          png = "docs/images/speed-vs-error.png";
   int width = 320, height = 240, refSpp = 576;
+  std::string sweeps = "all";  // or a comma-separated list: spp,adaptive,intersector,...
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--width" && i + 1 < argc) width = std::stoi(argv[++i]);
@@ -130,9 +133,11 @@ int main(int argc, char** argv) {
     else if (a == "--csv" && i + 1 < argc) csv = argv[++i];
     else if (a == "--md" && i + 1 < argc) md = argv[++i];
     else if (a == "--plot" && i + 1 < argc) png = argv[++i];
+    else if (a == "--sweeps" && i + 1 < argc) sweeps = argv[++i];
     else if (scenePath.empty() && a[0] != '-') scenePath = a;
     else {
-      std::fprintf(stderr, "usage: speed-vs-error SCENE [--width W --height H] [--reference-spp N] [--csv F] [--md F] [--plot PNG]\n");
+      std::fprintf(stderr, "usage: speed-vs-error SCENE [--width W --height H] [--reference-spp N] [--csv F] [--md F] [--plot PNG] "
+                           "[--sweeps spp,adaptive,intersector,build quality,max depth,texture filtering]\n");
       return 2;
     }
   }
@@ -177,6 +182,12 @@ int main(int argc, char** argv) {
   configs.push_back({"build quality", "medium", 16, defaultDepth, E, true, Q::Medium});
   configs.push_back({"build quality", "high", 16, defaultDepth, E, true, Q::High});
   for (int d : {0, 1, 2, 3, 5, 8}) configs.push_back({"max depth", "depth " + std::to_string(d), 16, d, E, true, Q::Medium});
+  // Adaptive: the target error swept, spp 256 the cap, rounds of 16.
+  for (float e : {0.1f, 0.05f, 0.03f, 0.02f, 0.01f, 0.005f}) {
+    Config c{"adaptive", "adaptive E " + fmt("%g", e), 256, defaultDepth, E, true, Q::Medium};
+    c.targetError = e;
+    configs.push_back(c);
+  }
   for (Config& c : configs) c.textures = &filtered;
   if (textured)
     for (int spp : {1, 4, 16, 64}) {
@@ -186,12 +197,19 @@ int main(int argc, char** argv) {
                          Q::Medium, &point});
     }
 
+  const auto wanted = [&](const std::string& sweep) {
+    return sweeps == "all" || ("," + sweeps + ",").find("," + sweep + ",") != std::string::npos;
+  };
+  configs.erase(std::remove_if(configs.begin(), configs.end(), [&](const Config& c) { return !wanted(c.sweep); }),
+                configs.end());
   std::vector<Row> rows;
   for (const Config& c : configs) {
     std::fprintf(stderr, "speed-vs-error: %s: %s\n", c.sweep.c_str(), c.label.c_str());
     Scene s = base;
     s.render.spp = c.spp;
     s.render.maxDepth = c.maxDepth;
+    s.render.targetError = c.targetError;
+    s.render.minSpp = c.minSpp;
     Row r;
     r.c = c;
     const Film f = timed(s, c, r.seconds);
@@ -239,7 +257,8 @@ int main(int argc, char** argv) {
   m << "# Speed against error\n\nMeasured by `tools/speed-vs-error " << scenePath << "` on " << date << ", at "
     << width << "x" << height << ". The reference is the double-precision reference intersector at " << refSpp
     << " spp, with its own sample positions, and max depth " << refScene.render.maxDepth << " ("
-    << fmt("%.1f", refSeconds) << " s); its own sampling noise (about 1/24 of the 1-spp error) is the floor "
+    << fmt("%.1f", refSeconds) << " s); its own sampling noise (about 1/"
+    << int(std::lround(std::sqrt(double(refSpp)))) << " of the 1-spp error) is the floor "
        "under every row. Each row is the median of three renders (acceleration build included) and its error against "
        "the reference: RMSE and PSNR over RGB, the largest channel difference, and for intersector rows the "
        "relative distance error of the ray-level comparison against the double reference (p99.9 / max). Rows "
@@ -273,20 +292,68 @@ int main(int argc, char** argv) {
         << fmt("%.2f", p->err.rmse / d->err.rmse) << " | " << fmt("%.2f", d->seconds / p->seconds) << " |\n";
     }
   }
+  // Adaptive against uniform: the time uniform spp needs for each adaptive row's error,
+  // interpolated log-log between the uniform rows around it.
+  std::vector<const Row*> uniform, adaptive;
+  for (const Row& r : rows) {
+    if (r.c.sweep == "spp") uniform.push_back(&r);
+    if (r.c.sweep == "adaptive") adaptive.push_back(&r);
+  }
+  // Time at which a curve (rows sorted by time, error falling) reaches `rmse`; < 0 outside it.
+  const auto timeAt = [](const std::vector<const Row*>& curve, double rmse) {
+    for (size_t k = 0; k + 1 < curve.size(); ++k) {
+      const double e0 = curve[k]->err.rmse, e1 = curve[k + 1]->err.rmse;
+      if ((e0 >= rmse && rmse >= e1) || (e0 <= rmse && rmse <= e1)) {
+        const double f = e0 == e1 ? 0.0 : std::log(rmse / e0) / std::log(e1 / e0);
+        return std::exp(std::log(curve[k]->seconds) + f * std::log(curve[k + 1]->seconds / curve[k]->seconds));
+      }
+    }
+    return -1.0;
+  };
+  if (!uniform.empty() && !adaptive.empty()) {
+    std::sort(adaptive.begin(), adaptive.end(), [](const Row* a, const Row* b) { return a->seconds < b->seconds; });
+    m << "\nAdaptive sampling (`--target-error E --min-spp 16 --spp 256`) against uniform spp: for each "
+         "adaptive row, the time uniform sampling needs for the same RMSE (interpolated log-log between the "
+         "uniform rows around it) over the adaptive row's time.\n\n| setting | seconds | RMSE | uniform "
+         "seconds at that RMSE | speed-up |\n|---|---:|---:|---:|---:|\n";
+    for (const Row* r : adaptive) {
+      const double t = timeAt(uniform, r->err.rmse);
+      m << "| " << r->c.label << " | " << fmt("%.3f", r->seconds) << " | " << fmt("%.3e", r->err.rmse) << " | "
+        << (t > 0 ? fmt("%.3f", t) : "outside the uniform rows") << " | " << (t > 0 ? fmt("%.2f", t / r->seconds) : "-")
+        << " |\n";
+    }
+    for (const Row* u : uniform)
+      if (u->c.spp == 64) {
+        const double t = timeAt(adaptive, u->err.rmse);
+        m << "\nTo the RMSE of uniform 64 spp (" << fmt("%.3e", u->err.rmse) << ", " << fmt("%.3f", u->seconds)
+          << " s): adaptive "
+          << (t > 0 ? "needs " + fmt("%.3f", t) + " s, " + fmt("%.2f", t / u->seconds) + " of the time"
+                    : "does not reach it within the targets swept")
+          << ".\n";
+      }
+  }
   std::ofstream(md) << m.str();
   std::printf("%s", m.str().c_str());
 
   if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
     const std::string data = (fs::temp_directory_path() / "speed-vs-error.dat").string();
     std::ofstream d(data);
-    for (const Row& r : rows) d << r.seconds << " " << r.err.rmse << " " << (r.pareto ? 1 : 0) << " \"" << r.c.label << "\"\n";
+    // Column 4: 0 other settings (in the table, unlabelled here so that labels never pile
+    // up), 1 uniform spp, 2 adaptive; only the last two carry labels.
+    for (const Row& r : rows)
+      d << r.seconds << " " << r.err.rmse << " " << (r.pareto ? 1 : 0) << " "
+        << (r.c.sweep == "spp" ? 1 : r.c.sweep == "adaptive" ? 2 : 0) << " \""
+        << (r.c.sweep == "spp" ? r.c.label : r.c.sweep == "adaptive" ? r.c.label.substr(9) : "") << "\"\n";
     d.close();
     const std::string script = "set terminal pngcairo size 900,600; set output '" + png +
                                "'; set logscale xy; set xlabel 'seconds (median of 3)'; set ylabel 'RMSE vs reference';"
                                " set title 'speed against error'; set key top right;"
-                               " plot '" + data + "' using 1:2 with points pt 7 title 'settings',"
-                               " '' using ($3==1?$1:1/0):2 with points pt 6 ps 2.5 title 'Pareto front',"
-                               " '' using 1:2:4 with labels offset 1,0.6 font ',8' notitle";
+                               " plot '" + data + "' using ($4==0?$1:1/0):2 with points pt 7 lc rgb 'gray50' title 'other settings (table)',"
+                               " '' using ($4==1?$1:1/0):2 with linespoints pt 7 lc rgb 'blue' title 'uniform spp',"
+                               " '' using ($4==2?$1:1/0):2 with linespoints pt 5 lc rgb 'red' title 'adaptive (E)',"
+                               " '' using ($3==1?$1:1/0):2 with points pt 6 ps 2.5 lc rgb 'black' title 'Pareto front',"
+                               " '' using ($4==1?$1:1/0):2:5 with labels offset -1.2,-0.8 font ',8' tc rgb 'blue' notitle,"
+                               " '' using ($4==2?$1:1/0):2:5 with labels offset 1.2,0.8 font ',8' tc rgb 'red' notitle";
     const std::string scriptPath = (fs::temp_directory_path() / "speed-vs-error.gp").string();
     std::ofstream(scriptPath) << script << "\n";
     const std::string cmd = "gnuplot '" + scriptPath + "' 2>/dev/null";
