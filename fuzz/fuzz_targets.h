@@ -303,6 +303,7 @@ inline void fuzzRender(const uint8_t* data, size_t size) {
   scene->camera.width = std::min(scene->camera.width, 8);
   scene->camera.height = std::min(scene->camera.height, 8);
   scene->render.spp = 1;
+  scene->render.minSpp = 1;  // a scene's target_error then runs the adaptive path too
   scene->render.maxDepth = std::min(scene->render.maxDepth, 3);
 
   // One thread, capped once for the process: a per-render thread count would give every
@@ -310,6 +311,8 @@ inline void fuzzRender(const uint8_t* data, size_t size) {
   static const tbb::global_control oneThread(tbb::global_control::max_allowed_parallelism, 1);
   RenderOptions options;
   options.aovs.depth = options.aovs.normal = options.aovs.albedo = options.aovs.object = true;
+  options.aovs.position = options.aovs.passes = options.aovs.samples = true;
+  options.aovs.cryptoRanks = 2;
   for (IntersectorKind kind : {IntersectorKind::Embree, IntersectorKind::Reference}) {
     options.intersector = kind;
     attempt([&] {
