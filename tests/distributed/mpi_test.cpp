@@ -64,6 +64,25 @@ TEST_F(Mpi, AnyRankCountAndTileAssignmentGivesTheSingleProcessImage) {
   }
 }
 
+// Adaptive sampling decides per pixel from its own samples: any rank count gives the
+// single process's image and samples per pixel.
+TEST_F(Mpi, AdaptiveSamplingGivesTheSingleProcessImageOnAnyRankCount) {
+  const std::string scene = "render scenes/showcase.json -q --width 96 --height 64 --spp 32 --min-spp 4 "
+                            "--target-error 0.05 --aov samples ";
+  ASSERT_EQ(test::runLumina(scene + "--threads 1 -o " + file("single.exr")).exitCode, 0);
+  const test::ExrImage single = readExr(file("single.exr"));
+  ASSERT_TRUE(single.ok);
+  for (const std::string& c : {std::string("-np 2 ") + LUMINA_BINARY + " " + scene + "--threads 1 --tile-size 7",
+                               std::string("-np 3 ") + LUMINA_BINARY + " " + scene + "--threads 2 --tile-size 12"}) {
+    const std::string out = file("mpi.exr");
+    const auto r = test::runCommand(kMpirun + c + " -o " + out);
+    ASSERT_EQ(r.exitCode, 0) << c << ": " << r.err;
+    const test::ExrImage image = readExr(out);
+    ASSERT_TRUE(image.ok);
+    EXPECT_EQ(test::differingValues(image, single), 0) << c;
+  }
+}
+
 TEST_F(Mpi, StatsJsonCountsEveryRanksTilesAndBytes) {
   const auto r = mpirun(3, kScene + "--threads 1 --tile-size 8 -o " + file("a.exr") + " --stats-json " +
                                file("s.json"));

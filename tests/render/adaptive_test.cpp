@@ -219,5 +219,21 @@ TEST_F(AdaptiveCli, TimeLimitWritesTheLastFinishedPassInTime) {
   EXPECT_GT(total, 0.0);
 }
 
+// --time-limit with --partial-every: the passes are handed to the checkpoint as they finish
+// (Progressive.EachPassIsExactlyTheRenderAtItsSpp checks which), and the finished render
+// replaces the last partial file: the final pass, without a "finished" channel.
+TEST_F(AdaptiveCli, TimeLimitWorksWithPartialEvery) {
+  const CliResult r = runLumina("render scenes/fig6-refraction.json --width 48 --height 36 --spp 16 --time-limit 60 "
+                                "--partial-every 30 -q -o " + file("p.exr") + " --stats-json " + file("s.json"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(file("s.json")));
+  EXPECT_EQ(j["progressive"]["passes"].get<int>(), 5);  // 1, 2, 4, 8, 16
+  EXPECT_FALSE(j["progressive"]["stopped_by_time"].get<bool>());
+  const ExrImage img = readExr(file("p.exr"));
+  ASSERT_TRUE(img.ok);
+  EXPECT_EQ(img.spec.get_int_attribute("lumina:spp"), 16);
+  EXPECT_LT(img.spec.channelindex("finished"), 0);  // the finished render replaced the passes
+}
+
 }  // namespace
 }  // namespace lumina
