@@ -1,9 +1,6 @@
 #include "render/renderer.h"
 
 #include <cmath>
-#include <thread>
-#include <mutex>
-#include <condition_variable>
 #include <chrono>
 
 #include <tbb/combinable.h>
@@ -20,6 +17,7 @@
 #include "util/error.h"
 #include "util/progress.h"
 #include "util/stats.h"
+#include "util/ticker.h"
 
 namespace lumina {
 
@@ -80,35 +78,22 @@ Film finishedTiles(const RenderResult& result, std::vector<float>& mask) {
 namespace {
 
 // Sets `flag` once `seconds` have passed, or as soon as `also` is set (the user's
-// interrupt), for as long as it lives.
+// interrupt), for as long as it lives; checked every 5 ms.
 class Deadline {
  public:
   Deadline(double seconds, const std::atomic<bool>* also, std::atomic<bool>& flag)
-      : thread_([this, seconds, also, &flag] {
-          const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-          std::unique_lock<std::mutex> lock(mutex_);
-          while (!stop_) {
-            if (std::chrono::steady_clock::now() >= end || (also && also->load())) {
-              flag.store(true);
-              return;
-            }
-            wake_.wait_for(lock, std::chrono::milliseconds(5));
-          }
+      : end_(std::chrono::steady_clock::now() +
+             std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                 std::chrono::duration<double>(std::min(seconds, 1e9)))),  // 1e9 s: no overflow
+        ticker_(std::chrono::milliseconds(5), [this, also, &flag] {
+          if (std::chrono::steady_clock::now() < end_ && !(also && also->load())) return true;
+          flag.store(true);
+          return false;
         }) {}
-  ~Deadline() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_one();
-    thread_.join();
-  }
 
  private:
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool stop_ = false;
-  std::thread thread_;
+  std::chrono::steady_clock::time_point end_;
+  Ticker ticker_;
 };
 
 // RenderOptions::timeLimit: passes of doubling spp, each rendered anew (a pass's pixels

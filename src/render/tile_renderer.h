@@ -4,10 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <memory>
-#include <mutex>
-#include <thread>
 #include <optional>
 #include <vector>
 
@@ -21,6 +18,7 @@
 #include "render/sampler.h"
 #include "util/progress.h"
 #include "util/stats.h"
+#include "util/ticker.h"
 
 namespace lumina {
 
@@ -32,27 +30,14 @@ class Checkpointer {
  public:
   Checkpointer(const RenderOptions& options, const RenderResult& result) {
     if (options.checkpointSeconds <= 0 || !options.checkpoint) return;
-    thread_ = std::thread([this, &options, &result] {
-      std::unique_lock<std::mutex> lock(mutex_);
-      const auto period = std::chrono::duration<double>(options.checkpointSeconds);
-      while (!wake_.wait_for(lock, period, [this] { return stop_; })) options.checkpoint(result);
+    ticker_.emplace(std::chrono::duration<double>(options.checkpointSeconds), [&options, &result] {
+      options.checkpoint(result);
+      return true;
     });
-  }
-  ~Checkpointer() {
-    if (!thread_.joinable()) return;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_one();
-    thread_.join();
   }
 
  private:
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool stop_ = false;
-  std::thread thread_;
+  std::optional<Ticker> ticker_;
 };
 
 // Adaptive sampling's error estimate (docs/adaptive.md): the standard error of the mean
