@@ -20,23 +20,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-# Debian's OpenImageIO config lists /usr/include/opencv4 among its interface include
-# directories even when OpenCV is not installed; CMake then refuses to configure.
-# Keep only the include directories that exist on this machine.
-foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-  get_target_property(oiio_dirs OpenImageIO::OpenImageIO ${prop})
-  if(oiio_dirs)
-    set(kept "")
-    foreach(dir IN LISTS oiio_dirs)
-      if(EXISTS "${dir}" OR dir MATCHES "^\\$<")
-        list(APPEND kept "${dir}")
-      endif()
-    endforeach()
-    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${kept}")
-  endif()
-endforeach()
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(OpenImageIOIncludes)
+include(LuminaWarnings)
+include(LuminaSanitizers)
+include(LuminaTools)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wformat=2)
 # Lumina never reads errno after maths; with it, every std::sqrt carries a branch to a
 # libm call for negative input, which keeps the compiler from vectorizing the loops that
 # normalize 16 rays at a time. Results are unchanged (sqrt stays correctly rounded).
@@ -48,6 +37,7 @@ add_library(lumina_core STATIC
   src/util/stats.cpp
   src/util/interrupt.cpp
   src/util/memory.cpp
+  src/util/format.cpp
   src/math/transform.cpp
   src/scene/scene.cpp
   src/scene/scene_json.cpp
@@ -80,6 +70,7 @@ add_library(lumina_core STATIC
   src/output/cryptomatte.cpp
 )
 target_include_directories(lumina_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+lumina_warnings(lumina_core)
 target_link_libraries(lumina_core PUBLIC
   embree TBB::tbb OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader
   nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
@@ -92,6 +83,7 @@ target_compile_definitions(lumina_core PRIVATE LUMINA_MODULE_DIR="${CMAKE_BINARY
 add_library(lumina_oiio MODULE src/output/oiio_plugin.cpp)
 target_include_directories(lumina_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(lumina_oiio PRIVATE OpenImageIO::OpenImageIO)
+lumina_warnings(lumina_oiio)
 set_target_properties(lumina_oiio PROPERTIES PREFIX "" OUTPUT_NAME "lumina-oiio"
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
 
@@ -105,6 +97,7 @@ if(OCIO_FOUND)
   add_library(lumina_ocio MODULE src/output/ocio_plugin.cpp)
   target_include_directories(lumina_ocio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(lumina_ocio PRIVATE PkgConfig::OCIO)
+  lumina_warnings(lumina_ocio)
   set_target_properties(lumina_ocio PROPERTIES PREFIX "" OUTPUT_NAME "lumina-ocio"
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
 else()
@@ -138,6 +131,7 @@ add_executable(lumina
   src/app/common.cpp
 )
 target_link_libraries(lumina PRIVATE lumina_core CLI11::CLI11)
+lumina_warnings(lumina)
 add_dependencies(lumina lumina_oiio)
 if(OCIO_FOUND)
   add_dependencies(lumina lumina_ocio)
@@ -159,24 +153,18 @@ endif()
 # The start-up floor (docs/benchmarks.md): Embree, TBB and OpenEXR, nothing else.
 add_executable(startup-floor tools/startup_floor.cpp)
 target_link_libraries(startup-floor PRIVATE embree TBB::tbb OpenEXR::OpenEXR)
+lumina_warnings(startup-floor)
 
-add_executable(stability-report tools/stability_report.cpp)
-target_link_libraries(stability-report PRIVATE lumina_core)
+lumina_add_tool(stability-report SOURCES tools/stability_report.cpp)
 
-add_executable(make-large-scene tools/make_large_scene.cpp)
-target_link_libraries(make-large-scene PRIVATE lumina_core)
+lumina_add_tool(make-large-scene SOURCES tools/make_large_scene.cpp)
 
-add_executable(bench tools/bench.cpp)
-target_link_libraries(bench PRIVATE lumina_core)
+lumina_add_tool(bench SOURCES tools/bench.cpp)
 
-add_executable(speed-vs-error tools/speed_vs_error.cpp)
-target_link_libraries(speed-vs-error PRIVATE lumina_core)
+lumina_add_tool(speed-vs-error SOURCES tools/speed_vs_error.cpp)
 
-add_executable(bench-mpi tools/bench_mpi.cpp)
-target_link_libraries(bench-mpi PRIVATE lumina_core)
+lumina_add_tool(bench-mpi SOURCES tools/bench_mpi.cpp)
 
-add_executable(exr-compose tools/exr_compose.cpp)
-target_link_libraries(exr-compose PRIVATE lumina_core CLI11::CLI11)
+lumina_add_tool(exr-compose SOURCES tools/exr_compose.cpp LIBS CLI11::CLI11)
 
-add_executable(soak tools/soak.cpp)
-target_link_libraries(soak PRIVATE lumina_core)
+lumina_add_tool(soak SOURCES tools/soak.cpp)

@@ -9,11 +9,11 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "LUMINA_FUZZ needs clang (libFuzzer), e.g. CC=clang-14 CXX=clang++-14")
 endif()
 
-set(LUMINA_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-target_compile_options(lumina_core PUBLIC -fsanitize=fuzzer-no-link ${LUMINA_SANITIZERS})
+# The sanitizer flags are cmake/LuminaSanitizers.cmake's, the sanitize preset's too.
+target_compile_options(lumina_core PUBLIC -fsanitize=fuzzer-no-link ${LUMINA_SANITIZER_FLAGS})
 # The command-line tool and the tools in this tree link lumina_core too: they need the
 # sanitizer runtimes (not libFuzzer's main).
-target_link_options(lumina_core INTERFACE ${LUMINA_SANITIZERS})
+target_link_options(lumina_core INTERFACE ${LUMINA_SANITIZER_FLAGS})
 
 # Debian ships tinyobjloader as an uninstrumented shared library; compiling its
 # implementation here puts its parser under the sanitizers and the coverage map as

@@ -33,6 +33,7 @@ add_executable(lumina_tests
   fuzz/replay_test.cpp
 )
 target_include_directories(lumina_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+lumina_warnings(lumina_tests)
 # OpenImageIO reads the outputs back: a reader independent of the OpenEXR writer.
 target_link_libraries(lumina_tests PRIVATE lumina_core OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main)
 target_compile_definitions(lumina_tests PRIVATE

@@ -24,6 +24,7 @@
 #include "render/tile_renderer.h"
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
+#include "util/format.h"
 #include "util/stats.h"
 #include "bench_povray.h"
 #include "bench_process.h"
@@ -229,25 +230,20 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   return f;
 }
 
-std::string fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
 
 
 // Embree's viewer on the same OBJ, camera and resolution, when it is installed.
 double viewerMrays(const Scene& s, const std::string& obj, int width, int height) {
   if (sh("command -v viewer").empty()) return 0;
   const Vec3d p = Vec3d(s.camera.position) + s.origin, l = Vec3d(s.camera.lookAt) + s.origin;
-  auto v3 = [](const Vec3d& v) { return std::vector<std::string>{fmt("%.9g", v.x), fmt("%.9g", v.y), fmt("%.9g", v.z)}; };
+  auto v3 = [](const Vec3d& v) { return std::vector<std::string>{formatted("%.9g", v.x), formatted("%.9g", v.y), formatted("%.9g", v.z)}; };
   std::vector<std::string> cmd = {"viewer", "-i", obj, "--size", std::to_string(width), std::to_string(height), "--vp"};
   for (auto& x : v3(p)) cmd.push_back(x);
   cmd.push_back("--vi");
   for (auto& x : v3(l)) cmd.push_back(x);
   cmd.push_back("--vu");
   for (auto& x : v3(Vec3d(s.camera.up))) cmd.push_back(x);
-  cmd.insert(cmd.end(), {"--fov", fmt("%.9g", s.camera.fovDegrees), "--benchmark", "5", "20"});
+  cmd.insert(cmd.end(), {"--fov", formatted("%.9g", s.camera.fovDegrees), "--benchmark", "5", "20"});
   const ProcessResult r = runProcess(cmd);
   const size_t at = r.output.find("BENCHMARK_RENDER_MRAYPS_AVG ");
   return at == std::string::npos ? 0 : std::stod(r.output.substr(at + 28));
@@ -444,32 +440,33 @@ int main(int argc, char** argv) {
      << ". Medians of repeated frames in one process (a warm-up frame first), except *whole* (one run "
         "of the lumina binary: parse, build, render, write). The machine is shared: compare figures "
         "measured side by side in one run.\n\n## Headline\n\n| figure | now | previous | target |\n|---|---:|---:|---:|\n";
-  auto row = [&](const char* key, const char* format, const char* target) {
+  auto row = [&](const char* key, int decimals, const char* target) {
     const std::string prev = previous.contains("headline") && previous["headline"].contains(key)
-                                 ? fmt(format, previous["headline"][key].get<double>())
+                                 ? formatted("%.*f", decimals, previous["headline"][key].get<double>())
                                  : "-";
-    md << "| `" << key << "` | " << fmt(format, head[key].get<double>()) << " | " << prev << " | " << target << " |\n";
+    md << "| `" << key << "` | " << formatted("%.*f", decimals, head[key].get<double>()) << " | " << prev << " | "
+       << target << " |\n";
   };
-  row("startup_ratio", "%.2f", "<= 3");
-  row("startup_seconds", "%.3f", "");
-  row("startup_floor_seconds", "%.3f", "");
-  row("startup_help_seconds", "%.3f", "");
-  row("write_fraction", "%.3f", "<= 0.15");
-  row("write_fraction_all", "%.3f", "<= 0.15");
-  row("write_fraction_all_zip", "%.3f", "");
-  row("povray_render_ratio", "%.2f", ">= 10");
-  row("povray_wall_ratio", "%.2f", ">= 5");
-  row("povray_trace_seconds", "%.3f", "");
-  row("povray_wall_seconds", "%.3f", "");
-  row("raw_fraction", "%.3f", ">= 0.8");
-  row("viewer_ratio", "%.3f", ">= 1.2");
-  row("viewer_mrays", "%.1f", "");
-  row("thread_efficiency_2", "%.3f", ">= 0.9");
-  row("large_seconds", "%.2f", "");
-  row("large_viewer_seconds", "%.2f", "");
-  row("large_viewer_ratio", "%.2f", ">= 4");
-  row("large_bytes_per_triangle", "%.1f", "<= 80");
-  row("large_viewer_bytes_per_triangle", "%.1f", "");
+  row("startup_ratio", 2, "<= 3");
+  row("startup_seconds", 3, "");
+  row("startup_floor_seconds", 3, "");
+  row("startup_help_seconds", 3, "");
+  row("write_fraction", 3, "<= 0.15");
+  row("write_fraction_all", 3, "<= 0.15");
+  row("write_fraction_all_zip", 3, "");
+  row("povray_render_ratio", 2, ">= 10");
+  row("povray_wall_ratio", 2, ">= 5");
+  row("povray_trace_seconds", 3, "");
+  row("povray_wall_seconds", 3, "");
+  row("raw_fraction", 3, ">= 0.8");
+  row("viewer_ratio", 3, ">= 1.2");
+  row("viewer_mrays", 1, "");
+  row("thread_efficiency_2", 3, ">= 0.9");
+  row("large_seconds", 2, "");
+  row("large_viewer_seconds", 2, "");
+  row("large_viewer_ratio", 2, ">= 4");
+  row("large_bytes_per_triangle", 1, "<= 80");
+  row("large_viewer_bytes_per_triangle", 1, "");
   md << "\n## Per scene\n\n| scene | triangles | spheres | image | parse s | parse MB/s | build s | build Mtri/s | "
         "render s | primary | shadow | reflection | refraction | Mrays/s | raw Mrays/s | raw fraction | "
         "efficiency " << threads << " thr | whole s | peak MB | bytes/tri | stages | AOV cost s | passes cost s | "
@@ -478,16 +475,16 @@ int main(int argc, char** argv) {
   json scenes = json::array();
   for (const SceneFigures& f : figs) {
     md << "| " << f.name << " | " << f.triangles << " | " << f.spheres << " | " << f.width << "x" << f.height << "x"
-       << f.spp << " | " << fmt("%.3f", f.parseSeconds) << " | " << fmt("%.0f", f.parseMBps) << " | "
-       << fmt("%.3f", f.buildSeconds) << " | " << fmt("%.1f", f.buildMtris) << " | " << fmt("%.3f", f.renderSeconds)
+       << f.spp << " | " << formatted("%.3f", f.parseSeconds) << " | " << formatted("%.0f", f.parseMBps) << " | "
+       << formatted("%.3f", f.buildSeconds) << " | " << formatted("%.1f", f.buildMtris) << " | " << formatted("%.3f", f.renderSeconds)
        << " | " << f.rays[RayKind::Primary] << " | " << f.rays[RayKind::Shadow] << " | " << f.rays[RayKind::Reflection]
-       << " | " << f.rays[RayKind::Refraction] << " | " << fmt("%.1f", f.mrays) << " | " << fmt("%.1f", f.rawMrays)
-       << " | " << fmt("%.3f", f.rawFraction) << " | " << fmt("%.3f", f.efficiencyN) << " | "
-       << fmt("%.2f", f.wholeSeconds) << " | " << fmt("%.0f", double(f.peakRss) / 1e6) << " | "
-       << (f.triangles >= 1000 ? fmt("%.0f", f.bytesPerTriangle) : "-") << " | " << f.stages << " | "
-       << (f.aovCostSeconds != 0 ? fmt("%+.3f", f.aovCostSeconds) : "-") << " | "
-       << (f.passesCostSeconds != 0 ? fmt("%+.3f", f.passesCostSeconds) : "-") << " | "
-       << (f.cryptoCostSeconds != 0 ? fmt("%+.3f", f.cryptoCostSeconds) : "-") << " |\n";
+       << " | " << f.rays[RayKind::Refraction] << " | " << formatted("%.1f", f.mrays) << " | " << formatted("%.1f", f.rawMrays)
+       << " | " << formatted("%.3f", f.rawFraction) << " | " << formatted("%.3f", f.efficiencyN) << " | "
+       << formatted("%.2f", f.wholeSeconds) << " | " << formatted("%.0f", double(f.peakRss) / 1e6) << " | "
+       << (f.triangles >= 1000 ? formatted("%.0f", f.bytesPerTriangle) : "-") << " | " << f.stages << " | "
+       << (f.aovCostSeconds != 0 ? formatted("%+.3f", f.aovCostSeconds) : "-") << " | "
+       << (f.passesCostSeconds != 0 ? formatted("%+.3f", f.passesCostSeconds) : "-") << " | "
+       << (f.cryptoCostSeconds != 0 ? formatted("%+.3f", f.cryptoCostSeconds) : "-") << " |\n";
     json sc = {{"name", f.name}, {"triangles", f.triangles}, {"mrays_per_second", f.mrays},
                {"raw_mrays_per_second", f.rawMrays}, {"raw_fraction", f.rawFraction}, {"render_seconds", f.renderSeconds},
                {"parse_seconds", f.parseSeconds}, {"build_seconds", f.buildSeconds}, {"peak_rss_bytes", f.peakRss},

@@ -27,6 +27,7 @@
 #include "render/tile_renderer.h"
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
+#include "util/format.h"
 
 using namespace lumina;
 namespace fs = std::filesystem;
@@ -112,11 +113,6 @@ std::pair<double, double> rayError(const Scene& s, const Accel& accel, const Tex
   return {rep.distanceRel.p999, rep.distanceRel.max};
 }
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 }  // namespace
 
@@ -184,7 +180,7 @@ int main(int argc, char** argv) {
   for (int d : {0, 1, 2, 3, 5, 8}) configs.push_back({"max depth", "depth " + std::to_string(d), 16, d, E, true, Q::Medium});
   // Adaptive: the target error swept, spp 256 the cap, rounds of 16.
   for (float e : {0.1f, 0.05f, 0.03f, 0.02f, 0.01f, 0.005f}) {
-    Config c{"adaptive", "adaptive E " + fmt("%g", e), 256, defaultDepth, E, true, Q::Medium};
+    Config c{"adaptive", "adaptive E " + formatted("%g", e), 256, defaultDepth, E, true, Q::Medium};
     c.targetError = e;
     configs.push_back(c);
   }
@@ -257,7 +253,7 @@ int main(int argc, char** argv) {
   m << "# Speed against error\n\nMeasured by `tools/speed-vs-error " << scenePath << "` on " << date << ", at "
     << width << "x" << height << ". The reference is the double-precision reference intersector at " << refSpp
     << " spp, with its own sample positions, and max depth " << refScene.render.maxDepth << " ("
-    << fmt("%.1f", refSeconds) << " s); its own sampling noise (about 1/"
+    << formatted("%.1f", refSeconds) << " s); its own sampling noise (about 1/"
     << int(std::lround(std::sqrt(double(refSpp)))) << " of the 1-spp error) is the floor "
        "under every row. Each row is the median of three renders (acceleration build included) and its error against "
        "the reference: RMSE and PSNR over RGB, the largest channel difference, and for intersector rows the "
@@ -268,9 +264,9 @@ int main(int argc, char** argv) {
     << "| sweep | setting | seconds | RMSE | PSNR dB | max abs | ray dist err p99.9 / max | Pareto |\n"
     << "|---|---|---:|---:|---:|---:|---|:-:|\n";
   for (const Row& r : rows)
-    m << "| " << r.c.sweep << " | " << r.c.label << " | " << fmt("%.3f", r.seconds) << " | " << fmt("%.3e", r.err.rmse)
-      << " | " << fmt("%.2f", r.err.psnr) << " | " << fmt("%.3e", r.err.maxAbs) << " | "
-      << (r.rayRelP999 >= 0 ? fmt("%.2e", r.rayRelP999) + " / " + fmt("%.2e", r.rayRelMax) : "-") << " | "
+    m << "| " << r.c.sweep << " | " << r.c.label << " | " << formatted("%.3f", r.seconds) << " | " << formatted("%.3e", r.err.rmse)
+      << " | " << formatted("%.2f", r.err.psnr) << " | " << formatted("%.3e", r.err.maxAbs) << " | "
+      << (r.rayRelP999 >= 0 ? formatted("%.2e", r.rayRelP999) + " / " + formatted("%.2e", r.rayRelMax) : "-") << " | "
       << (r.pareto ? "*" : "") << " |\n";
   m << "\nReading it: antialiasing (spp) dominates the error of every other setting here; the intersector "
        "and the build quality change time, not the picture (their image error is the sampling error they "
@@ -288,8 +284,8 @@ int main(int argc, char** argv) {
       const Row* d = rowOf("differentials, " + std::to_string(spp) + " spp");
       const Row* p = rowOf("point, " + std::to_string(spp) + " spp");
       if (!d || !p) continue;
-      m << "| " << spp << " | " << fmt("%.3e", d->err.rmse) << " | " << fmt("%.3e", p->err.rmse) << " | "
-        << fmt("%.2f", p->err.rmse / d->err.rmse) << " | " << fmt("%.2f", d->seconds / p->seconds) << " |\n";
+      m << "| " << spp << " | " << formatted("%.3e", d->err.rmse) << " | " << formatted("%.3e", p->err.rmse) << " | "
+        << formatted("%.2f", p->err.rmse / d->err.rmse) << " | " << formatted("%.2f", d->seconds / p->seconds) << " |\n";
     }
   }
   // Adaptive against uniform: the time uniform spp needs for each adaptive row's error,
@@ -318,16 +314,16 @@ int main(int argc, char** argv) {
          "seconds at that RMSE | speed-up |\n|---|---:|---:|---:|---:|\n";
     for (const Row* r : adaptive) {
       const double t = timeAt(uniform, r->err.rmse);
-      m << "| " << r->c.label << " | " << fmt("%.3f", r->seconds) << " | " << fmt("%.3e", r->err.rmse) << " | "
-        << (t > 0 ? fmt("%.3f", t) : "outside the uniform rows") << " | " << (t > 0 ? fmt("%.2f", t / r->seconds) : "-")
+      m << "| " << r->c.label << " | " << formatted("%.3f", r->seconds) << " | " << formatted("%.3e", r->err.rmse) << " | "
+        << (t > 0 ? formatted("%.3f", t) : "outside the uniform rows") << " | " << (t > 0 ? formatted("%.2f", t / r->seconds) : "-")
         << " |\n";
     }
     for (const Row* u : uniform)
       if (u->c.spp == 64) {
         const double t = timeAt(adaptive, u->err.rmse);
-        m << "\nTo the RMSE of uniform 64 spp (" << fmt("%.3e", u->err.rmse) << ", " << fmt("%.3f", u->seconds)
+        m << "\nTo the RMSE of uniform 64 spp (" << formatted("%.3e", u->err.rmse) << ", " << formatted("%.3f", u->seconds)
           << " s): adaptive "
-          << (t > 0 ? "needs " + fmt("%.3f", t) + " s, " + fmt("%.2f", t / u->seconds) + " of the time"
+          << (t > 0 ? "needs " + formatted("%.3f", t) + " s, " + formatted("%.2f", t / u->seconds) + " of the time"
                     : "does not reach it within the targets swept")
           << ".\n";
       }

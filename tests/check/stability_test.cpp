@@ -100,7 +100,9 @@ TEST(Stability, InexactFarOffsetsLoadedFromJsonRenderLikeTheOriginal) {
       // The comparison rows. At 4e6 float's spacing is 0.25 and the scene is lost; at
       // 123456.789 the spacing (1/128) divides the scene's 1/16 grid, so this scene
       // happens to survive (a scene off the grid would not, as the showcase did not).
-      if (r.caseName.find("4e6") != std::string::npos) EXPECT_LT(r.psnr, 40.0) << r.intersector;
+      if (r.caseName.find("4e6") != std::string::npos) {
+        EXPECT_LT(r.psnr, 40.0) << r.intersector;
+      }
       return;
     }
     ++rows;
@@ -112,7 +114,9 @@ TEST(Stability, InexactFarOffsetsLoadedFromJsonRenderLikeTheOriginal) {
 
 TEST(Stability, DegenerateTrianglesAreNeverHitAndSliversAlwaysAre) {
   forRows([](const StabilityRow& r) {
-    if (r.caseName == "degenerate: zero-area") EXPECT_EQ(r.hits, 0u);
+    if (r.caseName == "degenerate: zero-area") {
+      EXPECT_EQ(r.hits, 0u);
+    }
     if (startsWith(r.caseName, "degenerate: slivers") && r.intersector != "reference-float") {
       EXPECT_EQ(r.leaks, 0u);
       EXPECT_LT(r.distanceRel.p999, 1e-5);

@@ -157,9 +157,15 @@ TEST_F(CompositingExr, MatteKeyedFromTheManifestFollowsTheGeometry) {
       const float l = matte(x, y, left), r = matte(x, y, right), b = matte(x, y, ball);
       EXPECT_EQ(l + r + b, 1.f);  // every pixel covered; counts over 256 are exact
       ballPixels += b > 0.f;
-      if (x > 8) EXPECT_EQ(l, 0.f);
-      if (x < 8) EXPECT_EQ(r, 0.f);
-      if (x == 8 && b == 0.f) EXPECT_NEAR(l, 0.3f, 1.f / 16.f);  // one column of 16 strata straddles the edge
+      if (x > 8) {
+        EXPECT_EQ(l, 0.f);
+      }
+      if (x < 8) {
+        EXPECT_EQ(r, 0.f);
+      }
+      if (x == 8 && b == 0.f) {
+        EXPECT_NEAR(l, 0.3f, 1.f / 16.f);  // one column of 16 strata straddles the edge
+      }
     }
   EXPECT_GT(ballPixels, 4);
 }

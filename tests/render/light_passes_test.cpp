@@ -160,11 +160,19 @@ TEST(Cryptomatte, CoverageFollowsTheGeometryAndAddsUpToOne) {
       EXPECT_EQ(l + r, 1.f);  // counts over 256, a power of two: exact
       EXPECT_EQ(matte(f.cryptoMaterial, i, cryptoId("red")), l);
       EXPECT_EQ(matte(f.cryptoMaterial, i, cryptoId("blue")), r);
-      if (x < 4) EXPECT_EQ(l, 1.f);
-      if (x > 4) EXPECT_EQ(r, 1.f);
+      if (x < 4) {
+        EXPECT_EQ(l, 1.f);
+      }
+      if (x > 4) {
+        EXPECT_EQ(r, 1.f);
+      }
       // The edge's column of strata holds 16 samples, each left or right.
-      if (x == 4) EXPECT_NEAR(l, 0.3f, 1.f / 16.f);
-      if (x == 4) EXPECT_GT(l, 0.f);
+      if (x == 4) {
+        EXPECT_NEAR(l, 0.3f, 1.f / 16.f);
+      }
+      if (x == 4) {
+        EXPECT_GT(l, 0.f);
+      }
       // Rank 0 is the larger.
       EXPECT_GE(f.cryptoObject[i * size_t(2 * a.cryptoRanks) + 1], f.cryptoObject[i * size_t(2 * a.cryptoRanks) + 3]);
     }

@@ -69,7 +69,9 @@ TEST(BlinnPhong, SkippedSpecularPowersAreUnderTheStatedFloor) {
       const float exact = std::pow(nh, s), fast = specularPower(nh, s);
       EXPECT_LE(std::abs(fast - exact), kSpecularFloor) << "s " << s << " nh " << nh;
       (fast == 0.f && exact > 0.f ? skipped : computed) += 1;
-      if (fast != 0.f) EXPECT_EQ(fast, exact);
+      if (fast != 0.f) {
+        EXPECT_EQ(fast, exact);
+      }
     }
   }
   // The cut does skip work: pows that powf does not underflow to 0 lie below the cut for

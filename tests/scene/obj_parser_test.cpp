@@ -36,9 +36,13 @@ void expectSameMesh(const ObjData& a, const ObjData& b) {
     for (int k = 0; k < 3; ++k) {
       const uint32_t ia = a.mesh.indices[3 * t + k], ib = b.mesh.indices[3 * t + k];
       ASSERT_EQ(a.mesh.positions[ia], b.mesh.positions[ib]) << "triangle " << t;
-      if (!a.mesh.normals.empty()) ASSERT_EQ(a.mesh.normals[ia], b.mesh.normals[ib]) << "triangle " << t;
+      if (!a.mesh.normals.empty()) {
+        ASSERT_EQ(a.mesh.normals[ia], b.mesh.normals[ib]) << "triangle " << t;
+      }
     }
-    if (!a.mesh.triangleMaterials.empty()) ASSERT_EQ(a.mesh.triangleMaterials[t], b.mesh.triangleMaterials[t]);
+    if (!a.mesh.triangleMaterials.empty()) {
+      ASSERT_EQ(a.mesh.triangleMaterials[t], b.mesh.triangleMaterials[t]);
+    }
     ASSERT_EQ(partName(a, t), partName(b, t)) << "triangle " << t;
   }
   ASSERT_EQ(a.materials.size(), b.materials.size());

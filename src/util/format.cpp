@@ -1,0 +1,22 @@
+#include "util/format.h"
+
+#include <cstdarg>
+#include <cstdio>
+#include <vector>
+
+namespace lumina {
+
+std::string formatted(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  va_list again;
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, format, args);
+  va_end(args);
+  std::string out(n > 0 ? size_t(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(out.data(), size_t(n) + 1, format, again);
+  va_end(again);
+  return out;
+}
+
+}  // namespace lumina
