@@ -269,12 +269,12 @@ StartupFigures measureStartup(const Args& args, int rounds) {
 
 // The write against the render, from the summary of whole runs of the showcase.
 struct WriteFigures {
-  double fraction = 0, fractionAll = 0, fractionAllZip = 0;
+  double fraction = 0, fractionAll = 0, fractionAllZip = 0, fractionEverything = 0;
 };
 WriteFigures measureWrites(const Args& args, int rounds) {
   const std::vector<std::string> base = {args.lumina, "render", "scenes/showcase.json", "-o",
                                          tempFile("lumina-bench-write.exr")};
-  std::vector<double> f, fa, fz;
+  std::vector<double> f, fa, fz, fe;
   const auto one = [&](std::vector<std::string> extra, std::vector<double>& frac) {
     std::vector<std::string> cmd = base;
     cmd.insert(cmd.end(), extra.begin(), extra.end());
@@ -283,10 +283,13 @@ WriteFigures measureWrites(const Args& args, int rounds) {
   };
   for (int k = 0; k < rounds; ++k) {
     one({}, f);
-    one({"--aov", "all", "--float", "--compression", "none"}, fa);
-    one({"--aov", "all", "--float"}, fz);
+    // The 12 channels issue 10's targets were set on (RGBA, Z, N, albedo, object); `all`
+    // has since grown to 60 (P, light passes, Cryptomatte), reported apart.
+    one({"--aov", "depth,normal,albedo,object", "--float", "--compression", "none"}, fa);
+    one({"--aov", "depth,normal,albedo,object", "--float"}, fz);
+    one({"--aov", "all", "--float", "--compression", "none"}, fe);
   }
-  return {median(f), median(fa), median(fz)};
+  return {median(f), median(fa), median(fz), median(fe)};
 }
 
 // POV-Ray 3.7 and Lumina on the same Whitted frame (the showcase at 1024x768, 1 spp,
@@ -413,6 +416,7 @@ int main(int argc, char** argv) {
   head["write_fraction"] = writes.fraction;
   head["write_fraction_all"] = writes.fractionAll;
   head["write_fraction_all_zip"] = writes.fractionAllZip;
+  head["write_fraction_all60"] = writes.fractionEverything;
   const PovFigures pov = measurePovray(args, threads, args.quick ? 1 : 3);
   head["povray_render_ratio"] = pov.ran ? pov.povTrace / pov.luminaRender : 0.0;
   head["povray_wall_ratio"] = pov.ran ? pov.povWall / pov.luminaWall : 0.0;
@@ -454,6 +458,7 @@ int main(int argc, char** argv) {
   row("write_fraction", 3, "<= 0.15");
   row("write_fraction_all", 3, "<= 0.15");
   row("write_fraction_all_zip", 3, "");
+  row("write_fraction_all60", 3, "");
   row("povray_render_ratio", 2, ">= 10");
   row("povray_wall_ratio", 2, ">= 5");
   row("povray_trace_seconds", 3, "");
@@ -513,8 +518,10 @@ int main(int argc, char** argv) {
         "*startup_floor_seconds* the floor program `build/startup-floor` (Embree device, one triangle, 16x16 rays in a "
         "TBB loop, a 16x16 half RGBA EXR through OpenEXR), medians of interleaved runs; *startup_ratio* is the first "
         "over the second. *write_fraction* is the showcase's `write_seconds` over its `render_seconds` (default "
-        "output: half RGBA, ZIP); *write_fraction_all* the same with `--aov all --float --compression none` (the "
-        "fastest), *write_fraction_all_zip* with the default ZIP. The POV-Ray figures are POV-Ray 3.7 and Lumina on "
+        "output: half RGBA, ZIP); *write_fraction_all* the same with `--aov depth,normal,albedo,object --float "
+        "--compression none` (the fastest; the 12 channels `all` meant when the target was set), "
+        "*write_fraction_all_zip* with the default ZIP, *write_fraction_all60* with today's `--aov all` (60 "
+        "channels: P, light passes and Cryptomatte too), uncompressed. The POV-Ray figures are POV-Ray 3.7 and Lumina on "
         "the showcase at 1024x768, 1 spp, depth 5, written by tools/bench for both (tools/bench_povray.h maps the "
         "models), with the same thread count: *povray_render_ratio* is POV-Ray's own Trace Time over Lumina's "
         "render_seconds, *povray_wall_ratio* the whole processes' wall times.\n";
