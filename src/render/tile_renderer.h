@@ -48,6 +48,9 @@ constexpr double kDarkFloor = 0.02;
 // Accumulates one pixel's samples, then stores the averages into the film.
 struct PixelAccumulator {
   int samples = 0;
+  // What only some renders need, so that the others do not pay for it per sample.
+  bool trackError = false;  // adaptive sampling: the luminance sums below
+  bool trackPosition = false;  // the P AOV: positionSum
   double luminanceSum = 0.0, luminanceSquares = 0.0;  // for the error estimate
   Color color{0.f};
   float coverage = 0.f;
@@ -59,18 +62,38 @@ struct PixelAccumulator {
   float bestCentreDistance = INFINITY;
   uint32_t objectId = 0;
 
+  // Starts a pixel, field by field: assigning a fresh accumulator went through a zeroed
+  // temporary and a copy, whose store-forwarding stalls cost the bare bunny 15%.
+  void reset(bool error, bool position) {
+    samples = 0;
+    trackError = error;
+    trackPosition = position;
+    luminanceSum = luminanceSquares = 0.0;
+    color = Color(0.f);
+    coverage = 0.f;
+    depthSum = 0.0;
+    hits = 0;
+    normalSum = Vec3f(0.f);
+    positionSum = Vec3d(0.0);
+    albedoSum = Color(0.f);
+    bestCentreDistance = INFINITY;
+    objectId = 0;
+  }
+
   void add(const Color& c, const FirstHit& first, float depth, const PixelSample& s) {
     color += c;
     ++samples;
-    const double y = 0.2126 * double(c.x) + 0.7152 * double(c.y) + 0.0722 * double(c.z);
-    luminanceSum += y;
-    luminanceSquares += y * y;
+    if (trackError) {
+      const double y = 0.2126 * double(c.x) + 0.7152 * double(c.y) + 0.0722 * double(c.z);
+      luminanceSum += y;
+      luminanceSquares += y * y;
+    }
     if (!first.hit) return;
     coverage += 1.f;
     ++hits;
     depthSum += depth;
     normalSum += first.normal;
-    positionSum += Vec3d(first.p);
+    if (trackPosition) positionSum += Vec3d(first.p);
     albedoSum += first.albedo;
     // The object id cannot be averaged: take the hit sample nearest the pixel centre.
     const float dc = (s.dx - 0.5f) * (s.dx - 0.5f) + (s.dy - 0.5f) * (s.dy - 0.5f);
@@ -335,11 +358,12 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   const bool passes = film.aovs().passes;
   const int ranks = crypto ? film.aovs().cryptoRanks : 0;
+  const bool trackError = scene.render.adaptive(), trackPosition = film.aovs().position;
   LanePasses* lanePasses = passes ? t.passes : nullptr;
 
   // Traces sample s of each of the nl pixels lanes[0..nl) (at position(k) in its pixel)
   // and adds it to their state.
-  const auto traceSample = [&](PixelState* const* lanes, int nl, int s, auto&& position) {
+  const auto traceSample = [&](PixelState* const* lanes, int nl, int s, auto&& position) __attribute__((always_inline)) {
     for (int k = 0; k < nl; ++k) {
       t.ps[k] = position(k);
       t.px[k] = float(lanes[k]->x) + t.ps[k].dx;
@@ -402,7 +426,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   const auto reset = [&](PixelState& px, int x, int y, Color* passSum, CryptoTally* object, CryptoTally* material) {
     px.x = x;
     px.y = y;
-    px.acc = PixelAccumulator();
+    px.acc.reset(trackError, trackPosition);
     px.passSum = passSum;
     if (passes) std::fill(passSum, passSum + kPasses, Color(0.f));
     px.cryptoObject = object;
