@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Quick start, step 2: set up, build, and run the whole test suite with ctest.
+# Quick start, step 2: set up, build, and run the whole test suite (the "release" test preset).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh
 jobs=$(nproc 2>/dev/null || echo 2)
-ctest --test-dir build --output-on-failure -j"$jobs" "$@"
+ctest --preset release -j"$jobs" "$@"
