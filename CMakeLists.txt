@@ -80,12 +80,7 @@ target_compile_definitions(lumina_core PRIVATE LUMINA_MODULE_DIR="${CMAKE_BINARY
   PUBLIC LUMINA_VERSION="${PROJECT_VERSION}")
 
 # OpenImageIO in a module of its own, opened only by runs that need it (output/oiio_module.h).
-add_library(lumina_oiio MODULE src/output/oiio_plugin.cpp)
-target_include_directories(lumina_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(lumina_oiio PRIVATE OpenImageIO::OpenImageIO)
-lumina_warnings(lumina_oiio)
-set_target_properties(lumina_oiio PROPERTIES PREFIX "" OUTPUT_NAME "lumina-oiio"
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+lumina_add_module(lumina_oiio lumina-oiio src/output/oiio_plugin.cpp LIBS OpenImageIO::OpenImageIO)
 
 # OpenColorIO, for the preview's view transforms, in a module of its own as well
 # (output/ocio_module.h). Optional: without it, --view and --ocio-config are refused.
@@ -94,12 +89,7 @@ if(PkgConfig_FOUND)
   pkg_check_modules(OCIO QUIET IMPORTED_TARGET OpenColorIO)
 endif()
 if(OCIO_FOUND)
-  add_library(lumina_ocio MODULE src/output/ocio_plugin.cpp)
-  target_include_directories(lumina_ocio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(lumina_ocio PRIVATE PkgConfig::OCIO)
-  lumina_warnings(lumina_ocio)
-  set_target_properties(lumina_ocio PROPERTIES PREFIX "" OUTPUT_NAME "lumina-ocio"
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+  lumina_add_module(lumina_ocio lumina-ocio src/output/ocio_plugin.cpp LIBS PkgConfig::OCIO)
 else()
   message(STATUS "OpenColorIO not found: previews without view transforms (apt-get install libopencolorio-dev)")
 endif()

@@ -6,3 +6,16 @@ function(lumina_add_tool name)
   target_link_libraries(${name} PRIVATE lumina_core ${TOOL_LIBS})
   lumina_warnings(${name})
 endfunction()
+
+# lumina_add_module(TARGET FILE_NAME SOURCE LIBS lib...): an on-demand module
+# (output/module_loader.h), built beside the executable as FILE_NAME.so, exporting only
+# its table.
+function(lumina_add_module target file source)
+  cmake_parse_arguments(MODULE "" "" "LIBS" ${ARGN})
+  add_library(${target} MODULE ${source})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${target} PRIVATE ${MODULE_LIBS})
+  lumina_warnings(${target})
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${file}
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+endfunction()

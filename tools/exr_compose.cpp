@@ -19,10 +19,11 @@
 namespace lumina {
 namespace {
 
-float channel(const ExrPlanes& exr, const std::string& name, size_t i) {
+// The plane of channel `name`, looked up once per image, not per pixel.
+const std::vector<float>& plane(const ExrPlanes& exr, const std::string& name) {
   const int c = exr.channelIndex(name);
   if (c < 0) throw InputError(name, "no such channel (render with --aov passes / cryptomatte / all)");
-  return exr.planes[size_t(c)][i];
+  return exr.planes[size_t(c)];
 }
 
 // Sums the passes named in `only` (all of them when empty).
@@ -34,14 +35,18 @@ int rebuildFromPasses(const std::string& in, const std::vector<std::string>& onl
   if (used.size() < std::max<size_t>(1, only.size())) throw InputError("--only", "names a pass that does not exist");
   Film film(exr.dataWindow.width(), exr.dataWindow.height(), {});
   double worst = 0;
-  for (size_t i = 0; i < film.color.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const std::string rgb(1, "RGB"[c]);
+  for (int c = 0; c < 3; ++c) {
+    const std::string rgb(1, "RGB"[c]);
+    std::vector<const std::vector<float>*> terms;
+    for (const std::string& p : used) terms.push_back(&plane(exr, p + "." + rgb));
+    const std::vector<float>& beauty = plane(exr, rgb);
+    for (size_t i = 0; i < film.color.size(); ++i) {
       double sum = 0;
-      for (const std::string& p : used) sum += channel(exr, p + "." + rgb, i);
+      for (const std::vector<float>* t : terms) sum += (*t)[i];
       film.color[i][c] = float(sum);
-      worst = std::max(worst, std::fabs(sum - channel(exr, rgb, i)));
+      worst = std::max(worst, std::fabs(sum - beauty[i]));
     }
+  }
   writeImage(film, out);
   std::printf("wrote %s: the sum of %zu light passes; largest difference from R,G,B: %.3g\n", out.c_str(), used.size(),
               worst);
@@ -62,16 +67,21 @@ int keyMatte(const std::string& in, const std::string& layer, const std::string&
   const uint32_t bits = uint32_t(std::stoul(names[name].get<std::string>(), nullptr, 16));
   float id;
   std::memcpy(&id, &bits, sizeof id);
+  // The (id, coverage) planes of every rank: R and G, B and A of each numbered group.
+  std::vector<std::pair<const std::vector<float>*, const std::vector<float>*>> ranks;
+  for (int k = 0;; ++k) {
+    const std::string group = layer + (k < 10 ? "0" : "") + std::to_string(k) + ".";
+    if (exr.channelIndex(group + "R") < 0) break;
+    ranks.emplace_back(&plane(exr, group + "R"), &plane(exr, group + "G"));
+    ranks.emplace_back(&plane(exr, group + "B"), &plane(exr, group + "A"));
+  }
   Film film(exr.dataWindow.width(), exr.dataWindow.height(), {});
   double area = 0;
   for (size_t i = 0; i < film.color.size(); ++i) {
     // The reference decoders' rule: sum the coverage of every rank holding the id.
     float matte = 0;
-    for (int k = 0; exr.channelIndex(layer + (k < 10 ? "0" : "") + std::to_string(k) + ".R") >= 0; ++k) {
-      const std::string group = layer + (k < 10 ? "0" : "") + std::to_string(k) + ".";
-      if (channel(exr, group + "R", i) == id) matte += channel(exr, group + "G", i);
-      if (channel(exr, group + "B", i) == id) matte += channel(exr, group + "A", i);
-    }
+    for (const auto& [ids, coverage] : ranks)
+      if ((*ids)[i] == id) matte += (*coverage)[i];
     film.color[i] = Color(matte);
     area += matte;
   }

@@ -60,20 +60,17 @@ struct RenderArgs {
   std::optional<double> timeLimit;    // progressive passes, when given
 };
 
-WriteOptions writeOptionsOf(const RenderArgs& a) {
+// How render `r` of `scene` is written: the options' output settings, and what the EXR
+// header records of the frame: OpenEXR's standard camera matrices (world space, so that
+// a compositor can rebuild the camera and use Z, N and P with it), the renderer, its
+// version, the scene, spp and the render time; the Cryptomatte names.
+WriteOptions writeOptionsFor(const RenderArgs& a, const Scene& scene, const RenderResult& r) {
   WriteOptions wo;
   wo.fullFloat = a.fullFloat;
   wo.compression = parseCompression(a.compression, "--compression");
   wo.zipLevel = a.zipLevel;
   wo.threads = a.threads;
   wo.preview = a.view;
-  return wo;
-}
-
-// What the EXR header records of the frame: OpenEXR's standard camera matrices (world
-// space, so that a compositor can rebuild the camera and use Z, N and P with it), and
-// the renderer, its version, the scene, spp and the render time; the Cryptomatte names.
-void describeFrame(const Scene& scene, const RenderArgs& a, const RenderResult& r, WriteOptions& wo) {
   const CameraMatrices m = cameraMatrices(scene.camera, scene.origin);
   wo.attributes = {{"worldToCamera", m.worldToCamera},
                    {"worldToNDC", m.worldToNDC},
@@ -90,6 +87,7 @@ void describeFrame(const Scene& scene, const RenderArgs& a, const RenderResult& 
     wo.cryptoObjectNames = cryptoObjectNames(scene);
     wo.cryptoMaterialNames = cryptoMaterialNames(scene);
   }
+  return wo;
 }
 
 // Writes the finished tiles so far as an EXR with a "finished" mask channel.
@@ -477,9 +475,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       options.checkpointSeconds = a->partialEvery;
       options.checkpoint = [&](const RenderResult& inProgress) {
         try {
-          WriteOptions wo = writeOptionsOf(*a);
-          describeFrame(scene, *a, inProgress, wo);
-          writePartial(inProgress, a->output, wo);
+          writePartial(inProgress, a->output, writeOptionsFor(*a, scene, inProgress));
         } catch (const std::exception& e) {
           // A failed checkpoint must not stop the render; say so once.
           if (!checkpointFailed.exchange(true)) std::fprintf(stderr, "lumina: warning: checkpoint: %s\n", e.what());
@@ -500,9 +496,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
     if (result.cancelled || options.cancel->load()) {
       const int sig = InterruptFlag::signal();
       if (partial && cluster.isRoot()) {
-        WriteOptions wo = writeOptionsOf(*a);
-        describeFrame(scene, *a, result, wo);
-        const size_t done = writePartial(result, a->output, wo);
+        const size_t done = writePartial(result, a->output, writeOptionsFor(*a, scene, result));
         std::fprintf(stderr, "lumina: interrupted by signal %d; wrote %zu of %zu tiles to %s (--partial)\n", sig, done,
                      result.grid.count(), a->output.c_str());
       } else {
@@ -515,8 +509,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
 
     Stopwatch writeClock;
     const ReuseFreedBlocks reuse;  // main() set keepLargeAllocationsInTheirOwnMappings()
-    WriteOptions wo = writeOptionsOf(*a);
-    describeFrame(scene, *a, result, wo);
+    const WriteOptions wo = writeOptionsFor(*a, scene, result);
     std::vector<std::string> written;
     writeImage(result.film, a->output, wo);
     written.push_back(a->output);

@@ -251,11 +251,8 @@ class WhittedIntegrator {
       first->primId = hit.primId;
       first->materialIndex = f.sp.materialIndex;
     }
-    const Material& mat = *f.sp.material;
-    // Emitters emit on their front side only (counter-clockwise winding, as pbrt's
-    // area lights): a light quad under a ceiling must not light the ceiling.
-    const Color emitted = f.entering ? mat.emission : Color(0.f);
-    if (mat.unlit) return m.diffuse + emitted;  // MTL illum 0: colour only
+    const Color emitted = emittedAt(f);
+    if (f.sp.material->unlit) return m.diffuse + emitted;  // MTL illum 0: colour only
     return emitted + m.ambient * scene_.ambient + directLight;
   }
 
@@ -263,13 +260,17 @@ class WhittedIntegrator {
   // direct light's parts (directLight with terms). Writes the first four passes.
   void localPasses(const LocalFrame& f, const LightTerms& direct, Color passes[]) const {
     const ShadingValues& m = f.sp.values();
-    const Material& mat = *f.sp.material;
-    const Color emitted = f.entering ? mat.emission : Color(0.f);
-    passes[size_t(Pass::Emission)] = mat.unlit ? m.diffuse + emitted : emitted;
-    passes[size_t(Pass::Ambient)] = mat.unlit ? Color(0.f) : m.ambient * scene_.ambient;
+    const bool unlit = f.sp.material->unlit;
+    const Color emitted = emittedAt(f);
+    passes[size_t(Pass::Emission)] = unlit ? m.diffuse + emitted : emitted;
+    passes[size_t(Pass::Ambient)] = unlit ? Color(0.f) : m.ambient * scene_.ambient;
     passes[size_t(Pass::Diffuse)] = direct.diffuse;
     passes[size_t(Pass::Specular)] = direct.specular;
   }
+
+  // Emitters emit on their front side only (counter-clockwise winding, as pbrt's area
+  // lights): a light quad under a ceiling must not light the ceiling.
+  Color emittedAt(const LocalFrame& f) const { return f.entering ? f.sp.material->emission : Color(0.f); }
 
   // The reflection and refraction rays leaving a surface hit at `depth` by a ray of
   // cutoff weight `weight`, as many (0 to 2) as the material, the depth and the cutoff

@@ -376,7 +376,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     counts.add(RayKind::Primary, uint64_t(nl));
     integrator.accel().intersect(p.rays, p.hits, size_t(nl));
     directLight(integrator, p, nl, t.shadow, counts, passes);
-    if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + kLanes * kPasses, Color(0.f));
+    if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + size_t(nl) * kPasses, Color(0.f));
     SecondaryWave& wave = t.waves[0];
     wave.clear();
     for (int k = 0; k < nl; ++k) {

@@ -348,8 +348,9 @@ size_t addObjToScene(ObjData data, const std::string& path, const std::string& o
   mesh.nameId = scene.addObjectName(objectName.empty() ? std::filesystem::path(path).stem().string() : objectName);
   if (!mesh.triangleNames.empty()) {
     const std::string prefix = objectName.empty() ? "" : objectName + "/";
-    std::vector<uint32_t> parts;
-    for (const std::string& part : data.partNames) parts.push_back(scene.addObjectName(prefix + part));
+    std::vector<std::string> named;
+    for (const std::string& part : data.partNames) named.push_back(prefix + part);
+    const std::vector<uint32_t> parts = scene.addObjectNames(named);
     for (uint32_t& n : mesh.triangleNames) n = n == UINT32_MAX ? mesh.nameId : parts[n];
   }
   if (material) {

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <unordered_map>
 #include "scene/scene.h"
 
 #include <utility>
@@ -92,11 +93,17 @@ Bounds3f Scene::bounds() const {
 
 namespace lumina {
 
-uint32_t Scene::addObjectName(const std::string& name) {
-  const auto it = std::find(objectNames.begin(), objectNames.end(), name);
-  if (it != objectNames.end()) return uint32_t(it - objectNames.begin());
-  objectNames.push_back(name);
-  return uint32_t(objectNames.size() - 1);
+std::vector<uint32_t> Scene::addObjectNames(const std::vector<std::string>& names) {
+  std::unordered_map<std::string, uint32_t> index;
+  for (uint32_t i = 0; i < objectNames.size(); ++i) index.emplace(objectNames[i], i);
+  std::vector<uint32_t> out;
+  out.reserve(names.size());
+  for (const std::string& n : names) {
+    const auto [it, added] = index.emplace(n, uint32_t(objectNames.size()));
+    if (added) objectNames.push_back(n);
+    out.push_back(it->second);
+  }
+  return out;
 }
 
 size_t removeDegenerateTriangles(Mesh& mesh) {

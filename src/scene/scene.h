@@ -190,8 +190,10 @@ struct Scene {
   uint32_t nameOf(uint32_t geomId, uint32_t primId) const {
     return geomId == sphereGeom() ? spheres[primId].nameId : meshOf(geomId).nameOf(primId);
   }
-  // Adds a name to objectNames (once) and returns its index.
-  uint32_t addObjectName(const std::string& name);
+  // Adds names to objectNames (each once) and returns their indices, in one pass over the
+  // list however many there are (an OBJ can have tens of thousands of parts).
+  std::vector<uint32_t> addObjectNames(const std::vector<std::string>& names);
+  uint32_t addObjectName(const std::string& name) { return addObjectNames({name}).front(); }
   // Some material names a texture map.
   bool hasMaps() const;
   // Some triangle's material emits (spheres do not light the scene, see docs).
