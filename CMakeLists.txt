@@ -44,6 +44,8 @@ add_library(lumina_core STATIC
   src/scene/obj_mesh.cpp
   src/scene/mtl.cpp
   src/scene/obj_parser.cpp
+  src/scene/obj_builder.cpp
+  src/scene/obj_tinyobj.cpp
   src/scene/bare_obj.cpp
   src/scene/load_scene.cpp
   src/scene/sandbox.cpp

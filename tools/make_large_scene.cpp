@@ -7,6 +7,7 @@
 
 #include "math/transform.h"
 #include "scene/obj_mesh.h"
+#include "scene/obj_tinyobj.h"
 
 using namespace lumina;
 
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
   std::vector<Mesh> meshes;
   for (const char* name : {"bunny.obj", "teapot.obj", "suzanne.obj"}) {
     Warnings w;
-    ObjData d = loadObj(models + "/" + name, w);
+    ObjData d = parseObjTinyobj(models + "/" + name, w);
     // Normalize each model to a unit-sized box at the origin.
     Bounds3f b;
     for (const Vec3f& p : d.mesh.positions) b.extend(p);

@@ -1,6 +1,8 @@
 #pragma once
-// OBJ/MTL loading through tinyobjloader, validated: face indices in range, finite
-// coordinates, zero-area triangles skipped and counted.
+// OBJ loading: what a parsed OBJ is (ObjData), the choice of parser (readObj: Lumina's
+// own, obj_parser.h, or tinyobjloader's, obj_tinyobj.h; both feed one core,
+// obj_builder.h), and adding the result to a scene (zero-area triangles skipped and
+// counted).
 #include <istream>
 #include <filesystem>
 #include <string>
@@ -25,11 +27,6 @@ struct ObjData {
   std::vector<std::string> partNames;  // the o/g names; mesh.triangleNames index them
   size_t skippedDegenerate = 0;
 };
-
-// Throws InputError naming the file and line for anything unusable.
-// This is the tinyobjloader path; readObj below picks the parser.
-// Texture names in its MTL files must lie in sandboxRoot when that is not empty.
-ObjData loadObj(const std::string& path, Warnings& warnings, const std::filesystem::path& sandboxRoot = {});
 
 // How scene files and OBJs are read.
 struct LoadOptions {

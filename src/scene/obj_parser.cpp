@@ -1,5 +1,6 @@
 #include "scene/obj_parser.h"
-#include "scene/sandbox.h"
+
+#include "scene/obj_builder.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -10,10 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <memory>
-#include <unordered_map>
 
 #include "util/memory.h"
 #include "util/progress.h"
@@ -25,7 +23,9 @@ namespace {
 // An index as written in a face: absolute (0-based) or relative to the chunk's start
 // (negative OBJ indices), resolved once every chunk's vertex count is known.
 constexpr uint32_t kRelative = 0x80000000u;
-constexpr uint32_t kNone = 0xffffffffu;
+// A corner naming no vn or vt: the one absolute value `index` never gives (every
+// relative one, -1 included, has kRelative set).
+constexpr uint32_t kNone = kRelative - 1;
 
 struct ChunkError {
   size_t line = 0;  // within the chunk, 1-based
@@ -44,7 +44,7 @@ struct Chunk {
   bool anyVt = false;  // vt is kept (parallel to v) from the first corner naming one
   std::vector<std::pair<size_t, std::string>> usemtl;  // (first triangle in chunk, name)
   std::vector<std::pair<size_t, std::string>> groups;  // o and g lines, the same way
-  std::vector<std::string> mtllibs;
+  MtllibLines mtllibs;  // line within the chunk, name
   std::vector<ChunkError> warnings;
   ChunkError error;  // first error, if any
   bool failed = false;
@@ -161,7 +161,7 @@ class ChunkParser {
       return false;
     }
     if (v > 0) {
-      if (v > (long long)(kRelative - 1)) {
+      if (v > (long long)(kRelative - 1)) {  // so that v - 1 is below kNone
         fail("face index too large");
         return false;
       }
@@ -186,7 +186,7 @@ class ChunkParser {
     while (true) {
       p = skipSpace(p, end);
       if (p >= end) break;
-      if (n == 255) {  // tinyobjloader's limit (obj_mesh.cpp), so both parsers take the same faces
+      if (n == 255) {  // tinyobjloader's limit (obj_tinyobj.cpp), so both parsers take the same faces
         fail("face has more than 255 vertices");
         return;
       }
@@ -232,11 +232,9 @@ class ChunkParser {
       c_.v.reserve(bytes_ * 3 / 2 + 3);
       c_.vn.reserve(bytes_ * 3 / 2 + 3);
     }
-    for (int k = 1; k + 1 < n; ++k) {  // fan triangulation, as the tinyobjloader path does
-      c_.v.insert(c_.v.end(), {cv[0], cv[k], cv[k + 1]});
-      c_.vn.insert(c_.vn.end(), {cn[0], cn[k], cn[k + 1]});
-      if (c_.anyVt) c_.vt.insert(c_.vt.end(), {ct[0], ct[k], ct[k + 1]});
-    }
+    fanTriangles(cv, size_t(n), c_.v);
+    fanTriangles(cn, size_t(n), c_.vn);
+    if (c_.anyVt) fanTriangles(ct, size_t(n), c_.vt);
     aheadV_(c_.v);
     aheadVn_(c_.vn);
   }
@@ -259,7 +257,7 @@ class ChunkParser {
       const char* a = skipSpace(ke, end);
       while (a < end) {
         const char* e = tokenEnd(a, end);
-        c_.mtllibs.emplace_back(a, e);
+        c_.mtllibs.emplace_back(c_.lines, std::string(a, e));
         a = skipSpace(e, end);
       }
     }
@@ -338,13 +336,6 @@ std::vector<Chunk> splitChunks(const File& f, size_t size, size_t chunkBytes) {
   return chunks;
 }
 
-bool looksBinary(const File& f, size_t size) {
-  char buf[4096];
-  const size_t n = std::min(sizeof buf, size);
-  if (!f.read(0, n, buf)) return true;
-  return std::memchr(buf, '\0', n) != nullptr;
-}
-
 // The first vertex of the file, read in double: the anchor positions are stored from.
 // Zero when there is none or it is malformed (the parse then reports the line).
 Vec3d firstVertex(const File& f, size_t size) {
@@ -386,42 +377,11 @@ Vec3d firstVertex(const File& f, size_t size) {
 
 }  // namespace
 
-namespace {
-// Per-triangle ids from runs of lines (usemtl, o/g) that each hold from their first
-// triangle on; `idOf` maps a run's name to its id, UINT32_MAX for none. `out` stays
-// empty when no triangle gets an id.
-template <class IdOf>
-void fillRuns(const std::vector<Chunk>& chunks, const std::vector<size_t>& tOffset,
-              std::vector<std::pair<size_t, std::string>> Chunk::*runs, size_t triangles, std::vector<uint32_t>& out,
-              IdOf&& idOf) {
-  bool any = false;
-  for (const Chunk& c : chunks) any = any || !(c.*runs).empty();
-  if (!any) return;
-  out.assign(triangles, UINT32_MAX);
-  uint32_t current = UINT32_MAX;
-  for (size_t i = 0; i < chunks.size(); ++i) {
-    const Chunk& c = chunks[i];
-    size_t t = 0;
-    const size_t n = c.v.size() / 3;
-    for (const auto& [first, name] : c.*runs) {
-      for (; t < first; ++t) out[tOffset[i] + t] = current;
-      current = idOf(name);
-    }
-    for (; t < n; ++t) out[tOffset[i] + t] = current;
-  }
-  bool assigned = false;
-  for (uint32_t id : out) assigned = assigned || id != UINT32_MAX;
-  if (!assigned) out.clear();
-}
-}  // namespace
-
 ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjParserOptions& options) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not an OBJ file");
+  requireTextObj(path);
   const File file(path);
   if (!file.ok()) throw InputError(path, "cannot open file");
   const size_t size = file.size();
-  if (size > 0 && looksBinary(file, size)) throw InputError(path, "not a text OBJ file (binary data)");
 
   const Vec3d anchor = firstVertex(file, size);
   std::vector<Chunk> chunks = splitChunks(file, size, options.chunkBytes);
@@ -450,196 +410,74 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
   progress.finish();
   if (readFailed) throw InputError(path, "read error");
 
-  // Line numbers, vertex offsets and the first error, in file order.
+  // Line numbers, element offsets and the first error, in file order; the chunks' lists
+  // of lines become the file's.
+  ObjCorners out;
+  out.anchor = anchor;
+  MtllibLines mtllibs;
   size_t lineBase = 0, vBase = 0, nBase = 0, uvBase = 0, triangles = 0;
   std::vector<size_t> vOffset(chunks.size()), nOffset(chunks.size()), uvOffset(chunks.size()), tOffset(chunks.size());
-  bool anyWithout = false, anyWith = false, anyWithoutUv = false, anyWithUv = false;
+  bool anyNormal = false, anyUv = false;
   for (size_t i = 0; i < chunks.size(); ++i) {
-    const Chunk& c = chunks[i];
+    Chunk& c = chunks[i];
     for (const ChunkError& w : c.warnings) warnings.add(path + ":" + std::to_string(lineBase + w.line), w.message);
     if (c.failed) throw InputError(path + ":" + std::to_string(lineBase + c.error.line), c.error.message);
     vOffset[i] = vBase;
     nOffset[i] = nBase;
     uvOffset[i] = uvBase;
     tOffset[i] = triangles;
+    for (auto& [line, name] : c.mtllibs) mtllibs.emplace_back(lineBase + line, std::move(name));
+    for (auto& [first, name] : c.usemtl) out.materialRuns.emplace_back(triangles + first, std::move(name));
+    for (auto& [first, name] : c.groups) out.partRuns.emplace_back(triangles + first, std::move(name));
     lineBase += c.lines;
     vBase += c.positions.size() / 3;
     nBase += c.normals.size() / 3;
     uvBase += c.uvs.size() / 2;
     triangles += c.v.size() / 3;
-    anyWithout = anyWithout || c.anyCornerWithoutNormal;
-    anyWith = anyWith || c.anyCornerWithNormal;
-    anyWithoutUv = anyWithoutUv || c.anyCornerWithoutUv;
-    anyWithUv = anyWithUv || c.anyCornerWithUv;
+    anyNormal = anyNormal || c.anyCornerWithNormal;
+    anyUv = anyUv || c.anyCornerWithUv;
+  }
+  MtlLibrary materials = readObjMaterials(mtllibs, path, options.sandboxRoot, warnings);
+
+  // The attributes, whole; normals and uvs only when some corner names one.
+  reservePopulated(out.positions, vBase + 1);
+  if (anyNormal) out.normals.reserve(nBase);
+  if (anyUv) out.uvs.reserve(uvBase);
+  for (const Chunk& c : chunks) {
+    for (size_t k = 0; k < c.positions.size(); k += 3)
+      out.positions.emplace_back(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
+    if (anyNormal)
+      for (size_t k = 0; k < c.normals.size(); k += 3) out.normals.emplace_back(c.normals[k], c.normals[k + 1], c.normals[k + 2]);
+    if (anyUv)
+      for (size_t k = 0; k < c.uvs.size(); k += 2) out.uvs.push_back({c.uvs[k], c.uvs[k + 1]});
   }
 
-  ObjData out;
-  out.anchor = anchor;
-  // Materials: every mtllib, relative to the OBJ's folder (scene/mtl.h).
-  MtlLibrary lib;
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  for (const Chunk& c : chunks)
-    for (const std::string& name : c.mtllibs) {
-      const std::string refused = sandboxViolation(name, dir, options.sandboxRoot);
-      if (!refused.empty()) throw InputError(path, "mtllib " + refused);
-      readMtlFile(dir / name, path, MtlOptions{options.sandboxRoot}, lib, warnings);
-    }
-  const std::map<std::string, uint32_t> materialIds = lib.index;
-  out.materials = std::move(lib.materials);
-
-  // Resolve indices (relative ones against their chunk's start) and check their range.
-  const size_t vertexCount = vBase, normalCount = nBase, uvCount = uvBase;
-  const bool smooth = anyWith && !anyWithout;  // as the tinyobjloader path: all corners or none
-  const bool textured = anyWithUv && !anyWithoutUv;
-  std::vector<uint32_t> v, vn, vt;
-  reservePopulated(v, triangles * 3);
-  v.resize(triangles * 3);
-  if (smooth) {
-    reservePopulated(vn, triangles * 3);
-    vn.resize(triangles * 3);
+  // Relative indices against their chunk's start; buildObjMesh checks the ranges.
+  reservePopulated(out.v, triangles * 3);
+  out.v.resize(triangles * 3);
+  if (anyNormal) {
+    reservePopulated(out.vn, triangles * 3);
+    out.vn.resize(triangles * 3);
   }
-  if (textured) vt.resize(triangles * 3);
-  std::atomic<bool> bad{false};
+  if (anyUv) out.vt.resize(triangles * 3);
   tbb::parallel_for(size_t(0), chunks.size(), [&](size_t i) {
     const Chunk& c = chunks[i];
-    auto resolve = [&](uint32_t raw, size_t base) -> int64_t {
-      if (raw & kRelative) return int64_t(base) + int64_t(int32_t(raw << 1) >> 1);
-      return int64_t(raw);
+    auto resolve = [](uint32_t raw, size_t base) -> uint32_t {
+      if (raw == kNone) return ObjCorners::kNone;
+      if (!(raw & kRelative)) return raw;
+      const int64_t a = int64_t(base) + int64_t(int32_t(raw << 1) >> 1);
+      return a < 0 || a >= int64_t(ObjCorners::kBefore) ? ObjCorners::kBefore : uint32_t(a);
     };
-    for (size_t k = 0; k < c.v.size(); ++k) {
-      const int64_t a = resolve(c.v[k], vOffset[i]);
-      if (a < 0 || size_t(a) >= vertexCount) bad = true;
-      v[3 * tOffset[i] + k] = uint32_t(a);
-      if (smooth) {
-        const int64_t b = resolve(c.vn[k], nOffset[i]);
-        if (b < 0 || size_t(b) >= normalCount) bad = true;
-        vn[3 * tOffset[i] + k] = uint32_t(b);
-      }
-      if (textured) {
-        const int64_t b = resolve(c.vt[k], uvOffset[i]);
-        if (b < 0 || size_t(b) >= uvCount) bad = true;
-        vt[3 * tOffset[i] + k] = uint32_t(b);
-      }
-    }
+    const size_t first = 3 * tOffset[i];
+    for (size_t k = 0; k < c.v.size(); ++k) out.v[first + k] = resolve(c.v[k], vOffset[i]);
+    if (anyNormal)
+      for (size_t k = 0; k < c.v.size(); ++k) out.vn[first + k] = resolve(c.vn[k], nOffset[i]);
+    if (anyUv)
+      for (size_t k = 0; k < c.v.size(); ++k) out.vt[first + k] = c.vt.empty() ? ObjCorners::kNone : resolve(c.vt[k], uvOffset[i]);
   });
-  if (bad) {  // find the first offending face for the message (rare path, serial)
-    std::ifstream in(path);
-    std::string text;
-    size_t lineNo = 0, seenV = 0, seenN = 0, seenT = 0;
-    while (getObjLine(in, text)) {
-      ++lineNo;
-      const char* p = skipSpace(text.data(), text.data() + text.size());
-      const char* e = text.data() + text.size();
-      const char* ke = tokenEnd(p, e);
-      const std::string key(p, ke);
-      if (key == "v") ++seenV;
-      if (key == "vn") ++seenN;
-      if (key == "vt") ++seenT;
-      if (key != "f") continue;
-      for (const char* q = skipSpace(ke, e); q < e; q = skipSpace(tokenEnd(q, e), e)) {
-        long long a = 0, b = 0;
-        auto r = std::from_chars(q, e, a);
-        const long long va = a < 0 ? (long long)seenV + a : a - 1;
-        if (r.ec == std::errc() && (va < 0 || va >= (long long)vertexCount))
-          throw InputError(path + ":" + std::to_string(lineNo),
-                           "face refers to vertex out of range (file has " + std::to_string(vertexCount) + " vertices)");
-        const char* s = std::find(q, tokenEnd(q, e), '/');
-        long long t = 0;
-        if (textured && s < e && s + 1 < e && std::from_chars(s + 1, e, t).ec == std::errc()) {
-          const long long tb = t < 0 ? (long long)seenT + t : t - 1;
-          if (tb < 0 || tb >= (long long)uvCount)
-            throw InputError(path + ":" + std::to_string(lineNo),
-                             "face refers to texture coordinate out of range (file has " + std::to_string(uvCount) +
-                                 " texture coordinates)");
-        }
-        if (smooth && s < e && s + 1 < e) {
-          const char* s2 = std::find(s + 1, tokenEnd(q, e), '/');
-          if (s2 < tokenEnd(q, e) && std::from_chars(s2 + 1, e, b).ec == std::errc()) {
-            const long long nb = b < 0 ? (long long)seenN + b : b - 1;
-            if (nb < 0 || nb >= (long long)normalCount)
-              throw InputError(path + ":" + std::to_string(lineNo), "face refers to normal out of range (file has " +
-                                                                     std::to_string(normalCount) + " normals)");
-          }
-        }
-      }
-    }
-    throw InputError(path, "face refers to a vertex out of range");
-  }
-
-  Mesh& mesh = out.mesh;
-  if (!smooth && !textured) {
-    // The file's vertex buffer is the mesh's: no per-corner work at all.
-    reservePopulated(mesh.positions, vertexCount + 1);
-    for (const Chunk& c : chunks)
-      for (size_t k = 0; k < c.positions.size(); k += 3)
-        mesh.positions.emplace_back(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
-    mesh.indices = std::move(v);
-  } else {
-    // One vertex per distinct (position, normal, uv) corner, in first-use order.
-    std::vector<float> allPos, allNrm, allUv;
-    allPos.reserve(vertexCount * 3);
-    allNrm.reserve(smooth ? normalCount * 3 : 0);
-    allUv.reserve(textured ? uvCount * 2 : 0);
-    for (const Chunk& c : chunks) {
-      allPos.insert(allPos.end(), c.positions.begin(), c.positions.end());
-      if (smooth) allNrm.insert(allNrm.end(), c.normals.begin(), c.normals.end());
-      if (textured) allUv.insert(allUv.end(), c.uvs.begin(), c.uvs.end());
-    }
-    auto addVertex = [&](size_t k) {
-      mesh.positions.emplace_back(allPos[3 * v[k]], allPos[3 * v[k] + 1], allPos[3 * v[k] + 2]);
-      if (smooth) mesh.normals.emplace_back(allNrm[3 * vn[k]], allNrm[3 * vn[k] + 1], allNrm[3 * vn[k] + 2]);
-      if (textured) mesh.uvs.push_back({allUv[2 * vt[k]], allUv[2 * vt[k] + 1]});
-    };
-    mesh.indices.resize(v.size());
-    if (smooth != textured) {  // a pair: one 64-bit key
-      const std::vector<uint32_t>& second = smooth ? vn : vt;
-      std::unordered_map<uint64_t, uint32_t> ids;
-      ids.reserve(vertexCount);
-      for (size_t k = 0; k < v.size(); ++k) {
-        auto [it, inserted] = ids.emplace((uint64_t(v[k]) << 32) | second[k], uint32_t(mesh.positions.size()));
-        if (inserted) addVertex(k);
-        mesh.indices[k] = it->second;
-      }
-    } else {
-      struct Key {
-        uint32_t v, vt, vn;
-        bool operator==(const Key& o) const { return v == o.v && vt == o.vt && vn == o.vn; }
-      };
-      struct KeyHash {
-        size_t operator()(const Key& k) const {
-          return std::hash<uint64_t>()((uint64_t(k.v) << 32) | k.vn) ^ (uint64_t(k.vt) * 0x9e3779b97f4a7c15ull);
-        }
-      };
-      std::unordered_map<Key, uint32_t, KeyHash> ids;
-      ids.reserve(vertexCount);
-      for (size_t k = 0; k < v.size(); ++k) {
-        auto [it, inserted] = ids.emplace(Key{v[k], vt[k], vn[k]}, uint32_t(mesh.positions.size()));
-        if (inserted) addVertex(k);
-        mesh.indices[k] = it->second;
-      }
-    }
-  }
-
-  // Per-triangle materials from the usemtl runs, and part names from the o/g runs (the
-  // last one seen carries across chunks).
-  std::map<std::string, bool> warned;
-  fillRuns(chunks, tOffset, &Chunk::usemtl, triangles, mesh.triangleMaterials, [&](const std::string& name) {
-    const auto it = materialIds.find(name);
-    if (it != materialIds.end()) return it->second;
-    if (!warned[name]) {
-      warned[name] = true;
-      warnings.add(path, "material [ '" + name + "' ] not found in .mtl");
-    }
-    return UINT32_MAX;
-  });
-  std::map<std::string, uint32_t> partIds;
-  fillRuns(chunks, tOffset, &Chunk::groups, triangles, mesh.triangleNames, [&](const std::string& name) {
-    if (name.empty()) return UINT32_MAX;
-    const auto [it, inserted] = partIds.emplace(name, uint32_t(out.partNames.size()));
-    if (inserted) out.partNames.push_back(name);
-    return it->second;
-  });
-  return out;
+  chunks.clear();
+  chunks.shrink_to_fit();
+  return buildObjMesh(std::move(out), std::move(materials), path, warnings);
 }
 
 }  // namespace lumina

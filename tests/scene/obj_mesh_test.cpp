@@ -1,4 +1,5 @@
 #include "scene/obj_mesh.h"
+#include "scene/obj_tinyobj.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +15,7 @@ std::string data(const std::string& f) { return test::sourcePath("tests/data/" +
 
 TEST(ObjMesh, LoadsNormalsAndSplitsVerticesWithDifferentNormals) {
   Warnings w;
-  const ObjData d = loadObj(data("obj/smooth_quad.obj"), w);
+  const ObjData d = parseObjTinyobj(data("obj/smooth_quad.obj"), w);
   EXPECT_EQ(d.mesh.triangleCount(), 3u);  // a quad fanned into 2, plus 1
   // 4 (v, vn) pairs for the quad and 3 more for the second normal: vertices 1, 3, 4.
   EXPECT_EQ(d.mesh.positions.size(), 7u);
@@ -26,7 +27,7 @@ TEST(ObjMesh, LoadsNormalsAndSplitsVerticesWithDifferentNormals) {
 
 TEST(ObjMesh, MapsMtlOntoTheMaterialModel) {
   Warnings w;
-  const ObjData d = loadObj(data("obj/smooth_quad.obj"), w);
+  const ObjData d = parseObjTinyobj(data("obj/smooth_quad.obj"), w);
   ASSERT_EQ(d.materials.size(), 1u);
   const Material& m = d.materials[0];
   EXPECT_EQ(m.name, "shiny");
@@ -46,7 +47,7 @@ TEST(ObjMesh, MapsMtlOntoTheMaterialModel) {
 
 TEST(ObjMesh, TriangulatesPolygonsAndResolvesNegativeIndices) {
   Warnings w;
-  const ObjData d = loadObj(data("obj/hexagon.obj"), w);
+  const ObjData d = parseObjTinyobj(data("obj/hexagon.obj"), w);
   EXPECT_EQ(d.mesh.triangleCount(), 4u + 1u);
   EXPECT_TRUE(d.mesh.normals.empty());  // no vn: geometric normals
 }

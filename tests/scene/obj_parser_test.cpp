@@ -2,6 +2,7 @@
 // the same triangles (corner positions and normals, in order), the same materials, and
 // the same errors (message and line).
 #include "scene/obj_parser.h"
+#include "scene/obj_tinyobj.h"
 
 #include <gtest/gtest.h>
 
@@ -31,6 +32,7 @@ std::string partName(const ObjData& d, size_t t) {
 void expectSameMesh(const ObjData& a, const ObjData& b) {
   ASSERT_EQ(a.mesh.triangleCount(), b.mesh.triangleCount());
   ASSERT_EQ(a.mesh.normals.empty(), b.mesh.normals.empty());
+  ASSERT_EQ(a.mesh.uvs.empty(), b.mesh.uvs.empty());
   ASSERT_EQ(a.mesh.triangleMaterials.size(), b.mesh.triangleMaterials.size());
   for (size_t t = 0; t < a.mesh.triangleCount(); ++t) {
     for (int k = 0; k < 3; ++k) {
@@ -38,6 +40,10 @@ void expectSameMesh(const ObjData& a, const ObjData& b) {
       ASSERT_EQ(a.mesh.positions[ia], b.mesh.positions[ib]) << "triangle " << t;
       if (!a.mesh.normals.empty()) {
         ASSERT_EQ(a.mesh.normals[ia], b.mesh.normals[ib]) << "triangle " << t;
+      }
+      if (!a.mesh.uvs.empty()) {
+        ASSERT_EQ(a.mesh.uvs[ia].u, b.mesh.uvs[ib].u) << "triangle " << t;
+        ASSERT_EQ(a.mesh.uvs[ia].v, b.mesh.uvs[ib].v) << "triangle " << t;
       }
     }
     if (!a.mesh.triangleMaterials.empty()) {
@@ -62,7 +68,7 @@ TEST(ObjParser, MatchesTinyobjloaderOnEveryObjInTheRepository) {
     std::string errA, errB;
     ObjData a, b;
     try {
-      a = loadObj(file, wa);
+      a = parseObjTinyobj(file, wa);
     } catch (const InputError& e) {
       errA = e.what();
     }
@@ -101,7 +107,7 @@ TEST(ObjParser, PartNamesFollowOAndGLines) {
   Warnings w;
   ObjParserOptions tiny;
   tiny.chunkBytes = 16;
-  const ObjData fast = parseObjParallel(path, w, tiny), reference = loadObj(path, w);
+  const ObjData fast = parseObjParallel(path, w, tiny), reference = parseObjTinyobj(path, w);
   std::filesystem::remove(path);
   for (const ObjData* d : {&fast, &reference}) {
     ASSERT_EQ(d->mesh.triangleCount(), 5u);
@@ -131,9 +137,54 @@ TEST(ObjParser, NegativeIndicesReachAcrossChunks) {
   Warnings w;
   ObjParserOptions tiny;
   tiny.chunkBytes = 13;
-  const ObjData fast = parseObjParallel(path, w, tiny), ref = loadObj(path, w);
+  const ObjData fast = parseObjParallel(path, w, tiny), ref = parseObjTinyobj(path, w);
   expectSameMesh(fast, ref);
   EXPECT_EQ(fast.mesh.triangleCount(), 50u);
+  std::filesystem::remove(path);
+}
+
+// Normals and texture coordinates named relative to the face, each in a chunk of its own
+// line: "-1" from a chunk that holds no normal yet reaches back into the one before.
+TEST(ObjParser, RelativeNormalAndUvIndicesReachAcrossChunks) {
+  const std::string path = (std::filesystem::temp_directory_path() / "lumina-relative-vn.obj").string();
+  {
+    std::ofstream out(path);
+    for (int i = 0; i < 20; ++i)
+      out << "v " << i << " 0 0\nv " << i << " 1 0\nv " << i << " 0 1\nvt 0." << i << " 0.5\nvn 0 0." << i
+          << " 1\nf -3/-1/-1 -2/-1/-1 -1/-1/-1\n";
+  }
+  Warnings w;
+  ObjParserOptions tiny;
+  tiny.chunkBytes = 13;
+  const ObjData fast = parseObjParallel(path, w, tiny), ref = parseObjTinyobj(path, w);
+  expectSameMesh(fast, ref);
+  ASSERT_EQ(fast.mesh.triangleCount(), 20u);
+  ASSERT_FALSE(fast.mesh.normals.empty());
+  EXPECT_EQ(fast.mesh.normals[fast.mesh.indices[3 * 7]], Vec3f(0, 0.7f, 1));
+  EXPECT_EQ(fast.mesh.uvs[fast.mesh.indices[3 * 7]].u, 0.7f);
+  std::filesystem::remove(path);
+}
+
+// Both parsers end in one core (obj_builder.h): a normal index out of range is refused at
+// its line by both, even in a file where other corners name no normal (and the mesh would
+// be shaded flat).
+TEST(ObjParser, BothParsersRefuseAnOutOfRangeIndexAtItsLine) {
+  const std::string path = (std::filesystem::temp_directory_path() / "lumina-mixed-vn.obj").string();
+  {
+    std::ofstream out(path);
+    out << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1 2 3\n# a comment\nf 1//1 2//1 3//2\n";
+  }
+  for (int parser = 0; parser < 2; ++parser) {
+    Warnings w;
+    try {
+      parser ? parseObjTinyobj(path, w) : parseObjParallel(path, w);
+      ADD_FAILURE() << "parser " << parser << " accepted normal 2 of 1";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("lumina-mixed-vn.obj:7: face refers to normal out of range (file has 1 normals)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
   std::filesystem::remove(path);
 }
 
