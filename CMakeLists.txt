@@ -76,10 +76,11 @@ lumina_warnings(lumina_core)
 target_link_libraries(lumina_core PUBLIC
   embree TBB::tbb OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader
   nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
-# Where lumina-oiio.so is looked for last (after $LUMINA_MODULE_DIR and the executable's
-# folder): the build folder, so that tests and tools in subfolders find it.
-target_compile_definitions(lumina_core PRIVATE LUMINA_MODULE_DIR="${CMAKE_BINARY_DIR}"
+# Where the modules are looked for last, by executables inside the build folder (the
+# tests and tools in its subfolders): the build folder.
+target_compile_definitions(lumina_core PRIVATE LUMINA_BUILD_DIR="${CMAKE_BINARY_DIR}"
   PUBLIC LUMINA_VERSION="${PROJECT_VERSION}")
+include(LuminaInstall)
 
 # OpenImageIO in a module of its own, opened only by runs that need it (output/oiio_module.h).
 lumina_add_module(lumina_oiio lumina-oiio src/output/oiio_plugin.cpp LIBS OpenImageIO::OpenImageIO)
@@ -160,3 +161,11 @@ lumina_add_tool(bench-mpi SOURCES tools/bench_mpi.cpp)
 lumina_add_tool(exr-compose SOURCES tools/exr_compose.cpp LIBS CLI11::CLI11)
 
 lumina_add_tool(soak SOURCES tools/soak.cpp)
+
+# What `cmake --install` and `cpack` ship (cmake/LuminaInstall.cmake): the renderer, the
+# tools a user runs, the modules it opens on demand.
+set(lumina_modules lumina_oiio)
+if(OCIO_FOUND)
+  list(APPEND lumina_modules lumina_ocio)
+endif()
+lumina_install(TOOLS lumina exr-compose stability-report speed-vs-error MODULES ${lumina_modules})

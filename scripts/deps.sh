@@ -4,7 +4,7 @@
 # viewer (embree-tools) and exrheader (openexr).
 set -euo pipefail
 packages=(
-  cmake g++ pkg-config
+  cmake g++ pkg-config dpkg-dev  # dpkg-dev: dpkg-shlibdeps, for cpack's Depends
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev libopencolorio-dev
   libtinyobjloader-dev nlohmann-json3-dev libcli11-dev

@@ -50,3 +50,8 @@ gtest_discover_tests(lumina_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOV
 add_test(NAME Soak.FiftyPassesKeepPeakMemoryFlatAndImagesIdentical
          COMMAND soak --passes 50 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(Soak.FiftyPassesKeepPeakMemoryFlatAndImagesIdentical PROPERTIES LABELS soak TIMEOUT 600 RUN_SERIAL TRUE)
+
+# `cmake --install` into a temporary prefix, a render from there, and `cpack -G DEB`.
+add_test(NAME Install.RendersFromAPrefixAndPacksADebianPackage
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(Install.RendersFromAPrefixAndPacksADebianPackage PROPERTIES LABELS install TIMEOUT 300)

@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
@@ -13,16 +14,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
+bool isWithin(const fs::path& file, const fs::path& dir) {
+  const auto [d, f] = std::mismatch(dir.begin(), dir.end(), file.begin(), file.end());
+  return d == dir.end();
+}
+
 std::vector<fs::path> moduleFolders() {
-  // An explicit folder is the only place looked in (an installation, or a test of the
-  // module's absence); otherwise beside the executable, then the build folder.
+  // An explicit folder is the only place looked in (a test of the module's absence, or
+  // modules kept elsewhere). Otherwise beside the executable, then where `cmake
+  // --install` puts them relative to it; the build folder only for executables inside it
+  // (the tests and tools in its subfolders), so that an installed binary never reads the
+  // build tree.
   if (const char* env = std::getenv("LUMINA_MODULE_DIR"); env && *env) return {fs::path(env)};
   std::vector<fs::path> dirs;
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs.push_back(exe.parent_path());
-#ifdef LUMINA_MODULE_DIR
-  dirs.emplace_back(LUMINA_MODULE_DIR);
+  if (ec) return dirs;
+  dirs.push_back(exe.parent_path());
+  dirs.push_back((exe.parent_path() / LUMINA_INSTALLED_MODULE_DIR).lexically_normal());
+#ifdef LUMINA_BUILD_DIR
+  if (isWithin(exe, fs::path(LUMINA_BUILD_DIR))) dirs.emplace_back(LUMINA_BUILD_DIR);
 #endif
   return dirs;
 }

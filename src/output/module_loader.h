@@ -9,8 +9,9 @@ namespace lumina {
 
 // Opens module `fileName` and returns what its entry point `symbol` (a function taking
 // nothing and returning a pointer to the module's table) returns. Looked for in
-// $LUMINA_MODULE_DIR alone when that is set, otherwise beside the running executable,
-// then in the build folder it was built in. Throws std::runtime_error saying where it
+// $LUMINA_MODULE_DIR alone when that is set; otherwise beside the running executable,
+// then in the installed layout's module folder relative to it (bin/../lib/lumina), then,
+// for an executable inside the build folder, in that folder. Throws std::runtime_error saying where it
 // looked, or why it could not be opened; `what` names the module in messages.
 const void* openModule(const char* fileName, const char* symbol, const std::string& what);
 
