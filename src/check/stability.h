@@ -2,18 +2,55 @@
 // The hard cases where ray tracers usually go wrong, generated in code and run through
 // four intersectors: reference float, reference double, Embree default, Embree robust.
 // Used by tools/stability-report (the table in docs/stability.md) and by the tests,
-// which hold the bounds on every run.
+// which hold the bounds on every run. The cases live in stability_surfaces.cpp
+// (watertightness, grazing rays, degenerate triangles), stability_scale.cpp (scale,
+// translation, self-intersection) and stability_refraction.cpp; their scenes in
+// stability_scenes.h.
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "check/cross_check.h"
-#include "scene/scene.h"
 
 namespace lumina {
 
+enum class StabilityIntersector : uint8_t { ReferenceFloat, Reference, Embree, EmbreeRobust, Optics };
+// "reference-float", "reference", "embree", "embree-robust", "(optics)" (no intersector).
+const char* intersectorName(StabilityIntersector i);
+
+enum class StabilityCaseKind : uint8_t { Watertight, Grazing, Degenerate, Scale, SelfIntersection, Refraction };
+
+// What a row measures. Tests pick rows by these fields, never by their labels, so that a
+// renamed label cannot make a test pass on no rows.
+enum class StabilityProbe : uint8_t {
+  Watertight,     // rays aimed at shared edges and vertices
+  Grazing,        // rays nearly parallel to a triangle
+  ZeroArea,       // collinear, duplicate-vertex and point triangles
+  Slivers,        // triangles of aspect ratio 1e2..1e6
+  Image,          // a render against the untransformed scene's
+  Acne,           // spawned rays against the surface they left
+  Terminator,     // smooth-shaded points facing away by the geometric normal
+  InsideSphere,   // rays starting inside a sphere
+  CriticalAngle,  // refraction at the critical angle
+  NestedGlass,    // a render of nested and touching glass spheres
+};
+
+// How the scene of an Image or Acne row was placed.
+enum class StabilityPlacement : uint8_t {
+  None,            // not a placed scene
+  Raw,             // world coordinates as they are
+  CameraRelative,  // made camera-relative (what Lumina's loaders do)
+  LoadedFromJson,  // written as JSON in double and read by the scene loader
+  FloatFirst,      // the comparison: rounded to float, then made camera-relative
+};
+
 struct StabilityRow {
-  std::string caseName;
-  std::string intersector;  // "reference-float", "reference", "embree", "embree-robust"
+  std::string caseName;  // the report's label
+  StabilityIntersector intersector = StabilityIntersector::Reference;
+  StabilityProbe probe = StabilityProbe::Watertight;
+  StabilityPlacement placement = StabilityPlacement::None;
+  double scale = 1;   // Image and Acne rows: the scene's scale
+  double offset = 0;  // and the largest coordinate of its move (0: not moved)
   size_t rays = 0;
   size_t hits = 0;        // rays that hit what they were aimed at (or anything, per case)
   size_t leaks = 0;       // rays aimed at a surface point that found no surface
@@ -27,6 +64,7 @@ struct StabilityRow {
 
 struct StabilityCase {
   std::string name;
+  StabilityCaseKind kind = StabilityCaseKind::Watertight;
   std::vector<StabilityRow> rows;
   // Embree (default) against the double reference on the case's rays, when it has rays.
   bool hasCrossCheck = false;
@@ -40,18 +78,5 @@ struct StabilityOptions {
 };
 
 std::vector<StabilityCase> runStabilitySuite(const StabilityOptions& options);
-
-// The cases' scenes, for tests and for scenes/stability/.
-Mesh icosphere(int subdivisions, float radius, bool smoothNormals);
-Mesh cube(float halfSize);
-// A small test scene (ground, two spheres, a triangle, two lights) scaled by `scale`
-// and moved by `offset`, camera and lights with it.
-Scene scaleTestScene(double scale, const Vec3d& offset, int width, int height);
-// The same scene as JSON text, every coordinate written in full double precision, for the
-// cases that go through the scene loader (offsets float cannot hold).
-std::string scaleTestSceneJson(double scale, const Vec3d& offset, int width, int height);
-
-std::string stabilityMarkdown(const std::vector<StabilityCase>& cases, const std::string& date,
-                              const std::string& machine);
 
 }  // namespace lumina

@@ -19,140 +19,172 @@ const std::vector<StabilityCase>& suite() {
   return cases;
 }
 
-bool startsWith(const std::string& s, const std::string& p) { return s.rfind(p, 0) == 0; }
+using I = StabilityIntersector;
+using P = StabilityProbe;
 
+// Calls fn on every row of probe `probe` and returns how many there were, so that each
+// test can also say how many rows it held its bound on (a test that matches no row fails).
 template <class Fn>
-void forRows(Fn&& fn) {
+size_t forRows(StabilityProbe probe, Fn&& fn) {
+  size_t n = 0;
   for (const StabilityCase& c : suite())
     for (const StabilityRow& r : c.rows) {
-      SCOPED_TRACE(r.caseName + " / " + r.intersector);
+      if (r.probe != probe) continue;
+      SCOPED_TRACE(r.caseName + " / " + intersectorName(r.intersector));
+      ++n;
       fn(r);
     }
+  return n;
 }
+
+// The four intersectors, each once per row group.
+constexpr size_t kIntersectors = 4;
 
 TEST(Stability, EveryCaseRanOnAllFourIntersectors) {
   size_t watertight = 0;
-  for (const StabilityCase& c : suite()) watertight += startsWith(c.name, "watertight");
+  for (const StabilityCase& c : suite()) watertight += c.kind == StabilityCaseKind::Watertight;
   EXPECT_EQ(watertight, 5u);  // icosphere, cube and the three real meshes in scenes/models
-  for (const char* name : {"reference-float", "reference", "embree", "embree-robust"}) {
+  for (I name : {I::ReferenceFloat, I::Reference, I::Embree, I::EmbreeRobust}) {
     size_t rows = 0;
-    forRows([&](const StabilityRow& r) { rows += r.intersector == name; });
-    EXPECT_GT(rows, 20u) << name;
+    for (const StabilityCase& c : suite())
+      for (const StabilityRow& r : c.rows) rows += r.intersector == name;
+    EXPECT_GT(rows, 20u) << intersectorName(name);
   }
 }
 
 TEST(Stability, NoNanOrInfAnywhere) {
-  forRows([](const StabilityRow& r) { EXPECT_EQ(r.nanHits, 0u); });
+  size_t rows = 0;
+  for (const StabilityCase& c : suite())
+    for (const StabilityRow& r : c.rows) {
+      SCOPED_TRACE(r.caseName);
+      EXPECT_EQ(r.nanHits, 0u);
+      ++rows;
+    }
+  EXPECT_GT(rows, 100u);
 }
 
 TEST(Stability, LuminasDefaultModeNeverLeaksThroughSharedEdges) {
   // Lumina renders with Embree's robust mode: on the icosphere, the cube and the three
   // real meshes, not one ray aimed at a shared edge or vertex gets through.
-  forRows([](const StabilityRow& r) {
-    if (r.intersector != "embree-robust" || !startsWith(r.caseName, "watertight")) return;
+  size_t rows = 0;
+  forRows(P::Watertight, [&](const StabilityRow& r) {
+    if (r.intersector != I::EmbreeRobust) return;
+    ++rows;
     EXPECT_GT(r.rays, 50u);
     EXPECT_EQ(r.leaks, 0u);
   });
+  EXPECT_EQ(rows, 5u);
 }
 
 TEST(Stability, TheCheckSeesTheLeaksOfTheNonWatertightModes) {
   // The same rays do leak through float Cramer and Embree's default mode: the count
   // above is zero because robust mode is watertight, not because the test cannot see.
-  size_t leaks = 0;
-  forRows([&](const StabilityRow& r) {
-    if (startsWith(r.caseName, "watertight: icosphere") && (r.intersector == "embree" || r.intersector == "reference-float"))
+  // The icosphere is the suite's first watertight case.
+  const StabilityCase& icosphere = suite().front();
+  ASSERT_EQ(icosphere.kind, StabilityCaseKind::Watertight);
+  size_t leaks = 0, rows = 0;
+  for (const StabilityRow& r : icosphere.rows)
+    if (r.intersector == I::Embree || r.intersector == I::ReferenceFloat) {
       leaks += r.leaks;
-  });
+      ++rows;
+    }
+  EXPECT_EQ(rows, 2u);
   EXPECT_GT(leaks, 10u);
 }
 
 TEST(Stability, NoSelfIntersectionAtAnyScale) {
-  size_t rows = 0;
-  forRows([&](const StabilityRow& r) {
-    if (!startsWith(r.caseName, "acne:")) return;
-    ++rows;
+  const size_t rows = forRows(P::Acne, [&](const StabilityRow& r) {
     EXPECT_GT(r.rays, 1000u);
     EXPECT_EQ(r.acne, 0u);
   });
-  EXPECT_EQ(rows, 12u * 4u);
+  EXPECT_EQ(rows, 12u * kIntersectors);  // 6 placements, raw and camera-relative
 }
 
 TEST(Stability, CameraRelativeImagesMatchTheUntransformedOne) {
   // Scaled copies differ only by float rounding (over 100 dB); moved copies are exactly
   // the same scene in camera-relative space, so their images are identical.
-  forRows([](const StabilityRow& r) {
-    if (!startsWith(r.caseName, "image:") || r.caseName.find("camera-relative") == std::string::npos) return;
+  size_t rows = 0, moved = 0;
+  forRows(P::Image, [&](const StabilityRow& r) {
+    if (r.placement != StabilityPlacement::CameraRelative) return;
+    ++rows;
     EXPECT_GE(r.psnr, 100.0);
-    if (r.caseName.find("moved") != std::string::npos) {
+    if (r.offset > 0) {
+      ++moved;
       EXPECT_GE(r.psnr, 200.0);
     }
   });
+  EXPECT_EQ(rows, 6u * kIntersectors);
+  EXPECT_EQ(moved, 3u * kIntersectors);
 }
 
 // Offsets float cannot hold (123456.789, 4e6 + 0.1), read from JSON: the loader subtracts
 // the camera in double, so every intersector renders them as the original to within
 // 40 dB (the bound; read in float first, a 1e5 move gave 36.8 dB).
 TEST(Stability, InexactFarOffsetsLoadedFromJsonRenderLikeTheOriginal) {
-  size_t rows = 0;
-  forRows([&](const StabilityRow& r) {
-    if (!startsWith(r.caseName, "image:") || r.caseName.find("loaded from JSON") == std::string::npos) return;
-    if (r.caseName.find("read in float first") != std::string::npos) {
+  size_t rows = 0, lost = 0;
+  forRows(P::Image, [&](const StabilityRow& r) {
+    if (r.placement == StabilityPlacement::FloatFirst) {
       // The comparison rows. At 4e6 float's spacing is 0.25 and the scene is lost; at
       // 123456.789 the spacing (1/128) divides the scene's 1/16 grid, so this scene
       // happens to survive (a scene off the grid would not, as the showcase did not).
-      if (r.caseName.find("4e6") != std::string::npos) {
-        EXPECT_LT(r.psnr, 40.0) << r.intersector;
+      if (r.offset > 1e6) {
+        ++lost;
+        EXPECT_LT(r.psnr, 40.0);
       }
       return;
     }
+    if (r.placement != StabilityPlacement::LoadedFromJson) return;
     ++rows;
-    EXPECT_GE(r.psnr, 40.0) << r.caseName << " " << r.intersector;
+    EXPECT_GE(r.psnr, 40.0);
     EXPECT_EQ(r.nanHits, 0u);
   });
-  EXPECT_EQ(rows, 2u * 4u);  // two offsets, four intersectors (Embree robust and not, both references)
+  EXPECT_EQ(rows, 2u * kIntersectors);  // two offsets, four intersectors (Embree robust and not, both references)
+  EXPECT_EQ(lost, kIntersectors);
 }
 
 TEST(Stability, DegenerateTrianglesAreNeverHitAndSliversAlwaysAre) {
-  forRows([](const StabilityRow& r) {
-    if (r.caseName == "degenerate: zero-area") {
-      EXPECT_EQ(r.hits, 0u);
-    }
-    if (startsWith(r.caseName, "degenerate: slivers") && r.intersector != "reference-float") {
-      EXPECT_EQ(r.leaks, 0u);
-      EXPECT_LT(r.distanceRel.p999, 1e-5);
-    }
+  EXPECT_EQ(forRows(P::ZeroArea, [](const StabilityRow& r) { EXPECT_EQ(r.hits, 0u); }), kIntersectors);
+  size_t slivers = 0;
+  forRows(P::Slivers, [&](const StabilityRow& r) {
+    if (r.intersector == I::ReferenceFloat) return;
+    ++slivers;
+    EXPECT_EQ(r.leaks, 0u);
+    EXPECT_LT(r.distanceRel.p999, 1e-5);
   });
+  EXPECT_EQ(slivers, kIntersectors - 1);
 }
 
 TEST(Stability, RaysStartingInsideASphereFindItsFarSide) {
-  forRows([](const StabilityRow& r) {
-    if (r.caseName != "refraction: rays starting inside a sphere") return;
+  const size_t rows = forRows(P::InsideSphere, [](const StabilityRow& r) {
     EXPECT_EQ(r.leaks, 0u);
     // float Cramer's sphere is float; the others solve in double (a few ulps of float t).
-    EXPECT_LT(r.distanceRel.p999, r.intersector == "reference-float" ? 1e-4 : 1e-6);
+    EXPECT_LT(r.distanceRel.p999, r.intersector == I::ReferenceFloat ? 1e-4 : 1e-6);
   });
+  EXPECT_EQ(rows, kIntersectors);
 }
 
 TEST(Stability, CriticalAngleSplitsCleanlyIntoTransmittedAndReflected) {
-  forRows([](const StabilityRow& r) {
-    if (r.caseName != "refraction: critical angle") return;
+  const size_t rows = forRows(P::CriticalAngle, [](const StabilityRow& r) {
     EXPECT_EQ(r.rays, 1001u);
     EXPECT_GT(r.hits, 400u);  // about half the angles are below critical
     EXPECT_LT(r.hits, 600u);
   });
+  EXPECT_EQ(rows, 1u);
 }
 
 TEST(Stability, EmbreeAgainstTheDoubleReferenceHasNoUnexplainedDisagreement) {
+  size_t checked = 0;
   for (const StabilityCase& c : suite()) {
     if (!c.hasCrossCheck) continue;
     SCOPED_TRACE(c.name);
     EXPECT_EQ(c.crossCheck.unexplained(), 0u);
-    if (startsWith(c.name, "watertight") || c.name == "grazing") continue;
+    if (c.kind == StabilityCaseKind::Watertight || c.kind == StabilityCaseKind::Grazing) continue;
+    ++checked;
     // Rays aimed exactly at edges have no single right primitive, and grazing rays no
     // accurate float distance (its error grows as 1/sin of the angle); everywhere else:
     EXPECT_GE(c.crossCheck.primAgreement(), 0.9999);
     EXPECT_LT(c.crossCheck.distanceRel.p999, 1e-5);
-  }
+  }  EXPECT_EQ(checked, 2u);  // degenerate and refraction
 }
 
 }  // namespace
