@@ -1,6 +1,8 @@
 // tools/bench: Lumina's speed, side by side with the raw limit of the machine and with
 // Embree's own viewer. Prints a table, writes docs/benchmarks.md (date, machine, commit,
 // previous headline figures beside the new ones) and, with --json, the headline figures.
+#include <CLI/CLI.hpp>
+
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/utsname.h>
@@ -158,14 +160,7 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
 
   Warnings w;
   Scene s = loadScene(spec.path, w);
-  if (spec.width) {
-    s.camera.width = spec.width;
-    s.camera.height = spec.height;
-    if (s.autoFramed) {
-      frameBounds(s.bounds(), s.camera);
-      s.lights = defaultLightRig(s.camera);
-    }
-  }
+  if (spec.width) resizeFrame(s, spec.width, spec.height, spec.path);
   f.triangles = s.triangleCount();
   f.spheres = s.spheres.size();
   f.width = s.camera.width;
@@ -341,19 +336,14 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
 
 int main(int argc, char** argv) {
   Args args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--json" && i + 1 < argc) args.json = argv[++i];
-    else if (a == "--out" && i + 1 < argc) args.out = argv[++i];
-    else if (a == "--large" && i + 1 < argc) args.large = argv[++i];
-    else if (a == "--quick") args.quick = true;
-    else if (a == "--no-viewer") args.viewer = false;
-    else if (a == "--no-povray") args.povray = false;
-    else {
-      std::fprintf(stderr, "usage: bench [--quick] [--no-viewer] [--no-povray] [--json FILE] [--out FILE] [--large OBJ]\n");
-      return 2;
-    }
-  }
+  CLI::App app{"Lumina's benchmarks side by side with Embree's viewer and POV-Ray; regenerates docs/benchmarks.md"};
+  app.add_flag("--quick", args.quick, "Fewer frames and runs (a smoke test, not figures to quote)");
+  app.add_flag("!--no-viewer", args.viewer, "Leave Embree's viewer out");
+  app.add_flag("!--no-povray", args.povray, "Leave POV-Ray out");
+  app.add_option("--json", args.json, "Also write the headline figures as JSON to this file");
+  app.add_option("--out", args.out, "Markdown report to write")->capture_default_str();
+  app.add_option("--large", args.large, "The large OBJ (tools/make-large-scene), when it exists")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
   const int threads = int(std::thread::hardware_concurrency());
   std::vector<SceneSpec> specs = {{"showcase", "scenes/showcase.json"},
                                   {"bunny (bare OBJ)", "scenes/models/bunny.obj", 1024, 768},

@@ -10,6 +10,8 @@
 // checks are: the peak grows under 1% from the end of pass kWarmupPasses to the end, and
 // the memory held between renders (current RSS) under 1 MB from the end of pass 1 to the
 // end. A leak of 10 KB a render fails both at 50 passes.
+#include <CLI/CLI.hpp>
+
 #include <unistd.h>
 
 #include <tbb/global_control.h>
@@ -66,18 +68,13 @@ std::vector<std::string> sceneFiles(const std::string& root) {
 int main(int argc, char** argv) {
   int passes = 50, width = 48, height = 32, threads = 0;
   std::string root = "scenes";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--passes" && i + 1 < argc) passes = std::atoi(argv[++i]);
-    else if (a == "--width" && i + 1 < argc) width = std::atoi(argv[++i]);
-    else if (a == "--height" && i + 1 < argc) height = std::atoi(argv[++i]);
-    else if (a == "--scenes" && i + 1 < argc) root = argv[++i];
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else {
-      std::fprintf(stderr, "usage: soak [--passes N] [--width W] [--height H] [--threads N] [--scenes DIR]\n");
-      return 2;
-    }
-  }
+  CLI::App app{"Renders every scene many times in one process: peak memory must stay flat, images identical"};
+  app.add_option("--passes", passes, "Passes over the scenes")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--width", width, "Image width")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--height", height, "Image height")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--threads", threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--scenes", root, "Folder of scenes")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
   keepLargeAllocationsInTheirOwnMappings();  // as the lumina binary does
   // One cap for the whole run (not per render: see render()'s note on task arenas).
   std::optional<tbb::global_control> cap;
@@ -90,12 +87,7 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < files.size(); ++i) {
       Warnings w;
       Scene s = loadScene(files[i], w);
-      s.camera.width = width;
-      s.camera.height = height;
-      if (s.autoFramed) {
-        frameBounds(s.bounds(), s.camera);
-        s.lights = defaultLightRig(s.camera);
-      }
+      resizeFrame(s, width, height, "--width/--height");
       s.render.spp = std::min(s.render.spp, 4);
       RenderOptions o;
       o.aovs = {true, true, true, true};

@@ -5,6 +5,8 @@
 // the ray-level distance error from the same comparison `lumina check` makes. Writes a
 // CSV, docs/speed-vs-error.md and a log-log plot of error against time with the Pareto
 // front marked (gnuplot, when installed).
+#include <CLI/CLI.hpp>
+
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
@@ -121,31 +123,23 @@ int main(int argc, char** argv) {
                          png = "docs/images/speed-vs-error.png";
   int width = 320, height = 240, refSpp = 576;
   std::string sweeps = "all";  // or a comma-separated list: spp,adaptive,intersector,...
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--width" && i + 1 < argc) width = std::stoi(argv[++i]);
-    else if (a == "--height" && i + 1 < argc) height = std::stoi(argv[++i]);
-    else if (a == "--reference-spp" && i + 1 < argc) refSpp = std::stoi(argv[++i]);
-    else if (a == "--csv" && i + 1 < argc) csv = argv[++i];
-    else if (a == "--md" && i + 1 < argc) md = argv[++i];
-    else if (a == "--plot" && i + 1 < argc) png = argv[++i];
-    else if (a == "--sweeps" && i + 1 < argc) sweeps = argv[++i];
-    else if (scenePath.empty() && a[0] != '-') scenePath = a;
-    else {
-      std::fprintf(stderr, "usage: speed-vs-error SCENE [--width W --height H] [--reference-spp N] [--csv F] [--md F] [--plot PNG] "
-                           "[--sweeps spp,adaptive,intersector,build quality,max depth,texture filtering]\n");
-      return 2;
-    }
-  }
+  CLI::App app{"Speed against error: renders a scene at many settings against a high-spp reference"};
+  app.add_option("scene", scenePath, "Scene (.json or .obj); default scenes/showcase.json");
+  app.add_option("--width", width, "Image width")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--height", height, "Image height")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--reference-spp", refSpp, "Samples per pixel of the reference")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--csv", csv, "CSV of every row")->capture_default_str();
+  app.add_option("--md", md, "Markdown report")->capture_default_str();
+  app.add_option("--plot", png, "Plot (PNG, through gnuplot when installed)")->capture_default_str();
+  app.add_option("--sweeps", sweeps,
+                 "Which sweeps, comma-separated: spp, adaptive, intersector, build quality, max depth, texture "
+                 "filtering, or all")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
   if (scenePath.empty()) scenePath = "scenes/showcase.json";
   Warnings w;
   Scene base = loadScene(scenePath, w);
-  base.camera.width = width;
-  base.camera.height = height;
-  if (base.autoFramed) {
-    frameBounds(base.bounds(), base.camera);
-    base.lights = defaultLightRig(base.camera);
-  }
+  resizeFrame(base, width, height, "--width/--height");
   const int defaultDepth = base.render.maxDepth;
 
   std::fprintf(stderr, "speed-vs-error: reference (double Cramer, %d spp)\n", refSpp);

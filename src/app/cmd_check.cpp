@@ -39,15 +39,9 @@ Command addCheckCommand(CLI::App& app) {
     Warnings warnings;
     Scene scene = loadScene(a->scene, warnings);
     for (const std::string& w : warnings.lines) std::fprintf(stderr, "%s\n", w.c_str());
-    if (a->width > 0 || a->height > 0) {
-      if (a->width > 0) scene.camera.width = a->width;
-      if (a->height > 0) scene.camera.height = a->height;
-      validateResolution(scene.camera.width, scene.camera.height, "--width/--height");
-      if (scene.autoFramed) {
-        frameBounds(scene.bounds(), scene.camera);
-        scene.lights = defaultLightRig(scene.camera);
-      }
-    }
+    if (a->width > 0 || a->height > 0)
+      resizeFrame(scene, a->width > 0 ? a->width : scene.camera.width, a->height > 0 ? a->height : scene.camera.height,
+                  "--width/--height");
     CheckOptions o;
     o.randomRays = a->rays;
     o.threads = a->threads;

@@ -64,4 +64,14 @@ Scene loadBareObj(const std::string& path, Warnings& warnings, const LoadOptions
   return scene;
 }
 
+void resizeFrame(Scene& scene, int width, int height, const std::string& where) {
+  validateResolution(width, height, where);
+  scene.camera.width = width;
+  scene.camera.height = height;
+  if (scene.autoFramed) {
+    frameBounds(scene.bounds(), scene.camera);
+    scene.lights = defaultLightRig(scene.camera);
+  }
+}
+
 }  // namespace lumina

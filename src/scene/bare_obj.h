@@ -16,4 +16,8 @@ Scene loadBareObj(const std::string& path, Warnings& warnings, const LoadOptions
 void frameBounds(const Bounds3f& bounds, Camera& camera);
 std::vector<Light> defaultLightRig(const Camera& camera);
 
+// Sets the image size (checked by validateResolution, `where` naming the option); an
+// auto-framed camera and its light rig are framed again for the new aspect ratio.
+void resizeFrame(Scene& scene, int width, int height, const std::string& where);
+
 }  // namespace lumina

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "math/transform.h"
+#include "util/error.h"
 
 namespace lumina {
 
@@ -154,6 +155,15 @@ void rebaseNearCamera(Scene& scene) {
   move(scene.camera.position);
   move(scene.camera.lookAt);
   scene.origin = scene.origin + shift;
+}
+
+void validateResolution(long long width, long long height, const std::string& where) {
+  if (width < 1 || height < 1) throw InputError(where, "resolution must be at least 1x1");
+  if (width > SceneLimits::kMaxDimension || height > SceneLimits::kMaxDimension ||
+      width * height > SceneLimits::kMaxPixels)
+    throw InputError(where, "resolution " + std::to_string(width) + "x" + std::to_string(height) +
+                                " is too large (at most " + std::to_string(SceneLimits::kMaxDimension) +
+                                " per side and " + std::to_string(SceneLimits::kMaxPixels) + " pixels)");
 }
 
 }  // namespace lumina

@@ -220,4 +220,17 @@ void rebaseNearCamera(Scene& scene);
 
 // Applies an affine transform to positions and normals, keeping winding consistent.
 void applyTransform(Mesh& mesh, const Transform& xf);
+
+// Limits checked before anything is allocated for the image.
+struct SceneLimits {
+  static constexpr int kMaxDimension = 32768;
+  static constexpr long long kMaxPixels = 1LL << 28;  // 268M pixels
+  static constexpr int kMaxSpp = 1 << 16;
+  static constexpr int kMaxDepth = 64;  // deeper requests are clamped, with a warning
+};
+
+// Checks a camera's width and height against SceneLimits, for every scene source and
+// every override of them; `where` prefixes the message.
+void validateResolution(long long width, long long height, const std::string& where);
+
 }  // namespace lumina

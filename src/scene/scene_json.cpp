@@ -552,15 +552,6 @@ std::string readFile(const std::string& path) {
 
 }  // namespace
 
-void validateResolution(long long width, long long height, const std::string& where) {
-  if (width < 1 || height < 1) throw InputError(where, "resolution must be at least 1x1");
-  if (width > SceneLimits::kMaxDimension || height > SceneLimits::kMaxDimension ||
-      width * height > SceneLimits::kMaxPixels)
-    throw InputError(where, "resolution " + std::to_string(width) + "x" + std::to_string(height) +
-                                " is too large (at most " + std::to_string(SceneLimits::kMaxDimension) +
-                                " per side and " + std::to_string(SceneLimits::kMaxPixels) + " pixels)");
-}
-
 Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings,
                      const LoadOptions& options) {
   json root;
