@@ -60,6 +60,10 @@ add_library(lumina_core STATIC
   src/check/cross_check.cpp
   src/check/image_compare.cpp
   src/check/stability.cpp
+  src/check/stability_scenes.cpp
+  src/check/stability_surfaces.cpp
+  src/check/stability_scale.cpp
+  src/check/stability_refraction.cpp
   src/output/film.cpp
   src/output/image_writer.cpp
   src/output/exr_file.cpp
@@ -118,6 +122,9 @@ add_executable(lumina
   ${lumina_cluster}
   src/app/main.cpp
   src/app/cmd_render.cpp
+  src/app/render_args.cpp
+  src/app/render_outputs.cpp
+  src/app/render_summary.cpp
   src/app/cmd_info.cpp
   src/app/cmd_check.cpp
   src/app/cmd_merge.cpp
@@ -131,6 +138,15 @@ if(OCIO_FOUND)
 endif()
 if(lumina_with_mpi)
   target_link_libraries(lumina PRIVATE MPI::MPI_CXX)
+endif()
+
+# The fuzz targets' bodies (fuzz/fuzz_targets.h): a library that both the libFuzzer
+# entry points (fuzz/) and the replay test (tests/fuzz/) link.
+if(LUMINA_BUILD_TESTS OR LUMINA_FUZZ)
+  add_library(lumina_fuzz_targets STATIC fuzz/fuzz_targets.cpp)
+  target_include_directories(lumina_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+  target_link_libraries(lumina_fuzz_targets PUBLIC lumina_core)
+  lumina_warnings(lumina_fuzz_targets)
 endif()
 
 if(LUMINA_BUILD_TESTS)
@@ -158,7 +174,7 @@ lumina_add_tool(speed-vs-error SOURCES tools/speed_vs_error.cpp)
 
 lumina_add_tool(bench-mpi SOURCES tools/bench_mpi.cpp)
 
-lumina_add_tool(exr-compose SOURCES tools/exr_compose.cpp LIBS CLI11::CLI11)
+lumina_add_tool(exr-compose SOURCES tools/exr_compose.cpp)
 
 lumina_add_tool(soak SOURCES tools/soak.cpp)
 

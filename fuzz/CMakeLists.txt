@@ -1,6 +1,5 @@
-# libFuzzer targets (tools/fuzz builds and runs them). Clang only:
-#   CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DLUMINA_FUZZ=ON -DLUMINA_BUILD_TESTS=OFF \
-#     -DCMAKE_BUILD_TYPE=RelWithDebInfo
+# libFuzzer targets (tools/fuzz builds and runs them). Clang only: the `fuzz` configure
+# preset (CMakePresets.json) is the one configuration, `cmake --preset fuzz`.
 # lumina_core (and, through it, everything linked in this tree) is compiled with the
 # fuzzer's coverage instrumentation and AddressSanitizer + UndefinedBehaviorSanitizer;
 # each target links libFuzzer's main. UBSan reports abort (no recovery), so libFuzzer
@@ -23,6 +22,6 @@ target_link_libraries(lumina_fuzz_tinyobj PRIVATE lumina_core)
 
 foreach(target fuzz_scene_json fuzz_obj fuzz_mtl fuzz_render)
   add_executable(${target} ${target}.cpp $<TARGET_OBJECTS:lumina_fuzz_tinyobj>)
-  target_link_libraries(${target} PRIVATE lumina_core)
+  target_link_libraries(${target} PRIVATE lumina_fuzz_targets)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

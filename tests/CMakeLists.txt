@@ -35,7 +35,7 @@ add_executable(lumina_tests
 target_include_directories(lumina_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 lumina_warnings(lumina_tests)
 # OpenImageIO reads the outputs back: a reader independent of the OpenEXR writer.
-target_link_libraries(lumina_tests PRIVATE lumina_core OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main)
+target_link_libraries(lumina_tests PRIVATE lumina_core lumina_fuzz_targets OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main)
 target_compile_definitions(lumina_tests PRIVATE
   LUMINA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LUMINA_BINARY="$<TARGET_FILE:lumina>")

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "../../fuzz/fuzz_targets.h"
+#include "fuzz_targets.h"
 
 namespace lumina {
 namespace {
