@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Lumina needs, and only those that are missing.
 # With --bench, also the peers tools/bench compares against: POV-Ray 3.7, Embree's
-# viewer (embree-tools) and exrheader (openexr).
+# viewer (embree-tools) and exrheader (openexr). With --fuzz, clang 14 and its sanitizer
+# and libFuzzer runtimes (tools/fuzz).
 set -euo pipefail
 packages=(
   cmake g++ pkg-config dpkg-dev  # dpkg-dev: dpkg-shlibdeps, for cpack's Depends
@@ -11,9 +12,13 @@ packages=(
   libgtest-dev libgmock-dev
   libopenmpi-dev openmpi-bin
 )
-if [ "${1:-}" = "--bench" ]; then
-  packages+=(povray embree-tools openexr)
-fi
+for option in "$@"; do
+  case "$option" in
+    --bench) packages+=(povray embree-tools openexr) ;;
+    --fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;
+    *) echo "scripts/deps.sh: unknown option $option (--bench, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

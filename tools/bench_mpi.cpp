@@ -1,6 +1,8 @@
 // tools/bench --mpi: how well one frame spreads over MPI ranks on this machine. Runs the
 // lumina binary alone and under mpirun, interleaved round by round so that the shared
 // machine's noise hits every configuration alike, and prints medians and efficiencies.
+#include <CLI/CLI.hpp>
+
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -39,16 +41,13 @@ int main(int argc, char** argv) {
   std::string jsonOut;
   int rounds = 5;
   std::string scene = "scenes/showcase.json", width = "1280", height = "720", spp = "8";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--json" && i + 1 < argc) jsonOut = argv[++i];
-    else if (a == "--rounds" && i + 1 < argc) rounds = std::atoi(argv[++i]);
-    else if (a == "--quick") rounds = 1, spp = "2";
-    else {
-      std::fprintf(stderr, "usage: bench --mpi [--quick] [--rounds N] [--json FILE]\n");
-      return 2;
-    }
-  }
+  bool quick = false;
+  CLI::App app{"One frame over 1 and 2 MPI ranks (tools/bench --mpi)"};
+  app.add_option("--json", jsonOut, "Also write the figures as JSON to this file");
+  app.add_option("--rounds", rounds, "Interleaved rounds per configuration")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_flag("--quick", quick, "One round at 2 spp");
+  CLI11_PARSE(app, argc, argv);
+  if (quick) rounds = 1, spp = "2";
   if (sh("command -v mpirun").empty()) {
     std::fprintf(stderr, "bench --mpi: mpirun not found (apt-get install openmpi-bin libopenmpi-dev, rebuild)\n");
     return 2;

@@ -1,5 +1,7 @@
 // tools/make-large-scene: many transformed copies of the real meshes in scenes/models,
 // flattened into one OBJ (about 10 million triangles, a few hundred MB by default).
+#include <CLI/CLI.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -14,16 +16,11 @@ using namespace lumina;
 int main(int argc, char** argv) {
   std::string out = "out/large.obj", models = "scenes/models";
   size_t target = 10000000;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--triangles" && i + 1 < argc) target = std::stoull(argv[++i]);
-    else if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--models" && i + 1 < argc) models = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: make-large-scene [--triangles N] [--out FILE] [--models DIR]\n");
-      return 2;
-    }
-  }
+  CLI::App app{"Writes a large OBJ of the real meshes, tiled, for the large-scene benchmark"};
+  app.add_option("--triangles", target, "About how many triangles")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--out", out, "OBJ file to write")->capture_default_str();
+  app.add_option("--models", models, "Folder of the meshes to tile")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
   std::vector<Mesh> meshes;
   for (const char* name : {"bunny.obj", "teapot.obj", "suzanne.obj"}) {
     Warnings w;
