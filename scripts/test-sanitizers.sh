@@ -10,7 +10,8 @@ cmake --preset sanitize >/dev/null
 cmake --build --preset sanitize -j"$jobs"
 # The "sanitize" test preset carries the sanitizer environment and leaves the soak out
 # (tools/soak's 50 passes are for the Release build; under ASan they only take long).
-# Leak checking is off there: TBB's and OpenMPI's worker pools are torn down at exit
-# without freeing, which LeakSanitizer reports as leaks that are not ours. halt_on_error
-# makes any other report fatal, so the test that caused it fails.
+# LeakSanitizer is on for every test process (tests/lsan.supp holds the suppressions for
+# third-party leaks: none are needed today); only the MPI ranks run without it
+# (tests/distributed/mpi_test.cpp says why). halt_on_error makes every report fatal, so
+# the test that caused it fails.
 ctest --preset sanitize -j"$jobs" "$@"

@@ -87,8 +87,7 @@ double renderSeconds(const Scene& s, const Accel& accel, int frames, RayCounts* 
   for (int f = 0; f < frames + 1; ++f) {  // the first frame warms caches and threads
     RenderOptions ro;
     ro.aovs = aovs;
-    RenderResult r{Film(s.camera.width, s.camera.height, aovs), {}, analyzeFeatures(s, aovs)};
-    renderTiles(s, accel, ro, r);
+    const RenderResult r = renderFrame(s, accel, ro);
     if (f > 0) t.push_back(r.renderSeconds);
     if (rays) *rays = r.rays;
   }
@@ -202,9 +201,7 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   // The raw limit: the render's own rays, recorded, then traced bare.
   {
     const RecordingAccel<EmbreeAccel> recorder(accel);
-    RenderOptions ro;
-    RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, feats};
-    renderTiles(s, recorder, ro, r);
+    renderFrame(s, recorder, RenderOptions{});
     const std::vector<RecordedRays> logs = recorder.takeCalls();
     size_t count = 0;
     for (const RecordedRays& l : logs) count += l.rays.size();

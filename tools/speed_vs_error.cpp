@@ -20,8 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "accel/embree_accel.h"
-#include "accel/reference_accel.h"
+#include "accel/build_intersector.h"
 #include "check/compare_rays.h"
 #include "check/image_compare.h"
 #include "check/recording_accel.h"
@@ -59,8 +58,7 @@ template <class Accel>
 Film renderOnce(const Scene& s, const Accel& accel, double& seconds, const Textures* textures = nullptr) {
   RenderOptions ro;
   ro.textures = textures;
-  RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(s, {})};
-  renderTiles(s, accel, ro, r);
+  RenderResult r = renderFrame(s, accel, ro);
   seconds = r.renderSeconds;
   return std::move(r.film);
 }
@@ -73,23 +71,11 @@ Film timed(const Scene& s, const Config& c, double& median) {
   for (int k = 0; k < 3; ++k) {
     const Stopwatch clock;
     double renderSeconds = 0;
-    const CutoutTest cutout = c.textures ? c.textures->cutoutTest() : CutoutTest{};
-    ReferenceOptions ro;
-    ro.cutout = cutout;
-    if (c.kind == IntersectorKind::Embree) {
-      AccelOptions o;
-      o.robust = c.robust;
-      o.quality = c.quality;
-      o.cutout = cutout;
-      const EmbreeAccel a(s, o);
-      film = renderOnce(s, a, renderSeconds, c.textures);
-    } else if (c.kind == IntersectorKind::Reference) {
-      const ReferenceAccel<double> a(s, ro);
-      film = renderOnce(s, a, renderSeconds, c.textures);
-    } else {
-      const ReferenceAccel<float> a(s, ro);
-      film = renderOnce(s, a, renderSeconds, c.textures);
-    }
+    AccelOptions o;
+    o.robust = c.robust;
+    o.quality = c.quality;
+    o.cutout = c.textures ? c.textures->cutoutTest() : CutoutTest{};
+    withIntersector(c.kind, s, o, [&](const auto& a) { film = renderOnce(s, a, renderSeconds, c.textures); });
     t.push_back(clock.seconds());
   }
   std::sort(t.begin(), t.end());
@@ -106,8 +92,7 @@ std::pair<double, double> rayError(const Scene& s, const Accel& accel, const Tex
   const RecordingAccel<Accel> rec(accel);
   RenderOptions ro;
   ro.textures = textures;
-  RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(one, {})};
-  renderTiles(one, rec, ro, r);
+  renderFrame(one, rec, ro);
   ReferenceOptions refOptions;
   refOptions.cutout = textures ? textures->cutoutTest() : CutoutTest{};
   const ReferenceAccel<double> ref(s, refOptions);
@@ -205,18 +190,12 @@ int main(int argc, char** argv) {
     const Film f = timed(s, c, r.seconds);
     r.err = compareFilms(f, reference);
     if (c.sweep == "intersector") {
-      std::pair<double, double> e;
-      if (c.kind == E) {
+      std::pair<double, double> e{0, 0};  // the reference itself
+      if (c.kind != IntersectorKind::Reference) {
         AccelOptions o;
         o.robust = c.robust;
         o.cutout = filtered.cutoutTest();
-        e = rayError(s, EmbreeAccel(s, o), &filtered);
-      } else if (c.kind == IntersectorKind::ReferenceFloat) {
-        ReferenceOptions ro;
-        ro.cutout = filtered.cutoutTest();
-        e = rayError(s, ReferenceAccel<float>(s, ro), &filtered);
-      } else {
-        e = {0, 0};  // the reference itself
+        withIntersector(c.kind, s, o, [&](const auto& a) { e = rayError(s, a, &filtered); });
       }
       r.rayRelP999 = e.first;
       r.rayRelMax = e.second;

@@ -85,19 +85,15 @@ CrossCheckReport crossCheck(const Scene& scene, const CheckOptions& options) {
   RenderOptions ro;
   ro.threads = threads;
   ro.textures = &textures;
-  RenderResult recorded{Film(scene.camera.width, scene.camera.height, {}), {}, analyzeFeatures(oneSample, {})};
   const RecordingAccel<EmbreeAccel> recorder(embree);
-  renderTiles(oneSample, recorder, ro, recorded);
+  renderFrame(oneSample, recorder, ro);
   std::vector<Ray> rays = recorder.takeRays();
   const std::vector<Ray> random = randomRays(scene, options.randomRays, options.seed);
   rays.insert(rays.end(), random.begin(), random.end());
 
   CrossCheckReport report = compareRays(scene, embree, reference, rays, options.tolerances);
   if (options.compareImages) {
-    RenderResult a{Film(scene.camera.width, scene.camera.height, {}), {}, analyzeFeatures(scene, {})};
-    RenderResult b{Film(scene.camera.width, scene.camera.height, {}), {}, a.features};
-    renderTiles(scene, embree, ro, a);
-    renderTiles(scene, reference, ro, b);
+    const RenderResult a = renderFrame(scene, embree, ro), b = renderFrame(scene, reference, ro);
     report.hasImages = true;
     report.image = compareFilms(a.film, b.film, options.imageThreshold);
     if (!options.diffPng.empty()) writeDifferencePng(a.film, b.film, options.diffPng);

@@ -133,10 +133,7 @@ StabilityRow aimedRays(const std::string& caseName, StabilityIntersector interse
 
 template <class Accel>
 Film renderWith(const Scene& s, const Accel& accel) {
-  RenderOptions ro;
-  RenderResult r{Film(s.camera.width, s.camera.height, {}), {}, analyzeFeatures(s, {})};
-  renderTiles(s, accel, ro, r);
-  return std::move(r.film);
+  return renderFrame(s, accel, RenderOptions{}).film;
 }
 
 

@@ -8,8 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "accel/embree_accel.h"
-#include "accel/reference_accel.h"
+#include "accel/build_intersector.h"
 #include "render/texture.h"
 #include "render/memory_estimate.h"
 #include "render/tile_renderer.h"
@@ -200,29 +199,10 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   };
   const auto body = [&] {
     Stopwatch build;
-    ReferenceOptions ref;
-    ref.bruteForce = opts.accel.bruteForce;
-    ref.cutout = opts.accel.cutout;
-    switch (opts.intersector) {
-      case IntersectorKind::Embree: {
-        const EmbreeAccel accel(scene, opts.accel);
-        result.buildSeconds = build.seconds();
-        run(accel);
-        break;
-      }
-      case IntersectorKind::Reference: {
-        const ReferenceAccel<double> accel(scene, ref);
-        result.buildSeconds = build.seconds();
-        run(accel);
-        break;
-      }
-      case IntersectorKind::ReferenceFloat: {
-        const ReferenceAccel<float> accel(scene, ref);
-        result.buildSeconds = build.seconds();
-        run(accel);
-        break;
-      }
-    }
+    withIntersector(opts.intersector, scene, opts.accel, [&](const auto& accel) {
+      result.buildSeconds = build.seconds();
+      run(accel);
+    });
   };
   // Only a render that asks for another thread count gets an arena of its own: oneTBB
   // 2021.8 keeps about 7 KB of every task_arena it destroys, which a long-running process

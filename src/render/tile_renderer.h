@@ -14,6 +14,7 @@
 #include "render/camera.h"
 #include "render/cryptomatte_names.h"
 #include "render/integrator.h"
+#include "render/features.h"
 #include "render/renderer.h"
 #include "render/sampler.h"
 #include "util/progress.h"
@@ -531,8 +532,19 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   result.renderSeconds = clock.seconds();
 }
 
+// The whole frame of `scene`, with options.aovs' channels, rendered through `accel` on the
+// calling thread's arena: render() without its BVH build and thread setup, for the checks
+// and tools that bring an intersector of their own.
+template <class Accel>
+RenderResult renderFrame(const Scene& scene, const Accel& accel, const RenderOptions& options) {
+  RenderResult r{Film(scene.camera.width, scene.camera.height, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
+  renderTiles(scene, accel, options, r);
+  return r;
+}
+
 }  // namespace detail
 
+using detail::renderFrame;
 using detail::renderTiles;
 
 }  // namespace lumina

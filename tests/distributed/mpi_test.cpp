@@ -19,8 +19,12 @@ namespace {
 namespace fs = std::filesystem;
 using test::readExr;
 
-// Loopback only: shared memory between ranks on this machine.
-const std::string kMpirun = "mpirun --oversubscribe --mca btl self,vader ";
+// Loopback only: shared memory between ranks on this machine. Under the sanitizer build
+// the ranks run without LeakSanitizer: OpenMPI leaks from the plugins it dlopens and
+// unloads at MPI_Finalize, which LeakSanitizer can only report as "<unknown module>", so
+// no suppression can name them (tests/lsan.supp). Everything else in a rank is checked;
+// the same render in one process (as every other test runs it) is leak-checked.
+const std::string kMpirun = "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=0\" mpirun --oversubscribe --mca btl self,vader ";
 
 class Mpi : public test::TempDirTest {
  protected:
