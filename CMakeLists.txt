@@ -56,6 +56,7 @@ add_library(lumina_core STATIC
   src/render/renderer.cpp
   src/render/texture.cpp
   src/render/emitters.cpp
+  src/render/face_normals.cpp
   src/render/memory_estimate.cpp
   src/check/cross_check.cpp
   src/check/image_compare.cpp

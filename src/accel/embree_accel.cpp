@@ -297,11 +297,13 @@ void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
   rtcIntersect1(rtcScene_, &ctx.base, &rh);
 }
 
-// Lanes m..15 repeat the last ray, so invalid lanes hold sane values.
+// Lanes m..15 repeat the last ray, so invalid lanes hold sane values. The copy gathers
+// from the rays; the constant fields and the validity (finiteRay, for every lane at once
+// on the SoA copy: x - x is 0 exactly when x is finite) are loops the compiler
+// vectorizes, where a branch per lane cost as much as the copy.
 static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
   for (size_t i = 0; i < 16; ++i) {
-    valid[i] = i < m && finiteRay(rays[std::min(i, m - 1)]) ? -1 : 0;
-    const Ray& r = rays[std::min(i, m - 1)];
+    const Ray& r = rays[i < m ? i : m - 1];
     ray.org_x[i] = r.org.x;
     ray.org_y[i] = r.org.y;
     ray.org_z[i] = r.org.z;
@@ -310,10 +312,18 @@ static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
     ray.dir_z[i] = r.dir.z;
     ray.tnear[i] = r.tnear;
     ray.tfar[i] = r.tfar;
+  }
+  for (size_t i = 0; i < 16; ++i) {
     ray.time[i] = 0.f;
     ray.mask[i] = UINT32_MAX;
     ray.id[i] = unsigned(i);
     ray.flags[i] = 0;
+  }
+  for (size_t i = 0; i < 16; ++i) {
+    const float finite = (ray.org_x[i] - ray.org_x[i]) + (ray.org_y[i] - ray.org_y[i]) + (ray.org_z[i] - ray.org_z[i]) +
+                         (ray.dir_x[i] - ray.dir_x[i]) + (ray.dir_y[i] - ray.dir_y[i]) + (ray.dir_z[i] - ray.dir_z[i]);
+    const bool nonZero = (ray.dir_x[i] != 0.f) | (ray.dir_y[i] != 0.f) | (ray.dir_z[i] != 0.f);
+    valid[i] = (i < m) & (finite == 0.f) & nonZero ? -1 : 0;
   }
 }
 

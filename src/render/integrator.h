@@ -9,6 +9,7 @@
 #include "render/blinn_phong.h"
 #include "render/camera.h"
 #include "render/emitters.h"
+#include "render/face_normals.h"
 #include "render/features.h"
 #include "render/optics.h"
 #include "render/ray_counts.h"
@@ -48,8 +49,9 @@ struct SurfacePoint {
 
 // Resolves a hit into what shading needs, in place (a SurfacePoint returned by value
 // and copied into a frame costs store-forwarding stalls). Spheres are geomId ==
-// scene.meshes.size().
-inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hit, SurfacePoint& sp) {
+// scene.meshes.size(). `faces`: the render's cached triangle normals, if any.
+inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hit, SurfacePoint& sp,
+                               const FaceNormals* faces = nullptr) {
   sp.p = ray.org + ray.dir * hit.t;
   sp.errorScale = hitPointErrorScale(sp.p, ray.org, hit.t * length(ray.dir));
   if (hit.geomId == scene.sphereGeom()) {
@@ -63,17 +65,18 @@ inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hi
   }
   const Mesh& mesh = scene.meshOf(hit.geomId);
   const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
-  Vec3f v[3];
-  scene.triangle(hit.geomId, hit.primId, v);  // in render space, instances placed
-  // In double: a sliver whose float cross product rounds to zero still has a normal.
-  // A triangle with none at all (collinear once placed) takes the intersector's.
-  const Vec3d ngD = cross(Vec3d(v[1]) - Vec3d(v[0]), Vec3d(v[2]) - Vec3d(v[0]));
-  const double ngLen = length(ngD);
-  if (ngLen > 0 && std::isfinite(ngLen)) {
-    sp.ng = Vec3f(ngD * (1.0 / ngLen));
+  // In double (unitTriangleNormal): a sliver whose float cross product rounds to zero
+  // still has a normal. A triangle with none at all (collinear once placed) takes the
+  // intersector's.
+  if (const Vec3f* cached = faces ? faces->of(hit.geomId, hit.primId) : nullptr) {
+    sp.ng = *cached;
   } else {
-    const float hl = length(hit.ng);
-    sp.ng = hl > 0.f && std::isfinite(hl) ? hit.ng / hl : -normalize(ray.dir);
+    Vec3f v[3];
+    scene.triangle(hit.geomId, hit.primId, v);  // in render space, instances placed
+    if (!unitTriangleNormal(v, sp.ng)) {
+      const float hl = length(hit.ng);
+      sp.ng = hl > 0.f && std::isfinite(hl) ? hit.ng / hl : -normalize(ray.dir);
+    }
   }
   sp.n = sp.ng;
   const bool instance = scene.isInstance(hit.geomId);
@@ -170,8 +173,8 @@ class WhittedIntegrator {
  public:
   WhittedIntegrator(const Scene& scene, const Accel& accel, const Features& features,
                     const Textures* textures = nullptr, const PixelSteps* steps = nullptr,
-                    const Emitters* emitters = nullptr)
-      : scene_(scene), accel_(accel), features_(features),
+                    const Emitters* emitters = nullptr, const FaceNormals* faces = nullptr)
+      : scene_(scene), accel_(accel), features_(features), faces_(faces),
         textures_(textures && textures->any() ? textures : nullptr), steps_(steps),
         emitters_(emitters && !emitters->empty() && features.emitterTriangles > 0 ? emitters : nullptr),
         emitterSamples_(emitters_ ? size_t(std::max(1, scene.render.emitterSamples)) : 0),
@@ -210,7 +213,7 @@ class WhittedIntegrator {
   // (which must outlive the frame's use); without it, with its plain values.
   void frame(const Ray& ray, const Hit& hit, LocalFrame& f, const RayDifferential* diff = nullptr,
              SurfaceDifferentials* sd = nullptr, ShadingValues* textured = nullptr) const {
-    resolveSurfaceInto(scene_, ray, hit, f.sp);
+    resolveSurfaceInto(scene_, ray, hit, f.sp, faces_);
     f.d = normalize(ray.dir);
     f.entering = dot(f.d, f.sp.ng) < 0.f;
     // Shade the side the ray arrived from.
@@ -509,6 +512,7 @@ class WhittedIntegrator {
   const Scene& scene_;
   const Accel& accel_;
   const Features& features_;
+  const FaceNormals* faces_;  // null: every hit computes its triangle's normal
   const Textures* textures_;
   const PixelSteps* steps_;
   const Emitters* emitters_;

@@ -507,7 +507,9 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const int spp = options.spp > 0 ? options.spp : scene.render.spp;
   const PixelSteps steps = camera.pixelSteps(scene.render.adaptive() ? scene.render.minSpp : spp);
   const Emitters emitters(scene);
-  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters);
+  const FaceNormals faces(scene, result.film.window().area() * size_t(spp));
+  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters,
+                                            &faces);
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;

@@ -1,6 +1,9 @@
 // Whitted shading on one-pixel scenes whose answer follows from the formulas by hand.
 #include <gtest/gtest.h>
 
+#include "render/face_normals.h"
+#include "render/integrator.h"
+#include "render/sampler.h"
 #include "support/test_scenes.h"
 
 namespace lumina {
@@ -116,6 +119,52 @@ TEST(Integrator, RecursionStopsAtMaxDepth) {
     for (int k = 0; k <= depth; ++k, w *= 0.5f) expected += w;
     EXPECT_EQ(pixel(renderScene(s).film, 0, 0).x, expected) << depth;
   }
+}
+
+// The render's cache of triangle normals (render/face_normals.h) holds the very bits that
+// resolving each hit computes: on tilted triangles whose normals round differently in
+// float and double far from the origin (a fifth of them 1e-7 thin), and with no entry for
+// triangles that have no normal at all (they keep the intersector's).
+TEST(FaceNormals, CachedNormalsAreTheBitsEachHitWouldCompute) {
+  Scene s;
+  s.materials.push_back(defaultMaterial());
+  Mesh m;
+  Pcg32 rng(3, 9);
+  for (int t = 0; t < 500; ++t) {
+    const uint32_t b = uint32_t(m.positions.size());
+    const Vec3f o(1234.5f * rng.uniform(), 10.f * rng.uniform() - 5.f, 3.f * rng.uniform());
+    const float tiny = t % 5 == 0 ? 1e-7f : 0.7f;
+    m.positions.insert(m.positions.end(), {o, o + Vec3f(1.f, 0.1f * rng.uniform(), 0.f),
+                                           o + Vec3f(0.5f, tiny, 0.3f * rng.uniform())});
+    m.indices.insert(m.indices.end(), {b, b + 1, b + 2});
+  }
+  const uint32_t flat = uint32_t(m.positions.size());  // collinear: no normal of its own
+  m.positions.insert(m.positions.end(), {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}});
+  m.indices.insert(m.indices.end(), {flat, flat + 1, flat + 2});
+  m.positions.reserve(m.positions.size() + 1);
+  s.meshes.push_back(m);
+  const FaceNormals cache(s, 1u << 20), none(s, 0);
+  size_t cached = 0;
+  for (uint32_t t = 0; t < m.triangleCount(); ++t) {
+    Ray ray;
+    ray.org = m.positions[3 * t] + Vec3f(0.2f, 0.3f, 5.f);
+    ray.dir = Vec3f(0.f, 0.f, -1.f);
+    Hit hit;
+    hit.t = 5.f;
+    hit.u = hit.v = 0.25f;
+    hit.ng = Vec3f(0.f, 0.f, 2.f);
+    hit.geomId = 0;
+    hit.primId = t;
+    SurfacePoint a, b;
+    resolveSurfaceInto(s, ray, hit, a, &cache);
+    resolveSurfaceInto(s, ray, hit, b, nullptr);
+    EXPECT_EQ(a.ng, b.ng) << "triangle " << t;
+    EXPECT_EQ(none.of(0, t), nullptr);
+    cached += cache.of(0, t) != nullptr;
+  }
+  EXPECT_EQ(cached, 500u);                 // every triangle but the collinear one
+  EXPECT_EQ(cache.of(0, 500), nullptr);    // which keeps the intersector's normal
+  EXPECT_EQ(cache.of(1, 0), nullptr);      // not a mesh of the scene's own
 }
 
 }  // namespace

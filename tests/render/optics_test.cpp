@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "render/blinn_phong.h"
+#include "render/sampler.h"
 
 namespace lumina {
 namespace {
@@ -59,14 +62,40 @@ TEST(BlinnPhong, MatchesTheFormulaForAKnownConfiguration) {
   EXPECT_NEAR(c.z, 2.f * (1.f + 0.5f), 1e-6f);
 }
 
+// x^n correctly rounded: against powl (64-bit mantissa, far beyond what float can tell),
+// on 10^6 random nh per exponent where the power is not cut, and every computed power
+// within one ulp of glibc's powf (which misrounds some of them).
+TEST(BlinnPhong, WholeSpecularPowersAreCorrectlyRounded) {
+  Pcg32 rng(5, 7);
+  size_t checked = 0, powfDiffers = 0;
+  for (uint32_t n : {1u, 2u, 3u, 7u, 8u, 48u, 300u, 1000u, 4097u, 65536u}) {
+    const float lowest = std::max(0.f, 1.f - kSpecularExponentCut / float(n));
+    for (int k = 0; k < 1000000; ++k) {
+      const float nh = lowest + (1.f - lowest) * rng.uniform();
+      const float fast = specularPower(nh, float(n));
+      if (float(n) * (1.f - nh) > kSpecularExponentCut) continue;  // cut: the test below covers it
+      const float exact = float(powl((long double)nh, (long double)n));
+      ASSERT_EQ(fast, exact) << "n " << n << " nh " << nh;
+      const float viaPowf = std::pow(nh, float(n));
+      ASSERT_LE(std::abs(fast - viaPowf), std::nextafter(exact, 2.f) - exact) << "n " << n << " nh " << nh;
+      powfDiffers += fast != viaPowf;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 9000000u);
+  EXPECT_GT(powfDiffers, 0u);  // the cases where the two differ were sampled: powf's misroundings
+  // A fractional exponent still goes through powf.
+  EXPECT_EQ(specularPower(0.75f, 2.5f), std::pow(0.75f, 2.5f));
+}
+
 // The skipped powers are those the bound proves negligible, and only those: on both sides
-// of the cut, for shininess from 1 to 1000, the result is within kSpecularFloor of powf.
+// of the cut, for shininess from 1 to 1000, the result is within kSpecularFloor of x^s.
 TEST(BlinnPhong, SkippedSpecularPowersAreUnderTheStatedFloor) {
   int skipped = 0, computed = 0;
   for (float s : {1.f, 8.f, 48.f, 300.f, 1000.f}) {
     for (int k = 0; k <= 20000; ++k) {
       const float nh = float(k) / 20000.f;
-      const float exact = std::pow(nh, s), fast = specularPower(nh, s);
+      const float exact = float(powl((long double)nh, (long double)s)), fast = specularPower(nh, s);
       EXPECT_LE(std::abs(fast - exact), kSpecularFloor) << "s " << s << " nh " << nh;
       (fast == 0.f && exact > 0.f ? skipped : computed) += 1;
       if (fast != 0.f) {
