@@ -1,5 +1,6 @@
 #include "accel/embree_accel.h"
 
+#include <emmintrin.h>
 #include <cmath>
 
 #include "accel/sphere_math.h"
@@ -298,9 +299,9 @@ void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
 }
 
 // Lanes m..15 repeat the last ray, so invalid lanes hold sane values. The copy gathers
-// from the rays; the constant fields and the validity (finiteRay, for every lane at once
-// on the SoA copy: x - x is 0 exactly when x is finite) are loops the compiler
-// vectorizes, where a branch per lane cost as much as the copy.
+// from the rays; the constant fields are a loop the compiler vectorizes, and the
+// validity (finiteRay) is computed 4 lanes at a time on the SoA copy (x - x is 0 exactly
+// when x is finite), where a branch per lane cost as much as the copy.
 static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
   for (size_t i = 0; i < 16; ++i) {
     const Ray& r = rays[i < m ? i : m - 1];
@@ -319,11 +320,19 @@ static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
     ray.id[i] = unsigned(i);
     ray.flags[i] = 0;
   }
-  for (size_t i = 0; i < 16; ++i) {
-    const float finite = (ray.org_x[i] - ray.org_x[i]) + (ray.org_y[i] - ray.org_y[i]) + (ray.org_z[i] - ray.org_z[i]) +
-                         (ray.dir_x[i] - ray.dir_x[i]) + (ray.dir_y[i] - ray.dir_y[i]) + (ray.dir_z[i] - ray.dir_z[i]);
-    const bool nonZero = (ray.dir_x[i] != 0.f) | (ray.dir_y[i] != 0.f) | (ray.dir_z[i] != 0.f);
-    valid[i] = (i < m) & (finite == 0.f) & nonZero ? -1 : 0;
+  const __m128 zero = _mm_setzero_ps();
+  const __m128i count = _mm_set1_epi32(int(m));
+  for (int i = 0; i < 16; i += 4) {
+    const __m128 ox = _mm_load_ps(ray.org_x + i), oy = _mm_load_ps(ray.org_y + i), oz = _mm_load_ps(ray.org_z + i);
+    const __m128 dx = _mm_load_ps(ray.dir_x + i), dy = _mm_load_ps(ray.dir_y + i), dz = _mm_load_ps(ray.dir_z + i);
+    const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_sub_ps(ox, ox), _mm_sub_ps(oy, oy)), _mm_sub_ps(oz, oz)),
+                                  _mm_add_ps(_mm_add_ps(_mm_sub_ps(dx, dx), _mm_sub_ps(dy, dy)), _mm_sub_ps(dz, dz)));
+    const __m128 finite = _mm_cmpeq_ps(sum, zero);
+    const __m128 nonZero =
+        _mm_or_ps(_mm_cmpneq_ps(dx, zero), _mm_or_ps(_mm_cmpneq_ps(dy, zero), _mm_cmpneq_ps(dz, zero)));
+    const __m128i inRange = _mm_cmplt_epi32(_mm_setr_epi32(i, i + 1, i + 2, i + 3), count);
+    _mm_store_si128(reinterpret_cast<__m128i*>(valid + i),
+                    _mm_and_si128(_mm_castps_si128(_mm_and_ps(finite, nonZero)), inRange));
   }
 }
 
