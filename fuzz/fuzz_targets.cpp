@@ -1,5 +1,6 @@
 #include "fuzz_targets.h"
 
+#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
@@ -10,21 +11,19 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <sstream>
 #include <stack>
 #include <stdexcept>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "render/memory_estimate.h"
 #include "render/renderer.h"
-#include "scene/obj_parser.h"
 #include "scene/mtl.h"
 #include "scene/obj_mesh.h"
+#include "scene/obj_parser.h"
 #include "scene/scene_json.h"
 #include "util/error.h"
 
@@ -118,8 +117,7 @@ auto attempt(F&& load) -> Outcome<decltype(load())> {
 }
 
 // A tetrahedron: the OBJ a scene's "file" names when the input carries none.
-constexpr const char* kDefaultObj =
-    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+constexpr const char* kDefaultObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
 
 // Scene files name OBJs and texture maps relative to their folder. An absolute name or one with ".."
 // would make the loader read files outside the temporary folder (the scene format
@@ -167,8 +165,10 @@ std::optional<std::string> sceneInput(const uint8_t* data, size_t size) {
   const std::string_view obj = parts.size() > 1 ? parts[1] : std::string_view(kDefaultObj);
   if (!namesOnlyLocalFiles(parts[0]) || !mtllibsAreLocal(obj)) return std::nullopt;
   writeFile(tempDir() / "in.obj", obj);
-  if (parts.size() > 2) writeFile(tempDir() / "in.mtl", parts[2]);
-  else removeFile(tempDir() / "in.mtl");
+  if (parts.size() > 2)
+    writeFile(tempDir() / "in.mtl", parts[2]);
+  else
+    removeFile(tempDir() / "in.mtl");
   return std::string(parts[0]);
 }
 
@@ -192,8 +192,10 @@ void fuzzObj(const uint8_t* data, size_t size) {
   if (!mtllibsAreLocal(obj)) return;
   const std::string path = (tempDir() / "in.obj").string();
   writeFile(path, obj);
-  if (parts.size() == 2) writeFile(tempDir() / "in.mtl", parts[0]);
-  else removeFile(tempDir() / "in.mtl");
+  if (parts.size() == 2)
+    writeFile(tempDir() / "in.mtl", parts[0]);
+  else
+    removeFile(tempDir() / "in.mtl");
 
   Warnings w1, w2, w3;
   LoadOptions fastOptions, tinyOptions;
@@ -210,12 +212,13 @@ void fuzzObj(const uint8_t* data, size_t size) {
     return r.value ? std::to_string(r.value->mesh.triangleCount()) + " triangles" : r.error;
   };
   if (verbose())
-    std::fprintf(stderr, "fast: %s\ntinyobj: %s\nfast, 7-byte chunks: %s\n", said(fast).c_str(),
-                 said(tiny).c_str(), said(chunked).c_str());
+    std::fprintf(stderr, "fast: %s\ntinyobj: %s\nfast, 7-byte chunks: %s\n", said(fast).c_str(), said(tiny).c_str(),
+                 said(chunked).c_str());
   if (fast.value.has_value() != chunked.value.has_value() || fast.error != chunked.error ||
       (fast.value && (fast.value->mesh.indices != chunked.value->mesh.indices ||
                       fast.value->mesh.positions.size() != chunked.value->mesh.positions.size())))
-    throw Finding("the chunk size changed the result: 8 MB chunks: " + said(fast) + "; 7-byte chunks: " + said(chunked));
+    throw Finding("the chunk size changed the result: 8 MB chunks: " + said(fast) +
+                  "; 7-byte chunks: " + said(chunked));
   if (fast.value && tiny.value && fast.value->mesh.triangleCount() != tiny.value->mesh.triangleCount())
     throw Finding("both parsers accept the file but disagree: fast: " + said(fast) + "; tinyobjloader: " + said(tiny));
 }

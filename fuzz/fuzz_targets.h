@@ -1,7 +1,7 @@
 #pragma once
 // The fuzz targets' bodies (fuzz_targets.cpp, the library lumina_fuzz_targets), shared by
-// the libFuzzer entry points (fuzz_*.cpp) and by tests/fuzz/replay_test.cpp, which replays the seed corpus and the regression inputs
-// through them in the ordinary (unsanitized) build.
+// the libFuzzer entry points (fuzz_*.cpp) and by tests/fuzz/replay_test.cpp, which replays the seed corpus and the
+// regression inputs through them in the ordinary (unsanitized) build.
 //
 // Each body takes one input and returns normally when the loaders either load it or
 // refuse it with a lumina::InputError of one line. Anything else escapes: any other

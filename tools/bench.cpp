@@ -2,8 +2,8 @@
 // Embree's own viewer. Prints a table, writes docs/benchmarks.md (date, machine, commit,
 // previous headline figures beside the new ones) and, with --json, the headline figures.
 #include <CLI/CLI.hpp>
-
 #include <fcntl.h>
+#include <nlohmann/json.hpp>
 #include <sys/resource.h>
 #include <sys/utsname.h>
 #include <sys/wait.h>
@@ -17,19 +17,18 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
 #include "accel/embree_accel.h"
+#include "bench_povray.h"
+#include "bench_process.h"
 #include "check/recording_accel.h"
 #include "render/tile_renderer.h"
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
 #include "util/format.h"
 #include "util/stats.h"
-#include "bench_povray.h"
-#include "bench_process.h"
 
 using namespace lumina;
 namespace fs = std::filesystem;
@@ -53,7 +52,8 @@ uint64_t sceneFileBytes(const std::string& path) {
     try {
       const json j = json::parse(in);
       for (const auto& o : j.value("objects", json::array()))
-        if (o.value("type", "") == "mesh") bytes += fs::file_size(fs::path(path).parent_path() / o["file"].get<std::string>());
+        if (o.value("type", "") == "mesh")
+          bytes += fs::file_size(fs::path(path).parent_path() / o["file"].get<std::string>());
     } catch (...) {
     }
   }
@@ -132,7 +132,9 @@ double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& log
   return median(t);
 }
 
-std::string tempFile(const std::string& name) { return (fs::temp_directory_path() / name).string(); }
+std::string tempFile(const std::string& name) {
+  return (fs::temp_directory_path() / name).string();
+}
 
 // A whole lumina process (the command plus -q and --stats-json): its summary, and its
 // wall time in `wall` when asked.
@@ -151,7 +153,8 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   f.name = spec.name;
   // Whole process, as a user runs it: parse, build, render, write.
   std::vector<std::string> cmd = {args.lumina, "render", spec.path, "-o", tempFile("lumina-bench.exr")};
-  if (spec.width) cmd.insert(cmd.end(), {"--width", std::to_string(spec.width), "--height", std::to_string(spec.height)});
+  if (spec.width)
+    cmd.insert(cmd.end(), {"--width", std::to_string(spec.width), "--height", std::to_string(spec.height)});
   const json stats = runLuminaStats(cmd, &f.wholeSeconds);
   f.peakRss = stats["peak_rss_bytes"].get<uint64_t>();
   f.parseSeconds = stats["load_seconds"].get<double>();
@@ -222,13 +225,13 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   return f;
 }
 
-
-
 // Embree's viewer on the same OBJ, camera and resolution, when it is installed.
 double viewerMrays(const Scene& s, const std::string& obj, int width, int height) {
   if (sh("command -v viewer").empty()) return 0;
   const Vec3d p = Vec3d(s.camera.position) + s.origin, l = Vec3d(s.camera.lookAt) + s.origin;
-  auto v3 = [](const Vec3d& v) { return std::vector<std::string>{formatted("%.9g", v.x), formatted("%.9g", v.y), formatted("%.9g", v.z)}; };
+  auto v3 = [](const Vec3d& v) {
+    return std::vector<std::string>{formatted("%.9g", v.x), formatted("%.9g", v.y), formatted("%.9g", v.z)};
+  };
   std::vector<std::string> cmd = {"viewer", "-i", obj, "--size", std::to_string(width), std::to_string(height), "--vp"};
   for (auto& x : v3(p)) cmd.push_back(x);
   cmd.push_back("--vi");
@@ -240,7 +243,6 @@ double viewerMrays(const Scene& s, const std::string& obj, int width, int height
   const size_t at = r.output.find("BENCHMARK_RENDER_MRAYPS_AVG ");
   return at == std::string::npos ? 0 : std::stod(r.output.substr(at + 28));
 }
-
 
 // A tiny frame as a whole process against the floor program (tools/startup_floor.cpp):
 // the cost of starting Lumina, beyond what Embree, TBB and OpenEXR cost anyway.
@@ -314,10 +316,10 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
     pt.push_back(trace);
     pw.push_back(r.seconds);
     double wall = 0;
-    const json j = runLuminaStats({args.lumina, "render", sceneJson, "--width", "1024", "--height", "768", "--spp", "1",
-                                   "--max-depth", "5", "--threads", std::to_string(threads), "-o",
-                                   tempFile("lumina-bench-match.exr"), "--preview", lumPng},
-                                  &wall);
+    const json j = runLuminaStats(
+        {args.lumina, "render", sceneJson, "--width", "1024", "--height", "768", "--spp", "1", "--max-depth", "5",
+         "--threads", std::to_string(threads), "-o", tempFile("lumina-bench-match.exr"), "--preview", lumPng},
+        &wall);
     lr.push_back(j["render_seconds"].get<double>());
     lw.push_back(wall);
   }
@@ -339,7 +341,8 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-povray", args.povray, "Leave POV-Ray out");
   app.add_option("--json", args.json, "Also write the headline figures as JSON to this file");
   app.add_option("--out", args.out, "Markdown report to write")->capture_default_str();
-  app.add_option("--large", args.large, "The large OBJ (tools/make-large-scene), when it exists")->capture_default_str();
+  app.add_option("--large", args.large, "The large OBJ (tools/make-large-scene), when it exists")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const int threads = int(std::thread::hardware_concurrency());
   std::vector<SceneSpec> specs = {{"showcase", "scenes/showcase.json"},
@@ -359,7 +362,8 @@ int main(int argc, char** argv) {
 
   json head;
   head["raw_fraction"] = figs[0].rawFraction;
-  head["thread_efficiency_2"] = figs[0].scaling.size() > 1 ? figs[0].scaling[1].second / (2 * figs[0].scaling[0].second) : 1.0;
+  head["thread_efficiency_2"] =
+      figs[0].scaling.size() > 1 ? figs[0].scaling[1].second / (2 * figs[0].scaling[0].second) : 1.0;
   // Embree's viewer on the bare bunny, same camera and size.
   double viewer = 0;
   if (args.viewer) {
@@ -430,7 +434,8 @@ int main(int argc, char** argv) {
      << "Measured by `tools/bench` on " << date << ", " << machineDescription() << ", commit " << commit
      << ". Medians of repeated frames in one process (a warm-up frame first), except *whole* (one run "
         "of the lumina binary: parse, build, render, write). The machine is shared: compare figures "
-        "measured side by side in one run.\n\n## Headline\n\n| figure | now | previous | target |\n|---|---:|---:|---:|\n";
+        "measured side by side in one run.\n\n## Headline\n\n| figure | now | previous | target "
+        "|\n|---|---:|---:|---:|\n";
   auto row = [&](const char* key, int decimals, const char* target) {
     const std::string prev = previous.contains("headline") && previous["headline"].contains(key)
                                  ? formatted("%.*f", decimals, previous["headline"][key].get<double>())
@@ -461,25 +466,35 @@ int main(int argc, char** argv) {
   row("large_viewer_bytes_per_triangle", 1, "");
   md << "\n## Per scene\n\n| scene | triangles | spheres | image | parse s | parse MB/s | build s | build Mtri/s | "
         "render s | primary | shadow | reflection | refraction | Mrays/s | raw Mrays/s | raw fraction | "
-        "efficiency " << threads << " thr | whole s | peak MB | bytes/tri | stages | AOV cost s | passes cost s | "
+        "efficiency "
+     << threads
+     << " thr | whole s | peak MB | bytes/tri | stages | AOV cost s | passes cost s | "
         "Cryptomatte cost s |\n"
-     << "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|\n";
+     << "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|--"
+        "-:|---:|\n";
   json scenes = json::array();
   for (const SceneFigures& f : figs) {
     md << "| " << f.name << " | " << f.triangles << " | " << f.spheres << " | " << f.width << "x" << f.height << "x"
        << f.spp << " | " << formatted("%.3f", f.parseSeconds) << " | " << formatted("%.0f", f.parseMBps) << " | "
-       << formatted("%.3f", f.buildSeconds) << " | " << formatted("%.1f", f.buildMtris) << " | " << formatted("%.3f", f.renderSeconds)
-       << " | " << f.rays[RayKind::Primary] << " | " << f.rays[RayKind::Shadow] << " | " << f.rays[RayKind::Reflection]
-       << " | " << f.rays[RayKind::Refraction] << " | " << formatted("%.1f", f.mrays) << " | " << formatted("%.1f", f.rawMrays)
-       << " | " << formatted("%.3f", f.rawFraction) << " | " << formatted("%.3f", f.efficiencyN) << " | "
+       << formatted("%.3f", f.buildSeconds) << " | " << formatted("%.1f", f.buildMtris) << " | "
+       << formatted("%.3f", f.renderSeconds) << " | " << f.rays[RayKind::Primary] << " | " << f.rays[RayKind::Shadow]
+       << " | " << f.rays[RayKind::Reflection] << " | " << f.rays[RayKind::Refraction] << " | "
+       << formatted("%.1f", f.mrays) << " | " << formatted("%.1f", f.rawMrays) << " | "
+       << formatted("%.3f", f.rawFraction) << " | " << formatted("%.3f", f.efficiencyN) << " | "
        << formatted("%.2f", f.wholeSeconds) << " | " << formatted("%.0f", double(f.peakRss) / 1e6) << " | "
        << (f.triangles >= 1000 ? formatted("%.0f", f.bytesPerTriangle) : "-") << " | " << f.stages << " | "
        << (f.aovCostSeconds != 0 ? formatted("%+.3f", f.aovCostSeconds) : "-") << " | "
        << (f.passesCostSeconds != 0 ? formatted("%+.3f", f.passesCostSeconds) : "-") << " | "
        << (f.cryptoCostSeconds != 0 ? formatted("%+.3f", f.cryptoCostSeconds) : "-") << " |\n";
-    json sc = {{"name", f.name}, {"triangles", f.triangles}, {"mrays_per_second", f.mrays},
-               {"raw_mrays_per_second", f.rawMrays}, {"raw_fraction", f.rawFraction}, {"render_seconds", f.renderSeconds},
-               {"parse_seconds", f.parseSeconds}, {"build_seconds", f.buildSeconds}, {"peak_rss_bytes", f.peakRss},
+    json sc = {{"name", f.name},
+               {"triangles", f.triangles},
+               {"mrays_per_second", f.mrays},
+               {"raw_mrays_per_second", f.rawMrays},
+               {"raw_fraction", f.rawFraction},
+               {"render_seconds", f.renderSeconds},
+               {"parse_seconds", f.parseSeconds},
+               {"build_seconds", f.buildSeconds},
+               {"peak_rss_bytes", f.peakRss},
                {"whole_seconds", f.wholeSeconds}};
     json scaling = json::array();
     for (auto [t, m] : f.scaling) scaling.push_back({{"threads", t}, {"mrays_per_second", m}});
@@ -494,7 +509,8 @@ int main(int argc, char** argv) {
         "*efficiency* is Mrays/s at all threads over (threads x Mrays/s at one thread). *peak MB* and "
         "*bytes/tri* are the whole process's peak RSS. *AOV cost* is the extra render time with depth, "
         "normal, albedo and object on (the buffers exist only when asked for); *passes cost* the same for the "
-        "light passes alone, *Cryptomatte cost* for Cryptomatte alone (6 ranks). *stages* are those the scene needs (lumina info); "
+        "light passes alone, *Cryptomatte cost* for Cryptomatte alone (6 ranks). *stages* are those the scene needs "
+        "(lumina info); "
         "the others were not set up at all.\n\n"
         "The viewer figures are Embree's `viewer` (embree-tools) on the same OBJ, camera and size, "
         "`--benchmark 5 20`, which traces primary rays only with its default eyelight shading; Lumina's "
@@ -508,7 +524,8 @@ int main(int argc, char** argv) {
         "output: half RGBA, ZIP); *write_fraction_all* the same with `--aov depth,normal,albedo,object --float "
         "--compression none` (the fastest; the 12 channels `all` meant when the target was set), "
         "*write_fraction_all_zip* with the default ZIP, *write_fraction_all60* with today's `--aov all` (60 "
-        "channels: P, light passes and Cryptomatte too), uncompressed. The POV-Ray figures are POV-Ray 3.7 and Lumina on "
+        "channels: P, light passes and Cryptomatte too), uncompressed. The POV-Ray figures are POV-Ray 3.7 and Lumina "
+        "on "
         "the showcase at 1024x768, 1 spp, depth 5, written by tools/bench for both (tools/bench_povray.h maps the "
         "models), with the same thread count: *povray_render_ratio* is POV-Ray's own Trace Time over Lumina's "
         "render_seconds, *povray_wall_ratio* the whole processes' wall times.\n";
@@ -541,7 +558,8 @@ int main(int argc, char** argv) {
   if (std::ifstream notes("tools/bench_notes.md"); notes) md << "\n" << notes.rdbuf();
   if (std::ifstream floorSource("tools/startup_floor.cpp"); floorSource)
     md << "\n## The start-up floor program (tools/startup_floor.cpp)\n\n```cpp\n" << floorSource.rdbuf() << "```\n";
-  json all = {{"date", date}, {"commit", commit}, {"machine", machineDescription()}, {"headline", head}, {"scenes", scenes}};
+  json all = {
+      {"date", date}, {"commit", commit}, {"machine", machineDescription()}, {"headline", head}, {"scenes", scenes}};
   std::printf("%s", md.str().c_str());
   std::ofstream(args.out) << md.str();
   std::ofstream(prevPath) << all.dump(2) << "\n";

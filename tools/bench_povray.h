@@ -55,8 +55,8 @@ inline std::string povTexture(const Material& m) {
   o.precision(9);
   const auto ratio = [](float a, float d) { return d > 0.f ? a / d : 0.f; };
   o << "texture { pigment { rgbt <" << m.diffuse.x << "," << m.diffuse.y << "," << m.diffuse.z << "," << m.transmit
-    << "> } finish { ambient rgb <" << ratio(m.ambient.x, m.diffuse.x) << "," << ratio(m.ambient.y, m.diffuse.y)
-    << "," << ratio(m.ambient.z, m.diffuse.z) << "> diffuse 1 specular " << (m.specular.x + m.specular.y + m.specular.z) / 3
+    << "> } finish { ambient rgb <" << ratio(m.ambient.x, m.diffuse.x) << "," << ratio(m.ambient.y, m.diffuse.y) << ","
+    << ratio(m.ambient.z, m.diffuse.z) << "> diffuse 1 specular " << (m.specular.x + m.specular.y + m.specular.z) / 3
     << " roughness " << (m.shininess > 0 ? 1.0 / m.shininess : 1.0) << " reflection { " << m.reflect << " } } }";
   if (m.transmit > 0.f) o << " interior { ior " << m.ior << " }";
   return o.str();

@@ -43,7 +43,8 @@ struct ProcessResult {
 
 // Runs argv as a child process; wall time and the child's own peak RSS (wait4).
 inline ProcessResult runProcess(const std::vector<std::string>& argv) {
-  const std::string log = (std::filesystem::temp_directory_path() / ("lumina-bench-" + std::to_string(getpid()) + ".log")).string();
+  const std::string log =
+      (std::filesystem::temp_directory_path() / ("lumina-bench-" + std::to_string(getpid()) + ".log")).string();
   std::vector<char*> cargv;
   for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
   cargv.push_back(nullptr);

@@ -5,12 +5,12 @@
 //                                          a Cryptomatte matte keyed by name from the manifest
 // Both print what they found (the largest difference from the beauty; the matte's area).
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <nlohmann/json.hpp>
 
 #include "output/exr_file.h"
 #include "output/image_writer.h"
@@ -31,7 +31,8 @@ int rebuildFromPasses(const std::string& in, const std::vector<std::string>& onl
   const ExrPlanes exr = readExrFile(in);
   std::vector<std::string> used;
   for (size_t p = 0; p < kPasses; ++p)
-    if (only.empty() || std::find(only.begin(), only.end(), passName(Pass(p))) != only.end()) used.push_back(passName(Pass(p)));
+    if (only.empty() || std::find(only.begin(), only.end(), passName(Pass(p))) != only.end())
+      used.push_back(passName(Pass(p)));
   if (used.size() < std::max<size_t>(1, only.size())) throw InputError("--only", "names a pass that does not exist");
   Film film(exr.dataWindow.width(), exr.dataWindow.height(), {});
   double worst = 0;
@@ -57,8 +58,8 @@ int keyMatte(const std::string& in, const std::string& layer, const std::string&
   const ExrPlanes exr = readExrFile(in);
   std::string manifest;
   for (const ExrAttribute& a : exr.attributes)
-    if (a.name.size() > 5 && a.name.compare(a.name.size() - 5, 5, "/name") == 0 &&
-        std::get_if<std::string>(&a.value) && *std::get_if<std::string>(&a.value) == layer)
+    if (a.name.size() > 5 && a.name.compare(a.name.size() - 5, 5, "/name") == 0 && std::get_if<std::string>(&a.value) &&
+        *std::get_if<std::string>(&a.value) == layer)
       if (const ExrAttribute* m = findAttribute(exr.attributes, a.name.substr(0, a.name.size() - 4) + "manifest"))
         manifest = std::get<std::string>(m->value);
   if (manifest.empty()) throw InputError(in, "no Cryptomatte layer " + layer + " with a manifest");

@@ -11,17 +11,15 @@
 // the memory held between renders (current RSS) under 1 MB from the end of pass 1 to the
 // end. A leak of 10 KB a render fails both at 50 passes.
 #include <CLI/CLI.hpp>
-
+#include <tbb/global_control.h>
 #include <unistd.h>
 
-#include <tbb/global_control.h>
-
 #include <algorithm>
-#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,7 +70,9 @@ int main(int argc, char** argv) {
   app.add_option("--passes", passes, "Passes over the scenes")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--width", width, "Image width")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--height", height, "Image height")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--threads", threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--threads", threads, "Worker threads (0 = all cores)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--scenes", root, "Folder of scenes")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   keepLargeAllocationsInTheirOwnMappings();  // as the lumina binary does
@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
               files.size() * size_t(std::max(passes - 1, 0)));
   const bool ok = mismatches == 0 && growthAfterWarmup < 1.0 && current < currentAfterFirst + 1000000;
   std::printf("%s\n", ok ? "PASS"
-                          : "FAIL (peak RSS grew by 1% after warm-up, or the RSS held between renders by 1 MB, or "
-                            "an image changed)");
+                         : "FAIL (peak RSS grew by 1% after warm-up, or the RSS held between renders by 1 MB, or "
+                           "an image changed)");
   return ok ? 0 : 1;
 }

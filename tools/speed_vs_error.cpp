@@ -6,7 +6,6 @@
 // CSV, docs/speed-vs-error.md and a log-log plot of error against time with the Pareto
 // front marked (gnuplot, when installed).
 #include <CLI/CLI.hpp>
-
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
@@ -42,7 +41,7 @@ struct Config {
   bool robust;
   AccelOptions::Quality quality;
   const Textures* textures = nullptr;  // the scene's maps, filtered or point-sampled
-  float targetError = 0.f;  // adaptive rows: --target-error (spp is the cap)
+  float targetError = 0.f;             // adaptive rows: --target-error (spp is the cap)
   int minSpp = 16;
 };
 
@@ -100,7 +99,6 @@ std::pair<double, double> rayError(const Scene& s, const Accel& accel, const Tex
   return {rep.distanceRel.p999, rep.distanceRel.max};
 }
 
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,7 +110,9 @@ int main(int argc, char** argv) {
   app.add_option("scene", scenePath, "Scene (.json or .obj); default scenes/showcase.json");
   app.add_option("--width", width, "Image width")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--height", height, "Image height")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--reference-spp", refSpp, "Samples per pixel of the reference")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--reference-spp", refSpp, "Samples per pixel of the reference")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--csv", csv, "CSV of every row")->capture_default_str();
   app.add_option("--md", md, "Markdown report")->capture_default_str();
   app.add_option("--plot", png, "Plot (PNG, through gnuplot when installed)")->capture_default_str();
@@ -148,15 +148,19 @@ int main(int argc, char** argv) {
   using Q = AccelOptions::Quality;
   const IntersectorKind E = IntersectorKind::Embree;
   std::vector<Config> configs;
-  for (int spp : {1, 4, 16, 64, 256}) configs.push_back({"spp", std::to_string(spp) + " spp", spp, defaultDepth, E, true, Q::Medium});
+  for (int spp : {1, 4, 16, 64, 256})
+    configs.push_back({"spp", std::to_string(spp) + " spp", spp, defaultDepth, E, true, Q::Medium});
   configs.push_back({"intersector", "embree (robust)", 16, defaultDepth, E, true, Q::Medium});
   configs.push_back({"intersector", "embree (--no-robust)", 16, defaultDepth, E, false, Q::Medium});
-  configs.push_back({"intersector", "reference-float", 16, defaultDepth, IntersectorKind::ReferenceFloat, true, Q::Medium});
-  configs.push_back({"intersector", "reference (double)", 16, defaultDepth, IntersectorKind::Reference, true, Q::Medium});
+  configs.push_back(
+      {"intersector", "reference-float", 16, defaultDepth, IntersectorKind::ReferenceFloat, true, Q::Medium});
+  configs.push_back(
+      {"intersector", "reference (double)", 16, defaultDepth, IntersectorKind::Reference, true, Q::Medium});
   configs.push_back({"build quality", "low", 16, defaultDepth, E, true, Q::Low});
   configs.push_back({"build quality", "medium", 16, defaultDepth, E, true, Q::Medium});
   configs.push_back({"build quality", "high", 16, defaultDepth, E, true, Q::High});
-  for (int d : {0, 1, 2, 3, 5, 8}) configs.push_back({"max depth", "depth " + std::to_string(d), 16, d, E, true, Q::Medium});
+  for (int d : {0, 1, 2, 3, 5, 8})
+    configs.push_back({"max depth", "depth " + std::to_string(d), 16, d, E, true, Q::Medium});
   // Adaptive: the target error swept, spp 256 the cap, rounds of 16.
   for (float e : {0.1f, 0.05f, 0.03f, 0.02f, 0.01f, 0.005f}) {
     Config c{"adaptive", "adaptive E " + formatted("%g", e), 256, defaultDepth, E, true, Q::Medium};
@@ -214,8 +218,8 @@ int main(int argc, char** argv) {
   std::ofstream c(csv);
   c << "sweep,setting,spp,max_depth,seconds,rmse,psnr,max_abs,ray_rel_p999,ray_rel_max,pareto\n";
   for (const Row& r : rows)
-    c << r.c.sweep << "," << r.c.label << "," << r.c.spp << "," << r.c.maxDepth << "," << r.seconds << ","
-      << r.err.rmse << "," << r.err.psnr << "," << r.err.maxAbs << "," << r.rayRelP999 << "," << r.rayRelMax << ","
+    c << r.c.sweep << "," << r.c.label << "," << r.c.spp << "," << r.c.maxDepth << "," << r.seconds << "," << r.err.rmse
+      << "," << r.err.psnr << "," << r.err.maxAbs << "," << r.rayRelP999 << "," << r.rayRelMax << ","
       << (r.pareto ? 1 : 0) << "\n";
   c.close();
 
@@ -223,22 +227,25 @@ int main(int argc, char** argv) {
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
   std::ostringstream m;
-  m << "# Speed against error\n\nMeasured by `tools/speed-vs-error " << scenePath << "` on " << date << ", at "
-    << width << "x" << height << ". The reference is the double-precision reference intersector at " << refSpp
+  m << "# Speed against error\n\nMeasured by `tools/speed-vs-error " << scenePath << "` on " << date << ", at " << width
+    << "x" << height << ". The reference is the double-precision reference intersector at " << refSpp
     << " spp, with its own sample positions, and max depth " << refScene.render.maxDepth << " ("
     << formatted("%.1f", refSeconds) << " s); its own sampling noise (about 1/"
-    << int(std::lround(std::sqrt(double(refSpp)))) << " of the 1-spp error) is the floor "
+    << int(std::lround(std::sqrt(double(refSpp))))
+    << " of the 1-spp error) is the floor "
        "under every row. Each row is the median of three renders (acceleration build included) and its error against "
        "the reference: RMSE and PSNR over RGB, the largest channel difference, and for intersector rows the "
        "relative distance error of the ray-level comparison against the double reference (p99.9 / max). Rows "
-       "marked * are on the Pareto front (no other row is faster and as close, errors within 1% counting as equal). Defaults elsewhere: 16 spp, "
+       "marked * are on the Pareto front (no other row is faster and as close, errors within 1% counting as equal). "
+       "Defaults elsewhere: 16 spp, "
        "Embree robust, medium build, max depth "
     << defaultDepth << ".\n\n![speed vs error](images/" << fs::path(png).filename().string() << ")\n\n"
     << "| sweep | setting | seconds | RMSE | PSNR dB | max abs | ray dist err p99.9 / max | Pareto |\n"
     << "|---|---|---:|---:|---:|---:|---|:-:|\n";
   for (const Row& r : rows)
-    m << "| " << r.c.sweep << " | " << r.c.label << " | " << formatted("%.3f", r.seconds) << " | " << formatted("%.3e", r.err.rmse)
-      << " | " << formatted("%.2f", r.err.psnr) << " | " << formatted("%.3e", r.err.maxAbs) << " | "
+    m << "| " << r.c.sweep << " | " << r.c.label << " | " << formatted("%.3f", r.seconds) << " | "
+      << formatted("%.3e", r.err.rmse) << " | " << formatted("%.2f", r.err.psnr) << " | "
+      << formatted("%.3e", r.err.maxAbs) << " | "
       << (r.rayRelP999 >= 0 ? formatted("%.2e", r.rayRelP999) + " / " + formatted("%.2e", r.rayRelMax) : "-") << " | "
       << (r.pareto ? "*" : "") << " |\n";
   m << "\nReading it: antialiasing (spp) dominates the error of every other setting here; the intersector "
@@ -258,7 +265,8 @@ int main(int argc, char** argv) {
       const Row* p = rowOf("point, " + std::to_string(spp) + " spp");
       if (!d || !p) continue;
       m << "| " << spp << " | " << formatted("%.3e", d->err.rmse) << " | " << formatted("%.3e", p->err.rmse) << " | "
-        << formatted("%.2f", p->err.rmse / d->err.rmse) << " | " << formatted("%.2f", d->seconds / p->seconds) << " |\n";
+        << formatted("%.2f", p->err.rmse / d->err.rmse) << " | " << formatted("%.2f", d->seconds / p->seconds)
+        << " |\n";
     }
   }
   // Adaptive against uniform: the time uniform spp needs for each adaptive row's error,
@@ -287,15 +295,15 @@ int main(int argc, char** argv) {
          "seconds at that RMSE | speed-up |\n|---|---:|---:|---:|---:|\n";
     for (const Row* r : adaptive) {
       const double t = timeAt(uniform, r->err.rmse);
-      m << "| " << r->c.label << " | " << formatted("%.3f", r->seconds) << " | " << formatted("%.3e", r->err.rmse) << " | "
-        << (t > 0 ? formatted("%.3f", t) : "outside the uniform rows") << " | " << (t > 0 ? formatted("%.2f", t / r->seconds) : "-")
-        << " |\n";
+      m << "| " << r->c.label << " | " << formatted("%.3f", r->seconds) << " | " << formatted("%.3e", r->err.rmse)
+        << " | " << (t > 0 ? formatted("%.3f", t) : "outside the uniform rows") << " | "
+        << (t > 0 ? formatted("%.2f", t / r->seconds) : "-") << " |\n";
     }
     for (const Row* u : uniform)
       if (u->c.spp == 64) {
         const double t = timeAt(adaptive, u->err.rmse);
-        m << "\nTo the RMSE of uniform 64 spp (" << formatted("%.3e", u->err.rmse) << ", " << formatted("%.3f", u->seconds)
-          << " s): adaptive "
+        m << "\nTo the RMSE of uniform 64 spp (" << formatted("%.3e", u->err.rmse) << ", "
+          << formatted("%.3f", u->seconds) << " s): adaptive "
           << (t > 0 ? "needs " + formatted("%.3f", t) + " s, " + formatted("%.2f", t / u->seconds) + " of the time"
                     : "does not reach it within the targets swept")
           << ".\n";
@@ -311,18 +319,27 @@ int main(int argc, char** argv) {
     // up), 1 uniform spp, 2 adaptive; only the last two carry labels.
     for (const Row& r : rows)
       d << r.seconds << " " << r.err.rmse << " " << (r.pareto ? 1 : 0) << " "
-        << (r.c.sweep == "spp" ? 1 : r.c.sweep == "adaptive" ? 2 : 0) << " \""
-        << (r.c.sweep == "spp" ? r.c.label : r.c.sweep == "adaptive" ? r.c.label.substr(9) : "") << "\"\n";
+        << (r.c.sweep == "spp"        ? 1
+            : r.c.sweep == "adaptive" ? 2
+                                      : 0)
+        << " \""
+        << (r.c.sweep == "spp"        ? r.c.label
+            : r.c.sweep == "adaptive" ? r.c.label.substr(9)
+                                      : "")
+        << "\"\n";
     d.close();
-    const std::string script = "set terminal pngcairo size 900,600; set output '" + png +
-                               "'; set logscale xy; set xlabel 'seconds (median of 3)'; set ylabel 'RMSE vs reference';"
-                               " set title 'speed against error'; set key top right;"
-                               " plot '" + data + "' using ($4==0?$1:1/0):2 with points pt 7 lc rgb 'gray50' title 'other settings (table)',"
-                               " '' using ($4==1?$1:1/0):2 with linespoints pt 7 lc rgb 'blue' title 'uniform spp',"
-                               " '' using ($4==2?$1:1/0):2 with linespoints pt 5 lc rgb 'red' title 'adaptive (E)',"
-                               " '' using ($3==1?$1:1/0):2 with points pt 6 ps 2.5 lc rgb 'black' title 'Pareto front',"
-                               " '' using ($4==1?$1:1/0):2:5 with labels offset -1.2,-0.8 font ',8' tc rgb 'blue' notitle,"
-                               " '' using ($4==2?$1:1/0):2:5 with labels offset 1.2,0.8 font ',8' tc rgb 'red' notitle";
+    const std::string script =
+        "set terminal pngcairo size 900,600; set output '" + png +
+        "'; set logscale xy; set xlabel 'seconds (median of 3)'; set ylabel 'RMSE vs reference';"
+        " set title 'speed against error'; set key top right;"
+        " plot '" +
+        data +
+        "' using ($4==0?$1:1/0):2 with points pt 7 lc rgb 'gray50' title 'other settings (table)',"
+        " '' using ($4==1?$1:1/0):2 with linespoints pt 7 lc rgb 'blue' title 'uniform spp',"
+        " '' using ($4==2?$1:1/0):2 with linespoints pt 5 lc rgb 'red' title 'adaptive (E)',"
+        " '' using ($3==1?$1:1/0):2 with points pt 6 ps 2.5 lc rgb 'black' title 'Pareto front',"
+        " '' using ($4==1?$1:1/0):2:5 with labels offset -1.2,-0.8 font ',8' tc rgb 'blue' notitle,"
+        " '' using ($4==2?$1:1/0):2:5 with labels offset 1.2,0.8 font ',8' tc rgb 'red' notitle";
     const std::string scriptPath = (fs::temp_directory_path() / "speed-vs-error.gp").string();
     std::ofstream(scriptPath) << script << "\n";
     const std::string cmd = "gnuplot '" + scriptPath + "' 2>/dev/null";

@@ -31,7 +31,8 @@ std::string stabilityMarkdown(const std::vector<StabilityCase>& cases, const std
        "there); **acne** (spawned rays that hit the surface they left; for the terminator row, points drawn "
        "unlit); **NaN**; **dist err** (relative distance error against the exact answer the case is built on: "
        "99.9th percentile / max); **PSNR** (image against the same intersector's untransformed render).\n\n"
-    << "| case | intersector | rays | hits | leaks | double hits | acne | NaN | dist err p99.9 / max | PSNR dB | note |\n"
+    << "| case | intersector | rays | hits | leaks | double hits | acne | NaN | dist err p99.9 / max | PSNR dB | note "
+       "|\n"
     << "|---|---|---:|---:|---:|---:|---:|---:|---|---:|---|\n";
   char buf[512];
   for (const StabilityCase& c : cases)
@@ -111,7 +112,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Runs the numerical stability suite and writes its report"};
   app.add_option("--effort", o.effort, "Scales every ray count (1: the report's)")->capture_default_str();
   app.add_option("--out", out, "Markdown report to write")->capture_default_str();
-  app.add_option("--models", o.modelsDir, "Folder of the real meshes for the watertightness case")->capture_default_str();
+  app.add_option("--models", o.modelsDir, "Folder of the real meshes for the watertightness case")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const auto start = std::chrono::steady_clock::now();
   const auto cases = lumina::runStabilitySuite(o);

@@ -3,11 +3,11 @@
 // RGBA EXR through OpenEXR. Its wall time is the floor for Lumina's start-up figure
 // (tools/bench's startup_ratio): what loading Embree, TBB and OpenEXR and touching each
 // once costs on this machine. It links nothing else, on purpose.
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
 #include <ImfRgba.h>
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 

@@ -1,6 +1,7 @@
 #include "accel/embree_accel.h"
 
 #include <emmintrin.h>
+
 #include <cmath>
 
 #include "accel/sphere_math.h"

@@ -13,9 +13,12 @@ IntersectorKind parseIntersectorKind(const std::string& name) {
 
 const char* intersectorName(IntersectorKind kind) {
   switch (kind) {
-    case IntersectorKind::Embree: return "embree";
-    case IntersectorKind::Reference: return "reference";
-    case IntersectorKind::ReferenceFloat: return "reference-float";
+    case IntersectorKind::Embree:
+      return "embree";
+    case IntersectorKind::Reference:
+      return "reference";
+    case IntersectorKind::ReferenceFloat:
+      return "reference-float";
   }
   return "?";
 }

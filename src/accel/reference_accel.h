@@ -45,8 +45,7 @@ class ReferenceAccel {
   };
   struct PreparedRay;
 
-  uint32_t build(std::vector<Bounds3<double>>& primBounds, std::vector<Vec3d>& centroids, uint32_t begin,
-                 uint32_t end);
+  uint32_t build(std::vector<Bounds3<double>>& primBounds, std::vector<Vec3d>& centroids, uint32_t begin, uint32_t end);
   // Tests one primitive; on a hit with t < *tfar, narrows *tfar and fills hit.
   bool testPrim(const Prim& p, const PreparedRay& r, T& tfar, Hit* hit) const;
   enum class Query { Closest, Any, All };

@@ -30,8 +30,10 @@ Command addCheckCommand(CLI::App& app) {
   cmd->add_option("--json", a->json, "Write the report as JSON to this file ('-' for stdout)");
   cmd->add_option("--diff", a->diff, "Write a false-colour PNG of the difference between the two renders");
   cmd->add_option("--threshold", a->threshold, "Pixel difference counted in 'pixels over' (default 1/255)");
-  cmd->add_option("--width", a->width, "Image width (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
-  cmd->add_option("--height", a->height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
+  cmd->add_option("--width", a->width, "Image width (overrides the scene)")
+      ->check(CLI::Range(1, SceneLimits::kMaxDimension));
+  cmd->add_option("--height", a->height, "Image height (overrides the scene)")
+      ->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)");
   cmd->add_flag("--no-robust", a->fast, "Check Embree without RTC_SCENE_FLAG_ROBUST (render's --no-robust)");
   cmd->add_flag("--no-images", a->noImages, "Skip the full-render image comparison");

@@ -20,7 +20,8 @@ Command addInfoCommand(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* cmd = app.add_subcommand("info", "Print a scene's statistics and which renderer stages it needs");
   cmd->add_option("scene", args->scene, "Scene file (.json) or bare .obj")->required();
-  cmd->add_option("--aov", args->aovs, "AOVs that would be requested (depth, normal, albedo, object, position, passes, cryptomatte, all)");
+  cmd->add_option("--aov", args->aovs,
+                  "AOVs that would be requested (depth, normal, albedo, object, position, passes, cryptomatte, all)");
   return [args]() {
     Warnings warnings;
     const Scene scene = loadScene(args->scene, warnings);

@@ -75,8 +75,10 @@ Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
   Prepared p;
   p.aovs = parseAovList(a.aovs);
   if (p.aovs.cryptoRanks > 0) p.aovs.cryptoRanks = a.cryptoRanks;
-  if (a.memoryLimit == "none") p.memoryLimit = UINT64_MAX;
-  else if (!a.memoryLimit.empty()) p.memoryLimit = std::max<uint64_t>(1, parseByteSize(a.memoryLimit, "--memory-limit"));
+  if (a.memoryLimit == "none")
+    p.memoryLimit = UINT64_MAX;
+  else if (!a.memoryLimit.empty())
+    p.memoryLimit = std::max<uint64_t>(1, parseByteSize(a.memoryLimit, "--memory-limit"));
   if (a.timeLimit) {
     if (!(*a.timeLimit > 0.0) || !std::isfinite(*a.timeLimit))
       throw InputError("--time-limit", "must be a positive number of seconds, got " + std::to_string(*a.timeLimit));
@@ -107,7 +109,8 @@ Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
   p.window = renderWindow(a, p.scene);
   p.loadSeconds = loadClock.seconds();
   if (!a.referenceImage.empty()) {
-    if (!p.window.empty()) throw InputError(a.referenceImage, "--reference-image needs a whole-frame render, not a crop");
+    if (!p.window.empty())
+      throw InputError(a.referenceImage, "--reference-image needs a whole-frame render, not a crop");
     p.reference = readColorImage(a.referenceImage);
     if (p.reference->width() != p.scene.camera.width || p.reference->height() != p.scene.camera.height)
       throw InputError(a.referenceImage, "is " + std::to_string(p.reference->width()) + "x" +

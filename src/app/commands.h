@@ -2,6 +2,7 @@
 // One function per subcommand; each registers its options on the CLI11 app and returns
 // the code to run once parsing succeeded.
 #include <CLI/CLI.hpp>
+
 #include <functional>
 
 #include "distributed/cluster.h"

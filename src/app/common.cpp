@@ -14,14 +14,22 @@ AovSet parseAovList(const std::string& list) {
   std::string name;
   while (std::getline(s, name, ',')) {
     if (name.empty()) continue;
-    if (name == "depth" || name == "Z") a.depth = true;
-    else if (name == "normal" || name == "N") a.normal = true;
-    else if (name == "albedo") a.albedo = true;
-    else if (name == "object") a.object = true;
-    else if (name == "position" || name == "P") a.position = true;
-    else if (name == "passes") a.passes = true;
-    else if (name == "cryptomatte") a.cryptoRanks = kDefaultCryptoRanks;
-    else if (name == "samples") a.samples = true;
+    if (name == "depth" || name == "Z")
+      a.depth = true;
+    else if (name == "normal" || name == "N")
+      a.normal = true;
+    else if (name == "albedo")
+      a.albedo = true;
+    else if (name == "object")
+      a.object = true;
+    else if (name == "position" || name == "P")
+      a.position = true;
+    else if (name == "passes")
+      a.passes = true;
+    else if (name == "cryptomatte")
+      a.cryptoRanks = kDefaultCryptoRanks;
+    else if (name == "samples")
+      a.samples = true;
     else if (name == "all") {
       a.depth = a.normal = a.albedo = a.object = a.position = a.passes = true;
       a.cryptoRanks = kDefaultCryptoRanks;

@@ -20,8 +20,10 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
   cmd->add_option("--zip-level", a.zipLevel, "zlib level for zip and zips, 1 (fastest) to 9 (smallest)")
       ->check(CLI::Range(1, 9))
       ->capture_default_str();
-  cmd->add_option("--width", a.width, "Image width (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
-  cmd->add_option("--height", a.height, "Image height (overrides the scene)")->check(CLI::Range(1, SceneLimits::kMaxDimension));
+  cmd->add_option("--width", a.width, "Image width (overrides the scene)")
+      ->check(CLI::Range(1, SceneLimits::kMaxDimension));
+  cmd->add_option("--height", a.height, "Image height (overrides the scene)")
+      ->check(CLI::Range(1, SceneLimits::kMaxDimension));
   cmd->add_option("--spp", a.spp, "Samples per pixel, stratified jitter (overrides the scene)")
       ->check(CLI::Range(1, SceneLimits::kMaxSpp));
   cmd->add_option("--target-error", a.targetError,
@@ -39,8 +41,11 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
       ->check(CLI::Range(1, 4096));
   cmd->add_option("--max-depth", a.maxDepth, "Maximum reflection/refraction depth (overrides the scene; capped at 64)")
       ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--threads", a.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 4096))->capture_default_str();
-  cmd->add_option("--tile-size", a.tileSize, "Tile edge in pixels (overrides the scene; default 32)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--threads", a.threads, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  cmd->add_option("--tile-size", a.tileSize, "Tile edge in pixels (overrides the scene; default 32)")
+      ->check(CLI::Range(1, 4096));
   cmd->add_option("--aov", a.aovs,
                   "Extra EXR channels, comma-separated: depth (Z), normal (N.X/N.Y/N.Z), albedo (albedo.R/G/B), "
                   "object (object id), position (P.X/P.Y/P.Z, world space), passes (light passes ambient, diffuse, "
@@ -68,8 +73,8 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
   cmd->add_option("--reference-image", a.referenceImage,
                   "Compare the render with this image (same size): prints MSE and PSNR, adds them to --stats-json");
   auto* crop = cmd->add_option("--crop", a.crop,
-                                "Render only this part of the frame, X0 X1 Y0 Y1 as fractions (pbrt's crop window); "
-                                "the EXR's data window is the part, its display window the frame")
+                               "Render only this part of the frame, X0 X1 Y0 Y1 as fractions (pbrt's crop window); "
+                               "the EXR's data window is the part, its display window the frame")
                    ->expected(4);
   cmd->add_option("--pixel-bounds", a.pixelBounds,
                   "Render only pixels X0 <= x < X1, Y0 <= y < Y1 of the frame (as --crop, in pixels)")

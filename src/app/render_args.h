@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "output/image_writer.h"
 #include "output/cryptomatte.h"
+#include "output/image_writer.h"
 #include "render/texture.h"
 
 namespace lumina {
@@ -27,20 +27,19 @@ struct RenderArgs {
   bool fast = false, bruteForce = false;
   std::string objParser = "fast";
   std::string referenceImage;
-  std::vector<double> crop;       // X0 X1 Y0 Y1, fractions
-  std::vector<int> pixelBounds;   // X0 X1 Y0 Y1, pixels, half-open
+  std::vector<double> crop;      // X0 X1 Y0 Y1, fractions
+  std::vector<int> pixelBounds;  // X0 X1 Y0 Y1, pixels, half-open
   bool partial = false;
-  double partialEvery = 0;        // seconds; > 0 implies partial
-  std::string memoryLimit;        // empty: what the machine has available
+  double partialEvery = 0;  // seconds; > 0 implies partial
+  std::string memoryLimit;  // empty: what the machine has available
   bool sandbox = false;
   int textureMemoryMB = TextureOptions{}.maxMemoryMB;
   int cryptoRanks = kDefaultCryptoRanks;
   PreviewOptions view;
   std::optional<double> targetError;  // adaptive sampling, when given
   int minSpp = 0;
-  std::optional<double> timeLimit;    // progressive passes, when given
+  std::optional<double> timeLimit;  // progressive passes, when given
 };
-
 
 // Registers `render` on `app` with every option, parsed into `a` (which must outlive it).
 CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a);

@@ -79,7 +79,10 @@ nlohmann::json RenderSummary::toJson() const {
       {"window", {window.x0, window.x1, window.y0, window.y1}},
       {"spp", spp},
       {"samples",
-       {{"mean", meanSamples}, {"max", maxSamples}, {"adaptive", adaptive}, {"target_error", targetError},
+       {{"mean", meanSamples},
+        {"max", maxSamples},
+        {"adaptive", adaptive},
+        {"target_error", targetError},
         {"min_spp", minSpp}}},
       {"progressive",
        {{"time_limit", run.timeLimit}, {"passes", passes}, {"spp", passSpp}, {"stopped_by_time", stoppedByTime}}},
@@ -105,11 +108,12 @@ nlohmann::json RenderSummary::toJson() const {
        {{"shadow", shadowStage}, {"reflection", reflectionStage}, {"refraction", refractionStage}, {"aov", aovStage}}}};
   if (!ranks.empty()) j["ranks"] = rankStatsJson(ranks);
   if (reference)
-    j["reference_image"] = {{"path", reference->path},
-                            {"mse", reference->rmse * reference->rmse},
-                            {"rmse", reference->rmse},
-                            {"psnr", std::isfinite(reference->psnr) ? nlohmann::json(reference->psnr) : nlohmann::json("inf")},
-                            {"max_abs", reference->maxAbs}};
+    j["reference_image"] = {
+        {"path", reference->path},
+        {"mse", reference->rmse * reference->rmse},
+        {"rmse", reference->rmse},
+        {"psnr", std::isfinite(reference->psnr) ? nlohmann::json(reference->psnr) : nlohmann::json("inf")},
+        {"max_abs", reference->maxAbs}};
   return j;
 }
 

@@ -20,8 +20,8 @@ struct Geometry {
 
   double magnitude(const Ray& r, const Hit& h) const {
     const Vec3d p = Vec3d(r.org) + Vec3d(r.dir) * double(h.t);
-    return std::max({maxComponent(vabs(Vec3d(r.org))), maxComponent(vabs(p)), double(h.t) * length(Vec3d(r.dir)),
-                     1e-30});
+    return std::max(
+        {maxComponent(vabs(Vec3d(r.org))), maxComponent(vabs(p)), double(h.t) * length(Vec3d(r.dir)), 1e-30});
   }
 
   // World distance from the hit to the nearest edge of its triangle, and that distance
@@ -62,7 +62,8 @@ struct Classification {
   double edgeUnits;  // for Edge: distance to the edge in triangle-size units
 };
 
-inline Classification classify(const Geometry& g, const Ray& r, const Hit* ha, const Hit* hb, const CheckTolerances& tol) {
+inline Classification classify(const Geometry& g, const Ray& r, const Hit* ha, const Hit* hb,
+                               const CheckTolerances& tol) {
   for (const Hit* h : {hb, ha}) {  // the reference's hit first when there is one
     if (!h) continue;
     const double mag = g.magnitude(r, *h);
@@ -87,10 +88,12 @@ inline Classification classify(const Geometry& g, const Ray& r, const Hit* ha, c
 
 inline std::string describeRay(const Ray& r, const Hit* ha, const Hit* hb) {
   char buf[400];
-  std::snprintf(buf, sizeof buf, "org (%.9g %.9g %.9g) dir (%.9g %.9g %.9g) [%g, %g]: embree %s t=%.9g prim %u/%u, "
-                "reference %s t=%.9g prim %u/%u", r.org.x, r.org.y, r.org.z, r.dir.x, r.dir.y, r.dir.z, r.tnear,
-                r.tfar, ha ? "hit" : "miss", ha ? ha->t : 0.f, ha ? ha->geomId : 0, ha ? ha->primId : 0,
-                hb ? "hit" : "miss", hb ? hb->t : 0.f, hb ? hb->geomId : 0, hb ? hb->primId : 0);
+  std::snprintf(buf, sizeof buf,
+                "org (%.9g %.9g %.9g) dir (%.9g %.9g %.9g) [%g, %g]: embree %s t=%.9g prim %u/%u, "
+                "reference %s t=%.9g prim %u/%u",
+                r.org.x, r.org.y, r.org.z, r.dir.x, r.dir.y, r.dir.z, r.tnear, r.tfar, ha ? "hit" : "miss",
+                ha ? ha->t : 0.f, ha ? ha->geomId : 0, ha ? ha->primId : 0, hb ? "hit" : "miss", hb ? hb->t : 0.f,
+                hb ? hb->geomId : 0, hb ? hb->primId : 0);
   return buf;
 }
 
@@ -154,7 +157,8 @@ CrossCheckReport compareRays(const Scene& scene, const AccelA& a, const AccelB& 
       if (!primAgree || !occlusionAgree) {
         const Classification cl = classify(g, r, hitA ? &ha : nullptr, hitB ? &hb : nullptr, tol);
         ++rep.causes[size_t(cl.cause)];
-        if (cl.cause == Cause::Edge) rep.maxEdgeDistanceExplained = std::max(rep.maxEdgeDistanceExplained, cl.edgeUnits);
+        if (cl.cause == Cause::Edge)
+          rep.maxEdgeDistanceExplained = std::max(rep.maxEdgeDistanceExplained, cl.edgeUnits);
         if (cl.cause == Cause::Unexplained && rep.unexplainedExamples.size() < 5)
           rep.unexplainedExamples.push_back(describeRay(r, hitA ? &ha : nullptr, hitB ? &hb : nullptr));
       }
@@ -187,6 +191,5 @@ CrossCheckReport compareRays(const Scene& scene, const AccelA& a, const AccelB& 
   summarize(angle, total.normalAngle);
   return total;
 }
-
 
 }  // namespace lumina

@@ -1,10 +1,6 @@
 #include "check/cross_check.h"
 
-#include "render/texture.h"
-
-#include "check/compare_rays.h"
-#include "check/recording_accel.h"
-
+#include <nlohmann/json.hpp>
 #include <tbb/combinable.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
@@ -14,24 +10,32 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "accel/embree_accel.h"
 #include "accel/reference_accel.h"
+#include "check/compare_rays.h"
+#include "check/recording_accel.h"
 #include "render/sampler.h"
+#include "render/texture.h"
 #include "render/tile_renderer.h"
 
 namespace lumina {
 
 const char* causeName(Cause c) {
   switch (c) {
-    case Cause::Edge: return "edge/vertex";
-    case Cause::Grazing: return "grazing";
-    case Cause::Endpoint: return "interval endpoint";
-    case Cause::Coincident: return "coincident surfaces";
-    case Cause::Unexplained: return "unexplained";
-    case Cause::Count: break;
+    case Cause::Edge:
+      return "edge/vertex";
+    case Cause::Grazing:
+      return "grazing";
+    case Cause::Endpoint:
+      return "interval endpoint";
+    case Cause::Coincident:
+      return "coincident surfaces";
+    case Cause::Unexplained:
+      return "unexplained";
+    case Cause::Count:
+      break;
   }
   return "?";
 }
@@ -164,12 +168,14 @@ std::string formatReportTable(const CrossCheckReport& r) {
 
 std::string reportJson(const CrossCheckReport& r) {
   using nlohmann::json;
-  auto stats = [](const ErrorStats& e) { return json{{"count", e.count}, {"max", e.max}, {"mean", e.mean}, {"p999", e.p999}}; };
+  auto stats = [](const ErrorStats& e) {
+    return json{{"count", e.count}, {"max", e.max}, {"mean", e.mean}, {"p999", e.p999}};
+  };
   json kinds = json::object();
   for (size_t i = 0; i < r.byKind.size(); ++i)
     if (r.byKind[i].rays)
-      kinds[kindLabel(i)] = {{"rays", r.byKind[i].rays}, {"hit_agree", r.byKind[i].hitAgree},
-                             {"prim_agree", r.byKind[i].primAgree}};
+      kinds[kindLabel(i)] = {
+          {"rays", r.byKind[i].rays}, {"hit_agree", r.byKind[i].hitAgree}, {"prim_agree", r.byKind[i].primAgree}};
   json causes = json::object();
   for (size_t i = 0; i < r.causes.size(); ++i) causes[causeName(Cause(i))] = r.causes[i];
   json j = {{"rays", r.rays},
@@ -189,9 +195,9 @@ std::string reportJson(const CrossCheckReport& r) {
             {"unexplained_examples", r.unexplainedExamples}};
   if (r.hasImages) {
     const auto psnr = std::isfinite(r.image.psnr) ? json(r.image.psnr) : json("inf");
-    j["image"] = {{"rmse", r.image.rmse}, {"psnr", psnr}, {"max_abs", r.image.maxAbs},
-                  {"share_over_threshold", r.image.shareOver}, {"threshold", r.image.threshold},
-                  {"non_finite", r.image.nonFinite}};
+    j["image"] = {{"rmse", r.image.rmse},           {"psnr", psnr},
+                  {"max_abs", r.image.maxAbs},      {"share_over_threshold", r.image.shareOver},
+                  {"threshold", r.image.threshold}, {"non_finite", r.image.nonFinite}};
   }
   return j.dump(2);
 }

@@ -42,13 +42,13 @@ struct KindCounts {
 
 struct CrossCheckReport {
   size_t rays = 0;
-  size_t hitAgree = 0;   // both hit or both miss
-  size_t primAgree = 0;  // both miss, or both hit the same primitive
-  size_t occlusionRays = 0, occlusionAgree = 0;  // shadow rays, through the any-hit path
+  size_t hitAgree = 0;                                          // both hit or both miss
+  size_t primAgree = 0;                                         // both miss, or both hit the same primitive
+  size_t occlusionRays = 0, occlusionAgree = 0;                 // shadow rays, through the any-hit path
   std::array<KindCounts, size_t(RayKind::Count) + 1> byKind{};  // the last slot: random rays
   std::array<size_t, size_t(Cause::Count)> causes{};
   ErrorStats distanceAbs, distanceRel, normalAngle;  // over rays both hit on the same primitive
-  double maxEdgeDistanceExplained = 0;  // largest edge distance (triangle-size units) called "edge"
+  double maxEdgeDistanceExplained = 0;               // largest edge distance (triangle-size units) called "edge"
   bool hasImages = false;
   ImageDifference image;
   std::vector<std::string> unexplainedExamples;  // a few rays, for the report
@@ -62,10 +62,10 @@ struct CheckOptions {
   size_t randomRays = 1000000;
   uint32_t seed = 1;
   int threads = 0;
-  bool robust = true;        // Embree side with RTC_SCENE_FLAG_ROBUST, as Lumina renders by default
-  bool compareImages = true; // render both and compare the images
+  bool robust = true;         // Embree side with RTC_SCENE_FLAG_ROBUST, as Lumina renders by default
+  bool compareImages = true;  // render both and compare the images
   double imageThreshold = 1.0 / 255.0;
-  std::string diffPng;       // write the false-colour difference here when set
+  std::string diffPng;  // write the false-colour difference here when set
   CheckTolerances tolerances;
   // The image compared uses the scene's own spp; the ray set uses one centre sample
   // per pixel (AA adds nothing to what is compared per ray).

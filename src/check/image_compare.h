@@ -7,12 +7,12 @@
 namespace lumina {
 
 struct ImageDifference {
-  double rmse = 0;          // over R, G, B of every pixel
-  double psnr = 0;          // 20 log10(1 / rmse), peak 1.0 as for display-referred data; inf if equal
-  double maxAbs = 0;        // largest absolute channel difference
-  double shareOver = 0;     // fraction of pixels with any channel differing by more than threshold
+  double rmse = 0;       // over R, G, B of every pixel
+  double psnr = 0;       // 20 log10(1 / rmse), peak 1.0 as for display-referred data; inf if equal
+  double maxAbs = 0;     // largest absolute channel difference
+  double shareOver = 0;  // fraction of pixels with any channel differing by more than threshold
   double threshold = 0;
-  bool nonFinite = false;   // a NaN or Inf in either image
+  bool nonFinite = false;  // a NaN or Inf in either image
 };
 
 // Both films must have the same size. Non-finite differences are left out of the figures

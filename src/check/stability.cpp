@@ -13,11 +13,16 @@ namespace lumina {
 
 const char* intersectorName(StabilityIntersector i) {
   switch (i) {
-    case StabilityIntersector::ReferenceFloat: return "reference-float";
-    case StabilityIntersector::Reference: return "reference";
-    case StabilityIntersector::Embree: return "embree";
-    case StabilityIntersector::EmbreeRobust: return "embree-robust";
-    case StabilityIntersector::Optics: return "(optics)";
+    case StabilityIntersector::ReferenceFloat:
+      return "reference-float";
+    case StabilityIntersector::Reference:
+      return "reference";
+    case StabilityIntersector::Embree:
+      return "embree";
+    case StabilityIntersector::EmbreeRobust:
+      return "embree-robust";
+    case StabilityIntersector::Optics:
+      return "(optics)";
   }
   return "?";
 }

@@ -52,13 +52,13 @@ struct StabilityRow {
   double scale = 1;   // Image and Acne rows: the scene's scale
   double offset = 0;  // and the largest coordinate of its move (0: not moved)
   size_t rays = 0;
-  size_t hits = 0;        // rays that hit what they were aimed at (or anything, per case)
-  size_t leaks = 0;       // rays aimed at a surface point that found no surface
-  size_t doubleHits = 0;  // rays crossing one edge/vertex point that hit two or more triangles there
-  size_t acne = 0;        // spawned rays that hit the surface they left
-  size_t nanHits = 0;     // hits with a NaN or Inf distance or barycentric
-  ErrorStats distanceRel; // against the exact answer the case is built on
-  double psnr = -1;       // image cases: against the untransformed render (-1: not an image case)
+  size_t hits = 0;         // rays that hit what they were aimed at (or anything, per case)
+  size_t leaks = 0;        // rays aimed at a surface point that found no surface
+  size_t doubleHits = 0;   // rays crossing one edge/vertex point that hit two or more triangles there
+  size_t acne = 0;         // spawned rays that hit the surface they left
+  size_t nanHits = 0;      // hits with a NaN or Inf distance or barycentric
+  ErrorStats distanceRel;  // against the exact answer the case is built on
+  double psnr = -1;        // image cases: against the untransformed render (-1: not an image case)
   std::string note;
 };
 
@@ -72,8 +72,8 @@ struct StabilityCase {
 };
 
 struct StabilityOptions {
-  std::string modelsDir;    // scenes/models: the real meshes for the watertightness case
-  double effort = 1.0;      // scales every ray count (the tests use less than the report)
+  std::string modelsDir;  // scenes/models: the real meshes for the watertightness case
+  double effort = 1.0;    // scales every ray count (the tests use less than the report)
   int threads = 0;
 };
 

@@ -47,7 +47,9 @@ void forEachIntersector(const Scene& scene, bool needAllHits, Fn&& fn) {
   }
 }
 
-inline bool finiteHit(const Hit& h) { return std::isfinite(h.t) && std::isfinite(h.u) && std::isfinite(h.v); }
+inline bool finiteHit(const Hit& h) {
+  return std::isfinite(h.t) && std::isfinite(h.u) && std::isfinite(h.v);
+}
 
 // Per-thread tallies for one (case, intersector) row.
 struct Tally {
@@ -82,7 +84,9 @@ StabilityRow tallyRows(const std::string& caseName, StabilityIntersector interse
   return row;
 }
 
-inline size_t scaled(double effort, size_t n) { return std::max<size_t>(16, size_t(double(n) * effort)); }
+inline size_t scaled(double effort, size_t n) {
+  return std::max<size_t>(16, size_t(double(n) * effort));
+}
 
 inline Scene meshScene(Mesh mesh) {
   Scene s;
@@ -135,7 +139,6 @@ template <class Accel>
 Film renderWith(const Scene& s, const Accel& accel) {
   return renderFrame(s, accel, RenderOptions{}).film;
 }
-
 
 StabilityCase watertightCase(const std::string& name, const Mesh& mesh, const StabilityOptions& opt);
 StabilityCase grazingCase(const StabilityOptions& opt);

@@ -1,6 +1,5 @@
 // Stability case 6: refraction (rays starting inside a sphere, the critical angle, nested glass).
 #include "check/stability_harness.h"
-
 #include "render/optics.h"
 #include "render/sampler.h"
 
@@ -33,8 +32,8 @@ StabilityCase refractionCase(const StabilityOptions& opt) {
     truth.push_back(double((-b + std::sqrt(b * b - a * cc)) / a));
   }
   forEachIntersector(s, false, [&](StabilityIntersector name, const auto& accel, const auto&) {
-    StabilityRow row = aimedRays("refraction: rays starting inside a sphere", name, StabilityProbe::InsideSphere, accel, rays,
-                                 truth);
+    StabilityRow row =
+        aimedRays("refraction: rays starting inside a sphere", name, StabilityProbe::InsideSphere, accel, rays, truth);
     c.rows.push_back(row);
   });
 

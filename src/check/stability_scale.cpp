@@ -1,9 +1,9 @@
-// Stability cases 4 and 5: the scene scaled and moved (raw, camera-relative, loaded from JSON in double), and self-intersection of spawned rays.
-#include "check/stability_harness.h"
-
+// Stability cases 4 and 5: the scene scaled and moved (raw, camera-relative, loaded from JSON in double), and
+// self-intersection of spawned rays.
 #include <map>
 
 #include "check/image_compare.h"
+#include "check/stability_harness.h"
 #include "check/stability_scenes.h"
 #include "render/optics.h"
 #include "render/sampler.h"
@@ -77,8 +77,10 @@ void countAcne(const Scene& s, const Accel& accel, size_t n, Tally& t) {
     const Ray in = spawnRay(sp, tr.dir, RayKind::Refraction);
     Hit h;
     if (accel.intersect(in, h) && same(h)) {
-      if (!isSphere) ++t.acne;
-      else if (h.t * length(in.dir) < 1e-3f * s.spheres[hit.primId].radius) ++t.acne;
+      if (!isSphere)
+        ++t.acne;
+      else if (h.t * length(in.dir) < 1e-3f * s.spheres[hit.primId].radius)
+        ++t.acne;
     }
   }
 }
@@ -157,7 +159,8 @@ std::vector<StabilityCase> scaleCases(const StabilityOptions& opt) {
           Warnings w;
           Scene loaded = parseSceneJson(scaleTestSceneJson(1.0, lp.offset, 160, 120), "moved.json", w);
           rebaseNearCamera(loaded);
-          compare(loaded, lp.label, StabilityPlacement::LoadedFromJson, lp.offset, "PSNR against the same intersector's scale-1 camera-relative render");
+          compare(loaded, lp.label, StabilityPlacement::LoadedFromJson, lp.offset,
+                  "PSNR against the same intersector's scale-1 camera-relative render");
           Scene rounded = scaleTestScene(1.0, lp.offset, 160, 120);
           rebaseNearCamera(rounded);
           compare(rounded, std::string(lp.label) + ", read in float first", StabilityPlacement::FloatFirst, lp.offset,

@@ -8,11 +8,11 @@ namespace lumina {
 
 Mesh icosphere(int subdivisions, float radius, bool smoothNormals) {
   const float t = (1.f + std::sqrt(5.f)) / 2.f;
-  std::vector<Vec3f> v = {{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+  std::vector<Vec3f> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
                           {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<uint32_t> f = {0, 11, 5, 0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
-                             4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3,
-                             6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+  std::vector<uint32_t> f = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                             4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+                             6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
   for (Vec3f& p : v) p = normalize(p);
   for (int s = 0; s < subdivisions; ++s) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
@@ -43,7 +43,8 @@ Mesh cube(float h) {
   Mesh m;
   m.name = "cube";
   m.positions = {{-h, -h, -h}, {h, -h, -h}, {h, h, -h}, {-h, h, -h}, {-h, -h, h}, {h, -h, h}, {h, h, h}, {-h, h, h}};
-  m.indices = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 3, 7, 6, 3, 6, 2, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
+  m.indices = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4,
+               3, 7, 6, 3, 6, 2, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
   return m;
 }
 
@@ -67,7 +68,7 @@ Scene scaleTestScene(double scale, const Vec3d& offset, int width, int height) {
   glass.ior = 1.5f;
   s.materials.push_back(glass);
   Mesh ground;
-  ground.positions = {place({-4, 0, -4}), place({-4, 0, 4}), place({4, 0, 4}), place({4, 0, -4}),
+  ground.positions = {place({-4, 0, -4}),    place({-4, 0, 4}),    place({4, 0, 4}),     place({4, 0, -4}),
                       place({-0.5, 0, 1.5}), place({0.5, 0, 1.5}), place({0, 1.25, 1.5})};
   ground.indices = {0, 1, 2, 0, 2, 3, 4, 5, 6};
   ground.objectId = 1;
@@ -120,8 +121,7 @@ std::string scaleTestSceneJson(double scale, const Vec3d& offset, int width, int
     << at({4, 0, 4}) << "," << at({4, 0, -4}) << "]},"
     << "{\"type\":\"triangle\",\"vertices\":[" << at({-0.5, 0, 1.5}) << "," << at({0.5, 0, 1.5}) << ","
     << at({0, 1.25, 1.5}) << "]},"
-    << "{\"type\":\"sphere\",\"center\":" << at({-1, 1, 0}) << ",\"radius\":" << scale
-    << ",\"material\":\"mirror\"},"
+    << "{\"type\":\"sphere\",\"center\":" << at({-1, 1, 0}) << ",\"radius\":" << scale << ",\"material\":\"mirror\"},"
     << "{\"type\":\"sphere\",\"center\":" << at({1.25, 0.625, 0.3125}) << ",\"radius\":" << 0.625 * scale
     << ",\"material\":\"glass\"}]}";
   return j.str();

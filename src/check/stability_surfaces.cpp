@@ -1,10 +1,9 @@
 // Stability cases 1 to 3: watertightness on shared edges and vertices, grazing rays, degenerate triangles.
-#include "check/stability_harness.h"
-
 #include <array>
 #include <cstring>
 #include <map>
 
+#include "check/stability_harness.h"
 #include "math/transform.h"
 #include "render/sampler.h"
 
@@ -57,7 +56,8 @@ std::vector<Target> sharedTargets(const Mesh& m) {
     const Vec3f n = faceNormal[faces[0]] + faceNormal[faces[1]];
     if (dot(n, n) < 1e-12f) continue;  // a knife edge: no outside to come from
     for (float f : {0.25f, 0.5f, 0.75f})
-      targets.push_back({unique[e.first] + (unique[e.second] - unique[e.first]) * f, normalize(n),
+      targets.push_back({unique[e.first] + (unique[e.second] - unique[e.first]) * f,
+                         normalize(n),
                          {faceNormal[faces[0]], faceNormal[faces[1]]}});
   }
   // Only interior vertices: on an open boundary a ray an ulp off the vertex may pass
@@ -109,14 +109,15 @@ StabilityCase watertightCase(const std::string& name, const Mesh& mesh, const St
     }
   }
   forEachIntersector(scene, true, [&](StabilityIntersector name, const auto& accel, const auto& all) {
-    c.rows.push_back(tallyRows(c.name, name, StabilityProbe::Watertight, rays.size(), [&](size_t i, Tally& t, std::vector<Hit>& hits) {
-      Hit h;
-      if (!traceAimed(accel, rays[i], t, h)) return;
-      all.allHits(rays[i], hits);
-      size_t atTarget = 0;
-      for (const Hit& x : hits) atTarget += std::abs(x.t - delta) <= 1e-3f * delta;
-      t.doubleHits += atTarget >= 2;
-    }));
+    c.rows.push_back(tallyRows(c.name, name, StabilityProbe::Watertight, rays.size(),
+                               [&](size_t i, Tally& t, std::vector<Hit>& hits) {
+                                 Hit h;
+                                 if (!traceAimed(accel, rays[i], t, h)) return;
+                                 all.allHits(rays[i], hits);
+                                 size_t atTarget = 0;
+                                 for (const Hit& x : hits) atTarget += std::abs(x.t - delta) <= 1e-3f * delta;
+                                 t.doubleHits += atTarget >= 2;
+                               }));
   });
   c.rows.back().note = std::to_string(rays.size()) + " of " + std::to_string(targets.size()) +
                        " points on shared edges and interior vertices (the rest lie on folds too sharp to enter)";
@@ -208,13 +209,14 @@ StabilityCase degenerateCase(const StabilityOptions& opt) {
     rays.push_back(r);
   }
   forEachIntersector(zeroScene, false, [&](StabilityIntersector name, const auto& accel, const auto&) {
-    StabilityRow row = tallyRows("degenerate: zero-area", name, StabilityProbe::ZeroArea, rays.size(), [&](size_t i, Tally& t, auto&) {
-      ++t.rays;
-      Hit h;
-      if (!accel.intersect(rays[i], h)) return;
-      ++t.hits;  // any hit on a zero-area triangle is noted; NaN is the failure
-      t.nanHits += !finiteHit(h);
-    });
+    StabilityRow row =
+        tallyRows("degenerate: zero-area", name, StabilityProbe::ZeroArea, rays.size(), [&](size_t i, Tally& t, auto&) {
+          ++t.rays;
+          Hit h;
+          if (!accel.intersect(rays[i], h)) return;
+          ++t.hits;  // any hit on a zero-area triangle is noted; NaN is the failure
+          t.nanHits += !finiteHit(h);
+        });
     row.note = "collinear, duplicate-vertex and point triangles; hits should be 0";
     c.rows.push_back(row);
   });
@@ -225,8 +227,7 @@ StabilityCase degenerateCase(const StabilityOptions& opt) {
   for (size_t k = 0; k < std::size(aspects); ++k) {
     const float z = float(k);
     const uint32_t base = uint32_t(slivers.positions.size());
-    slivers.positions.insert(slivers.positions.end(),
-                             {{0, 0, z}, {1, 0, z}, {0.5f, float(1.0 / aspects[k]), z}});
+    slivers.positions.insert(slivers.positions.end(), {{0, 0, z}, {1, 0, z}, {0.5f, float(1.0 / aspects[k]), z}});
     slivers.indices.insert(slivers.indices.end(), {base, base + 1, base + 2});
   }
   const Scene sliverScene = meshScene(slivers);

@@ -90,7 +90,9 @@ int64_t unpackTile(const std::vector<unsigned char>& bytes, const TileGrid& grid
   return tile;
 }
 
-void sendAssignment(int to, int64_t tile) { MPI_Send(&tile, 1, MPI_INT64_T, to, kAssign, MPI_COMM_WORLD); }
+void sendAssignment(int to, int64_t tile) {
+  MPI_Send(&tile, 1, MPI_INT64_T, to, kAssign, MPI_COMM_WORLD);
+}
 
 // Every rank's RankStats to rank 0, as doubles (counts stay exact below 2^53).
 std::vector<RankStats> gatherStats(const RankStats& mine, int size) {

@@ -14,10 +14,16 @@ Cluster::Cluster(int&, char**&) {
 
 Cluster::~Cluster() = default;
 
-Cluster::Failure Cluster::agree(const Failure& mine) const { return mine; }
+Cluster::Failure Cluster::agree(const Failure& mine) const {
+  return mine;
+}
 
-TileDriver Cluster::tileDriver(const RenderOptions&, std::vector<RankStats>&) const { return {}; }
+TileDriver Cluster::tileDriver(const RenderOptions&, std::vector<RankStats>&) const {
+  return {};
+}
 
-void Cluster::abort(int exitCode) const { std::exit(exitCode); }
+void Cluster::abort(int exitCode) const {
+  std::exit(exitCode);
+}
 
 }  // namespace lumina

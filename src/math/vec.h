@@ -25,17 +25,31 @@ struct Vec3 {
   constexpr Vec3 operator*(T s) const { return {x * s, y * s, z * s}; }
   constexpr Vec3 operator/(T s) const { return {x / s, y / s, z / s}; }
   constexpr Vec3 operator-() const { return {-x, -y, -z}; }
-  Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  Vec3& operator*=(T s) { x *= s; y *= s; z *= s; return *this; }
+  Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  Vec3& operator*=(T s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   constexpr bool operator==(const Vec3& o) const { return x == o.x && y == o.y && z == o.z; }
   constexpr bool operator!=(const Vec3& o) const { return !(*this == o); }
 };
 
 template <typename T>
-constexpr Vec3<T> operator*(T s, const Vec3<T>& v) { return v * s; }
+constexpr Vec3<T> operator*(T s, const Vec3<T>& v) {
+  return v * s;
+}
 
 template <typename T>
-constexpr T dot(const Vec3<T>& a, const Vec3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr T dot(const Vec3<T>& a, const Vec3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 
 template <typename T>
 constexpr Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
@@ -43,10 +57,14 @@ constexpr Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
 }
 
 template <typename T>
-inline T length(const Vec3<T>& v) { return std::sqrt(dot(v, v)); }
+inline T length(const Vec3<T>& v) {
+  return std::sqrt(dot(v, v));
+}
 
 template <typename T>
-[[gnu::always_inline]] inline Vec3<T> normalize(const Vec3<T>& v) { return v / length(v); }
+[[gnu::always_inline]] inline Vec3<T> normalize(const Vec3<T>& v) {
+  return v / length(v);
+}
 
 template <typename T>
 inline Vec3<T> vmin(const Vec3<T>& a, const Vec3<T>& b) {
@@ -57,9 +75,13 @@ inline Vec3<T> vmax(const Vec3<T>& a, const Vec3<T>& b) {
   return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)};
 }
 template <typename T>
-inline Vec3<T> vabs(const Vec3<T>& v) { return {std::abs(v.x), std::abs(v.y), std::abs(v.z)}; }
+inline Vec3<T> vabs(const Vec3<T>& v) {
+  return {std::abs(v.x), std::abs(v.y), std::abs(v.z)};
+}
 template <typename T>
-inline T maxComponent(const Vec3<T>& v) { return std::max(v.x, std::max(v.y, v.z)); }
+inline T maxComponent(const Vec3<T>& v) {
+  return std::max(v.x, std::max(v.y, v.z));
+}
 template <typename T>
 inline bool isFinite(const Vec3<T>& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -73,8 +95,14 @@ using Color = Vec3<float>;
 template <typename T>
 struct Bounds3 {
   Vec3<T> lo{T(INFINITY)}, hi{T(-INFINITY)};
-  void extend(const Vec3<T>& p) { lo = vmin(lo, p); hi = vmax(hi, p); }
-  void extend(const Bounds3& b) { lo = vmin(lo, b.lo); hi = vmax(hi, b.hi); }
+  void extend(const Vec3<T>& p) {
+    lo = vmin(lo, p);
+    hi = vmax(hi, p);
+  }
+  void extend(const Bounds3& b) {
+    lo = vmin(lo, b.lo);
+    hi = vmax(hi, b.hi);
+  }
   bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
   Vec3<T> center() const { return (lo + hi) * T(0.5); }
   Vec3<T> diagonal() const { return hi - lo; }

@@ -18,7 +18,8 @@ void checkCanCreate(const std::string& path) {
   fs::path parent = fs::path(path).parent_path();
   if (parent.empty()) parent = ".";
   if (!fs::is_directory(parent, ec)) throw InputError(path, "output folder " + parent.string() + " does not exist");
-  if (access(parent.c_str(), W_OK) != 0) throw InputError(path, "output folder " + parent.string() + " is not writable");
+  if (access(parent.c_str(), W_OK) != 0)
+    throw InputError(path, "output folder " + parent.string() + " is not writable");
 }
 
 void writeTextAtomically(const std::string& path, const std::string& text) {

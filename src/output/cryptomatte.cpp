@@ -1,15 +1,17 @@
 #include "output/cryptomatte.h"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
 
-#include <nlohmann/json.hpp>
-
 namespace lumina {
 
 namespace {
-uint32_t rotl(uint32_t x, int r) { return (x << r) | (x >> (32 - r)); }
+uint32_t rotl(uint32_t x, int r) {
+  return (x << r) | (x >> (32 - r));
+}
 uint32_t bitsOf(float f) {
   uint32_t u;
   std::memcpy(&u, &f, sizeof u);
@@ -36,8 +38,12 @@ uint32_t murmurHash3_32(std::string_view data, uint32_t seed) {
   const unsigned char* tail = bytes + 4 * blocks;
   uint32_t k = 0;
   switch (data.size() & 3) {
-    case 3: k ^= uint32_t(tail[2]) << 16; [[fallthrough]];
-    case 2: k ^= uint32_t(tail[1]) << 8; [[fallthrough]];
+    case 3:
+      k ^= uint32_t(tail[2]) << 16;
+      [[fallthrough]];
+    case 2:
+      k ^= uint32_t(tail[1]) << 8;
+      [[fallthrough]];
     case 1:
       k ^= tail[0];
       k *= c1;

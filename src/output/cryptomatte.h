@@ -16,7 +16,9 @@ uint32_t murmurHash3_32(std::string_view data, uint32_t seed = 0);
 // The specification's uint32_to_float32: the hash's bits as a float, the exponent
 // clamped to [1, 254] so that no id is a denormal, an infinity or a NaN.
 float cryptoIdOfHash(uint32_t hash);
-inline float cryptoId(std::string_view name) { return cryptoIdOfHash(murmurHash3_32(name)); }
+inline float cryptoId(std::string_view name) {
+  return cryptoIdOfHash(murmurHash3_32(name));
+}
 // The id's bits as 8 lowercase hex digits, as manifests write them.
 std::string cryptoHex(float id);
 

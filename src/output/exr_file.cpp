@@ -2,13 +2,13 @@
 
 #include <ImfChannelList.h>
 #include <ImfCompressionAttribute.h>
+#include <ImfFloatAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
-#include <ImfOutputFile.h>
-#include <ImfFloatAttribute.h>
 #include <ImfIntAttribute.h>
 #include <ImfMatrixAttribute.h>
+#include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <ImfThreading.h>
 #include <tbb/parallel_for.h>
@@ -26,12 +26,17 @@ namespace lumina {
 namespace {
 
 // Index = the enum's value, which is also OpenEXR's Imf::Compression value.
-constexpr const char* kCompressionNames[] = {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"};
+constexpr const char* kCompressionNames[] = {"none",  "rle", "zips", "zip",  "piz",
+                                             "pxr24", "b44", "b44a", "dwaa", "dwab"};
 static_assert(int(Imf::DWAB_COMPRESSION) == int(ExrCompression::Dwab), "enum mirrors Imf::Compression");
 
-Imath::Box2i box(const PixelBounds& b) { return Imath::Box2i({b.x0, b.y0}, {b.x1 - 1, b.y1 - 1}); }
+Imath::Box2i box(const PixelBounds& b) {
+  return Imath::Box2i({b.x0, b.y0}, {b.x1 - 1, b.y1 - 1});
+}
 
-Imf::PixelType pixelType(ExrType t) { return t == ExrType::Half ? Imf::HALF : Imf::FLOAT; }
+Imf::PixelType pixelType(ExrType t) {
+  return t == ExrType::Half ? Imf::HALF : Imf::FLOAT;
+}
 
 // OpenEXR runs its compression tasks on one process-wide pool; size it for this write.
 // The pool keeps its threads between writes, so a second write costs no thread start.
@@ -42,12 +47,12 @@ void usePoolOf(int threads) {
 
 // Rows per band: whole compression blocks, enough of them to keep every pool thread busy.
 int rowsPerBand(ExrCompression c, int threads) {
-  const int block = c == ExrCompression::Dwab ? 256
-                    : c == ExrCompression::Piz || c == ExrCompression::B44 || c == ExrCompression::B44a ||
-                            c == ExrCompression::Dwaa
-                        ? 32
-                    : c == ExrCompression::Zip || c == ExrCompression::Pxr24 ? 16
-                                                                              : 1;
+  const int block =
+      c == ExrCompression::Dwab ? 256
+      : c == ExrCompression::Piz || c == ExrCompression::B44 || c == ExrCompression::B44a || c == ExrCompression::Dwaa
+          ? 32
+      : c == ExrCompression::Zip || c == ExrCompression::Pxr24 ? 16
+                                                               : 1;
   return std::max(64, block * 4 * std::max(1, threads));
 }
 
@@ -61,9 +66,13 @@ ExrCompression parseCompression(const std::string& name, const std::string& what
   throw InputError(what, "unknown EXR compression \"" + name + "\" (use " + list + ")");
 }
 
-const char* compressionName(ExrCompression c) { return kCompressionNames[size_t(c)]; }
+const char* compressionName(ExrCompression c) {
+  return kCompressionNames[size_t(c)];
+}
 
-std::vector<std::string> compressionNames() { return {std::begin(kCompressionNames), std::end(kCompressionNames)}; }
+std::vector<std::string> compressionNames() {
+  return {std::begin(kCompressionNames), std::end(kCompressionNames)};
+}
 
 const ExrAttribute* findAttribute(const std::vector<ExrAttribute>& list, const std::string& name) {
   for (const ExrAttribute& a : list)
@@ -82,9 +91,9 @@ void insertAttribute(Imf::Header& header, const ExrAttribute& a) {
     void operator()(float v) const { h.insert(name, Imf::FloatAttribute(v)); }
     void operator()(const Matrix44f& v) const {
       const auto& m = v.m;
-      h.insert(name, Imf::M44fAttribute(Imath::M44f(m[0][0], m[0][1], m[0][2], m[0][3], m[1][0], m[1][1], m[1][2],
-                                                    m[1][3], m[2][0], m[2][1], m[2][2], m[2][3], m[3][0], m[3][1],
-                                                    m[3][2], m[3][3])));
+      h.insert(name,
+               Imf::M44fAttribute(Imath::M44f(m[0][0], m[0][1], m[0][2], m[0][3], m[1][0], m[1][1], m[1][2], m[1][3],
+                                              m[2][0], m[2][1], m[2][2], m[2][3], m[3][0], m[3][1], m[3][2], m[3][3])));
     }
   };
   std::visit(Insert{header, a.name}, a.value);
@@ -193,7 +202,8 @@ ExrInfo readExrInfo(const std::string& path, const std::vector<std::string>& onl
       if (std::optional<ExrAttribute> kept = readAttribute(a.name(), a.attribute())) info.attributes.push_back(*kept);
     for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
       if (!only.empty() && std::find(only.begin(), only.end(), c.name()) == only.end()) continue;
-      if (c.channel().type == Imf::UINT) throw InputError(path, std::string("channel ") + c.name() + " is unsigned int");
+      if (c.channel().type == Imf::UINT)
+        throw InputError(path, std::string("channel ") + c.name() + " is unsigned int");
       info.names.emplace_back(c.name());
       info.types.push_back(c.channel().type == Imf::HALF ? ExrType::Half : ExrType::Float);
     }

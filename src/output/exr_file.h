@@ -48,11 +48,11 @@ struct ExrChannel {
 };
 
 struct ExrLayout {
-  PixelBounds dataWindow;            // in the frame's pixels
+  PixelBounds dataWindow;               // in the frame's pixels
   int frameWidth = 0, frameHeight = 0;  // the display window
   ExrCompression compression = kDefaultCompression;
-  int zipLevel = kDefaultZipLevel;   // 1 (fastest) to 9 (smallest), for zip and zips
-  int threads = 0;                   // OpenEXR's pool size for this write; 0 = all cores
+  int zipLevel = kDefaultZipLevel;  // 1 (fastest) to 9 (smallest), for zip and zips
+  int threads = 0;                  // OpenEXR's pool size for this write; 0 = all cores
   std::vector<ExrAttribute> attributes;
 };
 
@@ -64,7 +64,7 @@ void writeExrFile(const std::string& path, const ExrLayout& layout, const std::v
 struct ExrInfo {
   PixelBounds dataWindow;
   int frameWidth = 0, frameHeight = 0;
-  bool displayAtOrigin = true;  // the display window starts at (0, 0)
+  bool displayAtOrigin = true;     // the display window starts at (0, 0)
   std::vector<std::string> names;  // OpenEXR's order (sorted by name)
   std::vector<ExrType> types;
   std::vector<ExrAttribute> attributes;  // string, int, float and M44f attributes
@@ -83,8 +83,7 @@ ExrInfo readExrInfo(const std::string& path, const std::vector<std::string>& onl
 // Reads every channel of `info` (which readExrInfo gave for `path`) into planes that may
 // be wider than the data window: channel c's first data-window pixel goes to
 // planes[c][0], and each row rowFloats values after the one above it.
-void readExrChannels(const std::string& path, const ExrInfo& info, const std::vector<float*>& planes,
-                     size_t rowFloats);
+void readExrChannels(const std::string& path, const ExrInfo& info, const std::vector<float*>& planes, size_t rowFloats);
 // Header and pixels, the planes holding just the data window.
 ExrPlanes readExrFile(const std::string& path, const std::vector<std::string>& only = {});
 

@@ -45,8 +45,8 @@ void checkSameFrame(const Part& first, const Part& p) {
                                  ", " + first.path + "'s is " + std::to_string(first.exr.frameWidth) + "x" +
                                  std::to_string(first.exr.frameHeight));
   if (channelList(p.exr) != channelList(first.exr))
-    throw InputError(p.path, "channels " + channelList(p.exr) + " differ from " + first.path + "'s " +
-                                 channelList(first.exr));
+    throw InputError(p.path,
+                     "channels " + channelList(p.exr) + " differ from " + first.path + "'s " + channelList(first.exr));
 }
 
 }  // namespace
@@ -77,9 +77,10 @@ MergeSummary mergeExrParts(const std::vector<std::string>& paths, const std::str
         for (int x = p.window().x0; x < p.window().x1; ++x) hit[size_t(y) * size_t(w) + size_t(x)] = true;
     size_t hole = 0;
     while (hit[hole]) ++hole;
-    throw InputError(output, "the parts cover " + std::to_string(covered) + " of " + std::to_string(size_t(w) * size_t(h)) +
-                                 " pixels; pixel (" + std::to_string(hole % size_t(w)) + ", " +
-                                 std::to_string(hole / size_t(w)) + ") is in none");
+    throw InputError(output, "the parts cover " + std::to_string(covered) + " of " +
+                                 std::to_string(size_t(w) * size_t(h)) + " pixels; pixel (" +
+                                 std::to_string(hole % size_t(w)) + ", " + std::to_string(hole / size_t(w)) +
+                                 ") is in none");
   }
 
   // Halves widen to float and narrow back exactly, so every value survives as stored.

@@ -53,11 +53,11 @@ PixelBounds cropWindowToPixels(double x0, double x1, double y0, double y1, int f
   for (double f : {x0, x1, y0, y1})
     if (!(f >= 0.0 && f <= 1.0)) throw InputError(what, "fractions must lie in [0, 1], got " + std::to_string(f));
   if (!(x0 < x1) || !(y0 < y1)) throw InputError(what, "needs X0 < X1 and Y0 < Y1");
-  const PixelBounds b{int(std::ceil(frameWidth * x0)), int(std::ceil(frameWidth * x1)), int(std::ceil(frameHeight * y0)),
-                      int(std::ceil(frameHeight * y1))};
+  const PixelBounds b{int(std::ceil(frameWidth * x0)), int(std::ceil(frameWidth * x1)),
+                      int(std::ceil(frameHeight * y0)), int(std::ceil(frameHeight * y1))};
   if (b.empty())
-    throw InputError(what, "covers no pixel of the " + std::to_string(frameWidth) + "x" + std::to_string(frameHeight) +
-                               " frame");
+    throw InputError(
+        what, "covers no pixel of the " + std::to_string(frameWidth) + "x" + std::to_string(frameHeight) + " frame");
   return b;
 }
 
@@ -69,9 +69,8 @@ void validatePixelBounds(const PixelBounds& b, int frameWidth, int frameHeight, 
 }
 
 size_t Film::floatsPerPixelFor(const AovSet& a) {
-  return 4 + (a.depth ? 1 : 0) + (a.normal ? 3 : 0) + (a.albedo ? 3 : 0) + (a.object ? 1 : 0) +
-         (a.position ? 3 : 0) + (a.passes ? 3 * kPasses : 0) + size_t(4 * std::max(0, a.cryptoRanks)) +
-         (a.samples ? 1 : 0);
+  return 4 + (a.depth ? 1 : 0) + (a.normal ? 3 : 0) + (a.albedo ? 3 : 0) + (a.object ? 1 : 0) + (a.position ? 3 : 0) +
+         (a.passes ? 3 * kPasses : 0) + size_t(4 * std::max(0, a.cryptoRanks)) + (a.samples ? 1 : 0);
 }
 
 namespace {

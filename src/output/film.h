@@ -79,16 +79,18 @@ class Film {
   const PixelBounds& window() const { return window_; }
   const AovSet& aovs() const { return aovs_; }
   // Index of frame pixel (x, y), which must lie inside the window.
-  size_t index(int x, int y) const {
-    return size_t(y - window_.y0) * size_t(window_.width()) + size_t(x - window_.x0);
-  }
+  size_t index(int x, int y) const { return size_t(y - window_.y0) * size_t(window_.width()) + size_t(x - window_.x0); }
 
   // Every plane as floats (colour as 3 per pixel, normal 3, albedo 3, the rest 1), in a
   // fixed order: for serializing tiles and copying windows plane by plane.
   template <class F>
-  void forEachPlane(F&& f) { planesOf(*this, f); }
+  void forEachPlane(F&& f) {
+    planesOf(*this, f);
+  }
   template <class F>
-  void forEachPlane(F&& f) const { planesOf(*this, f); }
+  void forEachPlane(F&& f) const {
+    planesOf(*this, f);
+  }
   // Floats per pixel over all planes.
   size_t floatsPerPixel() const { return floatsPerPixelFor(aovs_); }
   static size_t floatsPerPixelFor(const AovSet& aovs);
@@ -100,11 +102,11 @@ class Film {
 
   std::vector<Color> color;
   std::vector<float> alpha;
-  std::vector<float> depth;    // empty unless aovs.depth
-  std::vector<Vec3f> normal;   // empty unless aovs.normal
-  std::vector<Color> albedo;   // empty unless aovs.albedo
-  std::vector<float> objectId; // empty unless aovs.object
-  std::vector<Vec3f> position; // empty unless aovs.position
+  std::vector<float> depth;            // empty unless aovs.depth
+  std::vector<Vec3f> normal;           // empty unless aovs.normal
+  std::vector<Color> albedo;           // empty unless aovs.albedo
+  std::vector<float> objectId;         // empty unless aovs.object
+  std::vector<Vec3f> position;         // empty unless aovs.position
   std::vector<Color> passes[kPasses];  // each empty unless aovs.passes
   // Cryptomatte, 2 * aovs.cryptoRanks floats per pixel (id, coverage; ranked by coverage),
   // for the object names and the material names. Empty unless aovs.cryptoRanks > 0.

@@ -1,12 +1,12 @@
 #include "output/image_writer.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-
-#include <tbb/parallel_for.h>
 
 #include "output/atomic_file.h"
 #include "output/cryptomatte.h"
@@ -63,7 +63,9 @@ float linearToSrgb(float linear) {
   return float(1.055 * std::pow(double(c), 1.0 / 2.4) - 0.055);
 }
 
-uint8_t srgb8Exact(float linear) { return uint8_t(std::lround(255.f * linearToSrgb(linear))); }
+uint8_t srgb8Exact(float linear) {
+  return uint8_t(std::lround(255.f * linearToSrgb(linear)));
+}
 
 Srgb8Encoder::Srgb8Encoder() {
   // The code is monotone in the value, so each threshold is found by bisection over the
@@ -99,7 +101,7 @@ std::vector<ExrChannel> exrChannels(const Film& film, const WriteOptions& o) {
   const ExrType colour = o.fullFloat ? ExrType::Float : ExrType::Half;
   const AovSet& a = film.aovs();
   std::vector<ExrChannel> c;
-  const auto addVec = [&](const char* const (&names)[3], const float* base, ExrType type) {
+  const auto addVec = [&](const char* const(&names)[3], const float* base, ExrType type) {
     for (int k = 0; k < 3; ++k) c.push_back({names[k], type, base + k, 3});
   };
   addVec({"R", "G", "B"}, &film.color[0].x, colour);
@@ -162,7 +164,9 @@ void writeExr(const Film& film, const std::string& tmp, const WriteOptions& o) {
   writeExrFile(tmp, layout, exrChannels(film, o));
 }
 
-ViewRequest viewRequest(const PreviewOptions& p) { return {p.config, p.display, p.view == "clip" ? "" : p.view}; }
+ViewRequest viewRequest(const PreviewOptions& p) {
+  return {p.config, p.display, p.view == "clip" ? "" : p.view};
+}
 
 const OcioApi& ocioFor(const std::string& what) {
   try {
@@ -252,7 +256,8 @@ Film readColorImage(const std::string& path) {
   }
   if (ext == ".png") {
     const Rgb8Image img = readPngRgb8(path);
-    return filmOf(img.width, img.height, [&](size_t i, int c) { return srgbToLinear(img.rgb[3 * i + size_t(c)] / 255.f); });
+    return filmOf(img.width, img.height,
+                  [&](size_t i, int c) { return srgbToLinear(img.rgb[3 * i + size_t(c)] / 255.f); });
   }
   int w = 0, h = 0;
   std::vector<float> rgb;

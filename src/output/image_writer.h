@@ -36,7 +36,7 @@ struct WriteOptions {
   size_t tilesFinished = 0, tiles = 0;  // recorded in the EXR header of a partial render
   ExrCompression compression = kDefaultCompression;
   int zipLevel = kDefaultZipLevel;
-  int threads = 0;  // compression threads; 0 = all cores
+  int threads = 0;         // compression threads; 0 = all cores
   PreviewOptions preview;  // for .png and .jpg
   // Header attributes beyond Lumina's own (the camera's matrices, the render's figures).
   std::vector<ExrAttribute> attributes;

@@ -4,6 +4,8 @@
 
 namespace lumina {
 
-const OcioApi& ocio() { return moduleTable<OcioApi>("lumina-ocio.so", "lumina_ocio_api", "OpenColorIO module"); }
+const OcioApi& ocio() {
+  return moduleTable<OcioApi>("lumina-ocio.so", "lumina_ocio_api", "OpenColorIO module");
+}
 
 }  // namespace lumina

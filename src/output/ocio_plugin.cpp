@@ -9,9 +9,22 @@ namespace OCIO = OCIO_NAMESPACE;
 
 // Linear Rec.709 (D65) to CIE XYZ (D65), ITU-R BT.709 primaries: the render's colours
 // into the space OpenColorIO's built-in display transforms start from.
-constexpr double kRec709ToXyz[16] = {0.4123907993, 0.3575843394, 0.1804807884, 0, 0.2126390059, 0.7151686788,
-                                     0.0721923154, 0, 0.0193308187, 0.1191947798, 0.9505321522, 0,
-                                     0,            0,            0,            1};
+constexpr double kRec709ToXyz[16] = {0.4123907993,
+                                     0.3575843394,
+                                     0.1804807884,
+                                     0,
+                                     0.2126390059,
+                                     0.7151686788,
+                                     0.0721923154,
+                                     0,
+                                     0.0193308187,
+                                     0.1191947798,
+                                     0.9505321522,
+                                     0,
+                                     0,
+                                     0,
+                                     0,
+                                     1};
 
 OCIO::TransformRcPtr builtin(const char* style, OCIO::TransformDirection direction = OCIO::TRANSFORM_DIR_FORWARD) {
   auto t = OCIO::BuiltinTransform::Create();
@@ -62,7 +75,8 @@ bool resolve(const lumina::ViewRequest& r, Resolved& out, std::string* error) {
     }
     const std::string view = r.view.empty() ? config->getDefaultView(display.c_str()) : r.view;
     known = false;
-    for (int i = 0; i < config->getNumViews(display.c_str()); ++i) known = known || view == config->getView(display.c_str(), i);
+    for (int i = 0; i < config->getNumViews(display.c_str()); ++i)
+      known = known || view == config->getView(display.c_str(), i);
     if (!known) {
       *error = r.config + ": display \"" + display + "\" has no view \"" + view + "\"";
       return false;
@@ -104,4 +118,6 @@ constexpr lumina::OcioApi kApi{lumina::OcioApi::kVersion, apply, describe};
 
 }  // namespace
 
-extern "C" __attribute__((visibility("default"))) const lumina::OcioApi* lumina_ocio_api() { return &kApi; }
+extern "C" __attribute__((visibility("default"))) const lumina::OcioApi* lumina_ocio_api() {
+  return &kApi;
+}

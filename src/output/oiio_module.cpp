@@ -4,6 +4,8 @@
 
 namespace lumina {
 
-const OiioApi& oiio() { return moduleTable<OiioApi>("lumina-oiio.so", "lumina_oiio_api", "OpenImageIO module"); }
+const OiioApi& oiio() {
+  return moduleTable<OiioApi>("lumina-oiio.so", "lumina_oiio_api", "OpenImageIO module");
+}
 
 }  // namespace lumina

@@ -25,7 +25,7 @@ struct TextureQuery {
 
 struct TextureFileInfo {
   int width = 0, height = 0, channels = 0;
-  bool integer = false;  // stored as integers (8- or 16-bit): display-referred sRGB
+  bool integer = false;    // stored as integers (8- or 16-bit): display-referred sRGB
   bool mipmapped = false;  // the file has its own MIP levels (maketx); else made on load
 };
 
@@ -37,8 +37,7 @@ struct OiioApi {
                  std::string* error);
   // Reads an image's first three channels as linear float RGB (EXR as stored, 8-bit
   // formats decoded from sRGB).
-  bool (*readLinearRgb)(const std::string& path, int* width, int* height, std::vector<float>* rgb,
-                        std::string* error);
+  bool (*readLinearRgb)(const std::string& path, int* width, int* height, std::vector<float>* rgb, std::string* error);
   // Maps values in [0, 1] through a named OpenImageIO colour map ("inferno") to RGB.
   bool (*colorMap)(const std::vector<float>& values, int width, int height, const char* map, std::vector<float>* rgb,
                    std::string* error);
@@ -52,8 +51,7 @@ struct OiioApi {
   void* (*textureThreadCreate)(void* ts);
   void (*textureThreadDestroy)(void* ts, void* thread);
   // An opened texture's handle (nullptr, with *error, when it cannot be read).
-  void* (*textureHandle)(void* ts, void* thread, const std::string& path, TextureFileInfo* info,
-                         std::string* error);
+  void* (*textureHandle)(void* ts, void* thread, const std::string& path, TextureFileInfo* info, std::string* error);
   // Filtered values of q.channels channels into out; false on a read error.
   bool (*texture)(void* ts, void* thread, void* handle, const TextureQuery& q, float* out);
   // What the cache holds now and the most it may hold, in MB.

@@ -66,19 +66,23 @@ bool colorMap(const std::vector<float>& values, int width, int height, const cha
 void* textureSystemCreate(int maxMemoryMB) {
   OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
   ts->attribute("max_memory_MB", float(maxMemoryMB));
-  ts->attribute("gray_to_rgb", 1);      // a grey map gives the same value in R, G and B
-  ts->attribute("automip", 1);          // plain PNG/JPEG files get MIP levels on load
+  ts->attribute("gray_to_rgb", 1);  // a grey map gives the same value in R, G and B
+  ts->attribute("automip", 1);      // plain PNG/JPEG files get MIP levels on load
   ts->attribute("autotile", 64);
   ts->attribute("accept_untiled", 1);
   ts->attribute("max_open_files", 100);
   return ts;
 }
 
-void textureSystemDestroy(void* ts) { OIIO::TextureSystem::destroy(static_cast<OIIO::TextureSystem*>(ts), false); }
+void textureSystemDestroy(void* ts) {
+  OIIO::TextureSystem::destroy(static_cast<OIIO::TextureSystem*>(ts), false);
+}
 
 using Perthread = OIIO::TextureSystem::Perthread;
 
-void* textureThreadCreate(void* ts) { return static_cast<OIIO::TextureSystem*>(ts)->create_thread_info(); }
+void* textureThreadCreate(void* ts) {
+  return static_cast<OIIO::TextureSystem*>(ts)->create_thread_info();
+}
 
 void textureThreadDestroy(void* ts, void* thread) {
   static_cast<OIIO::TextureSystem*>(ts)->destroy_thread_info(static_cast<Perthread*>(thread));
@@ -122,8 +126,7 @@ bool texture(void* tsPtr, void* thread, void* handle, const lumina::TextureQuery
     opt.mipmode = OIIO::TextureOpt::MipModeNoMIP;
   }
   return ts->texture(static_cast<OIIO::TextureSystem::TextureHandle*>(handle), static_cast<Perthread*>(thread), opt,
-                     q.s, q.t, q.dsdx, q.dtdx,
-                     q.dsdy, q.dtdy, q.channels, out);
+                     q.s, q.t, q.dsdx, q.dtdx, q.dsdy, q.dtdy, q.channels, out);
 }
 
 void textureMemory(void* tsPtr, double* usedMB, double* limitMB) {
@@ -136,10 +139,20 @@ void textureMemory(void* tsPtr, double* usedMB, double* limitMB) {
   *limitMB = double(limit);
 }
 
-constexpr lumina::OiioApi kApi{lumina::OiioApi::kVersion, write8, readLinearRgb, colorMap, textureSystemCreate,
-                               textureSystemDestroy, textureThreadCreate, textureThreadDestroy, textureHandle,
-                               texture, textureMemory};
+constexpr lumina::OiioApi kApi{lumina::OiioApi::kVersion,
+                               write8,
+                               readLinearRgb,
+                               colorMap,
+                               textureSystemCreate,
+                               textureSystemDestroy,
+                               textureThreadCreate,
+                               textureThreadDestroy,
+                               textureHandle,
+                               texture,
+                               textureMemory};
 
 }  // namespace
 
-extern "C" __attribute__((visibility("default"))) const lumina::OiioApi* lumina_oiio_api() { return &kApi; }
+extern "C" __attribute__((visibility("default"))) const lumina::OiioApi* lumina_oiio_api() {
+  return &kApi;
+}

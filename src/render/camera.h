@@ -19,7 +19,6 @@ struct PixelSteps {
   float scale = 1.f;
 };
 
-
 class PinholeCamera {
  public:
   explicit PinholeCamera(const Camera& c) : origin_(c.position), width_(c.width), height_(c.height) {

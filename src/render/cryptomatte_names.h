@@ -10,7 +10,9 @@
 namespace lumina {
 
 // A material's Cryptomatte name: its name, or "default" for an unnamed one.
-inline std::string cryptoMaterialName(const Material& m) { return m.name.empty() ? "default" : m.name; }
+inline std::string cryptoMaterialName(const Material& m) {
+  return m.name.empty() ? "default" : m.name;
+}
 
 inline std::vector<std::string> cryptoMaterialNames(const Scene& scene) {
   std::vector<std::string> names;

@@ -9,9 +9,9 @@ namespace lumina {
 
 namespace {
 
-float luminance(const Color& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
-
-
+float luminance(const Color& c) {
+  return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+}
 
 }  // namespace
 
@@ -53,8 +53,8 @@ Emitters::Emitters(const Scene& scene) {
 }
 
 void Emitters::sample(float u0, float u1, float u2, EmitterPoint& out) const {
-  const size_t i = std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), double(u0)) - cdf_.begin()),
-                            tris_.size() - 1);
+  const size_t i =
+      std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), double(u0)) - cdf_.begin()), tris_.size() - 1);
   const Triangle& t = tris_[i];
   // Uniform over the triangle: b1 = 1 - sqrt(u1), b2 = u2 sqrt(u1) (pbrt's mapping).
   const float r = std::sqrt(u1);

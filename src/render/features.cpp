@@ -5,7 +5,9 @@
 namespace lumina {
 
 namespace {
-bool isBlack(const Color& c) { return c.x <= 0.f && c.y <= 0.f && c.z <= 0.f; }
+bool isBlack(const Color& c) {
+  return c.x <= 0.f && c.y <= 0.f && c.z <= 0.f;
+}
 }  // namespace
 
 Features analyzeFeatures(const Scene& scene, const AovSet& aovs) {

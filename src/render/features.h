@@ -9,8 +9,8 @@
 namespace lumina {
 
 struct Features {
-  bool reflection = false;   // some material has reflect > 0 and max_depth > 0
-  bool refraction = false;   // some material has transmit > 0 and max_depth > 0
+  bool reflection = false;           // some material has reflect > 0 and max_depth > 0
+  bool refraction = false;           // some material has transmit > 0 and max_depth > 0
   std::vector<uint8_t> lightActive;  // per light: non-zero radiance and something to light
   size_t activeLights = 0;
   size_t emitterTriangles = 0;  // mesh triangles that emit: area lights (render/emitters.h)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "accel/intersector.h"
 #include "math/spawn.h"
 #include "output/film.h"
 #include "render/blinn_phong.h"
@@ -15,7 +16,6 @@
 #include "render/ray_counts.h"
 #include "render/texture.h"
 #include "scene/scene.h"
-#include "accel/intersector.h"
 
 namespace lumina {
 
@@ -33,8 +33,8 @@ struct FirstHit {
 // Where a ray hit, resolved into what shading needs.
 struct SurfacePoint {
   Vec3f p;
-  Vec3f ng;        // unit geometric normal: outward for spheres, by winding for triangles
-  Vec3f n;         // unit shading normal, same hemisphere as ng
+  Vec3f ng;  // unit geometric normal: outward for spheres, by winding for triangles
+  Vec3f n;   // unit shading normal, same hemisphere as ng
   float errorScale;
   const Material* material;
   uint32_t objectId;
@@ -81,8 +81,8 @@ inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hi
   sp.n = sp.ng;
   const bool instance = scene.isInstance(hit.geomId);
   if (!mesh.normals.empty()) {
-    Vec3f ns = mesh.normals[idx[0]] * (1.f - hit.u - hit.v) + mesh.normals[idx[1]] * hit.u +
-               mesh.normals[idx[2]] * hit.v;
+    Vec3f ns =
+        mesh.normals[idx[0]] * (1.f - hit.u - hit.v) + mesh.normals[idx[1]] * hit.u + mesh.normals[idx[2]] * hit.v;
     if (instance && dot(ns, ns) > 0.f) ns = Vec3f(scene.instanceOf(hit.geomId).toWorld.normal(Vec3d(ns)));
     const float len = length(ns);
     // Degenerate or zero normals in the file fall back to the geometric normal.
@@ -135,7 +135,9 @@ struct LocalFrame {
 inline uint32_t pixelSeed(int x, int y, int sample, uint32_t sceneSeed) {
   return mixBits(uint32_t(x) * 0x8da6b343u ^ uint32_t(y) * 0xd8163841u ^ mixBits(uint32_t(sample) + sceneSeed));
 }
-inline uint32_t childSeed(uint32_t parent, int k) { return mixBits(parent ^ (0x9e3779b9u * uint32_t(k + 1))); }
+inline uint32_t childSeed(uint32_t parent, int k) {
+  return mixBits(parent ^ (0x9e3779b9u * uint32_t(k + 1)));
+}
 
 // The rays through the neighbouring pixels (x + 1 and y + 1) that a ray stands for: how
 // its footprint grows (pbrt-v3's ray differentials). Camera rays get theirs from the
@@ -233,8 +235,8 @@ class WhittedIntegrator {
     Branch next[2];
     const int n = branches(f, depth, weight, next, sd);
     for (int k = 0; k < n; ++k)
-      result += trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr, next[k].hasDiff ? &next[k].diff : nullptr,
-                      childSeed(f.seed, k)) *
+      result += trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
+                      next[k].hasDiff ? &next[k].diff : nullptr, childSeed(f.seed, k)) *
                 next[k].coefficient;
     return result;
   }

@@ -36,8 +36,10 @@ uint64_t readNumber(const char* path) {
 
 std::string formatBytes(uint64_t b) {
   char buf[32];
-  if (b >= 1000000000) std::snprintf(buf, sizeof buf, "%.2f GB", double(b) / 1e9);
-  else std::snprintf(buf, sizeof buf, "%.1f MB", double(b) / 1e6);
+  if (b >= 1000000000)
+    std::snprintf(buf, sizeof buf, "%.2f GB", double(b) / 1e9);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f MB", double(b) / 1e6);
   return buf;
 }
 
@@ -100,11 +102,16 @@ uint64_t parseByteSize(const std::string& text, const char* what) {
   }
   const std::string suffix = text.substr(end);
   double scale = 0;
-  if (suffix.empty() || suffix == "B") scale = 1;
-  else if (suffix == "K" || suffix == "KB" || suffix == "KiB") scale = 1024.0;
-  else if (suffix == "M" || suffix == "MB" || suffix == "MiB") scale = 1024.0 * 1024;
-  else if (suffix == "G" || suffix == "GB" || suffix == "GiB") scale = 1024.0 * 1024 * 1024;
-  else if (suffix == "T" || suffix == "TB" || suffix == "TiB") scale = 1024.0 * 1024 * 1024 * 1024;
+  if (suffix.empty() || suffix == "B")
+    scale = 1;
+  else if (suffix == "K" || suffix == "KB" || suffix == "KiB")
+    scale = 1024.0;
+  else if (suffix == "M" || suffix == "MB" || suffix == "MiB")
+    scale = 1024.0 * 1024;
+  else if (suffix == "G" || suffix == "GB" || suffix == "GiB")
+    scale = 1024.0 * 1024 * 1024;
+  else if (suffix == "T" || suffix == "TB" || suffix == "TiB")
+    scale = 1024.0 * 1024 * 1024 * 1024;
   if (end == 0 || scale == 0 || !(v >= 0) || !std::isfinite(v * scale) || v * scale > 1.8e19)
     throw InputError(what, "\"" + text + "\" is not a size (bytes, or a number with K, M, G or T)");
   return uint64_t(v * scale);

@@ -7,11 +7,13 @@
 namespace lumina {
 
 // r = d - 2 (d.n) n, for unit n (d need not be unit; |r| = |d|).
-inline Vec3f reflect(const Vec3f& d, const Vec3f& n) { return d - n * (2.f * dot(d, n)); }
+inline Vec3f reflect(const Vec3f& d, const Vec3f& n) {
+  return d - n * (2.f * dot(d, n));
+}
 
 struct Refraction {
-  bool total;   // total internal reflection: no transmitted ray exists
-  Vec3f dir;    // transmitted direction (unit), valid when !total
+  bool total;  // total internal reflection: no transmitted ray exists
+  Vec3f dir;   // transmitted direction (unit), valid when !total
 };
 
 // Refracts unit direction d at a surface with unit normal n facing against d

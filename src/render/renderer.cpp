@@ -1,16 +1,16 @@
 #include "render/renderer.h"
 
-#include <cmath>
-#include <chrono>
-
 #include <tbb/combinable.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <chrono>
+#include <cmath>
+
 #include "accel/build_intersector.h"
-#include "render/texture.h"
 #include "render/memory_estimate.h"
+#include "render/texture.h"
 #include "render/tile_renderer.h"
 #include "scene/scene_json.h"
 #include "util/error.h"
@@ -110,7 +110,8 @@ void renderProgressively(const Scene& scene, const Accel& accel, const RenderOpt
     pass.cancel = result.passes == 0 ? options.cancel : &timeUp;
     pass.spp = spp;
     RenderResult r{Film(result.film.frameWidth(), result.film.frameHeight(), result.film.window(), result.film.aovs()),
-                   {}, result.features};
+                   {},
+                   result.features};
     renderTiles(scene, accel, pass, r);
     const bool interrupted = options.cancel && options.cancel->load();
     if (r.cancelled && (interrupted || result.passes == 0)) {
@@ -166,8 +167,9 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   validateResolution(scene.camera.width, scene.camera.height, "camera");
   const PixelBounds frame{0, scene.camera.width, 0, scene.camera.height};
   const PixelBounds window = options.window.empty() ? frame : options.window;
-  if (!frame.contains(window)) throw InputError("pixel bounds", "lie outside the " + std::to_string(frame.x1) + "x" +
-                                                                    std::to_string(frame.y1) + " frame");
+  if (!frame.contains(window))
+    throw InputError("pixel bounds",
+                     "lie outside the " + std::to_string(frame.x1) + "x" + std::to_string(frame.y1) + " frame");
   checkMemory(scene, options, window);
   if (scene.render.adaptive()) {
     if (!std::isfinite(scene.render.targetError))

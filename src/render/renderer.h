@@ -62,15 +62,15 @@ using TileFunction = std::function<bool(const PixelBounds& tile, Film& film, Ray
 using TileDriver = std::function<void(const TileGrid&, const TileFunction&, RenderResult&)>;
 
 struct RenderOptions {
-  int threads = 0;    // 0: all cores
-  int tileSize = 0;   // 0: the scene's render.tile_size
+  int threads = 0;   // 0: all cores
+  int tileSize = 0;  // 0: the scene's render.tile_size
   AovSet aovs;
   IntersectorKind intersector = IntersectorKind::Embree;
   AccelOptions accel;
-  bool progress = false;  // draw a progress bar on stderr
+  bool progress = false;                      // draw a progress bar on stderr
   const std::atomic<bool>* cancel = nullptr;  // tiles not yet started are skipped once set
-  PixelBounds window;  // part of the frame to render (--crop, --pixel-bounds); empty: all of it
-  TileDriver driver;   // empty: render every tile in this process
+  PixelBounds window;                         // part of the frame to render (--crop, --pixel-bounds); empty: all of it
+  TileDriver driver;                          // empty: render every tile in this process
   // The scene's texture maps (render/texture.h), made by the caller, who reports their
   // warnings. Null: render() opens them itself when the scene has maps (and drops the
   // warnings); renderTiles then renders the plain colours.

@@ -1,9 +1,9 @@
 #include "render/texture.h"
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <tbb/enumerable_thread_specific.h>
 
 #include "output/oiio_module.h"
 
@@ -11,7 +11,9 @@ namespace lumina {
 
 namespace {
 
-bool isColourSlot(MapSlot s) { return s == MapSlot::Ambient || s == MapSlot::Diffuse || s == MapSlot::Specular; }
+bool isColourSlot(MapSlot s) {
+  return s == MapSlot::Ambient || s == MapSlot::Diffuse || s == MapSlot::Specular;
+}
 
 // The sRGB transfer function's inverse (IEC 61966-2-1), per channel.
 float srgbToLinear(float c) {
@@ -110,7 +112,7 @@ Textures::Textures(const Scene& scene, const TextureOptions& options, Warnings& 
           break;
         }
       }
-      flags_[i] |= slot == MapSlot::Opacity                              ? kCuts
+      flags_[i] |= slot == MapSlot::Opacity                           ? kCuts
                    : slot == MapSlot::Bump || slot == MapSlot::Normal ? kBends
                                                                       : kShades;
       ++usable_;
@@ -161,7 +163,7 @@ void Textures::shade(uint32_t m, Vec2f uv, const UvFootprint& fp, ShadingValues&
     } else {
       float c[3];
       if (!lookup(s, uv, fp, false, 3, c)) c[0] = c[1] = c[2] = 1.f;  // a read error: the plain colour
-      if (s.map->channel >= 0) c[1] = c[2] = c[0];  // -imfchan: one channel as grey
+      if (s.map->channel >= 0) c[1] = c[2] = c[0];                    // -imfchan: one channel as grey
       if (s.srgb)
         for (float& x : c) x = srgbToLinear(std::clamp(x, 0.f, 1.f));
       value = {c[0], c[1], c[2]};
@@ -196,8 +198,7 @@ bool Textures::bumpIsNormalMap(uint32_t m) const {
   return m < slots_.size() && slots_[m][size_t(MapSlot::Bump)].handle && slots_[m][size_t(MapSlot::Bump)].normals;
 }
 
-void Textures::bend(uint32_t m, Vec2f uv, const UvFootprint& fp, const Vec3f& dpdu, const Vec3f& dpdv,
-                    Vec3f& n) const {
+void Textures::bend(uint32_t m, Vec2f uv, const UvFootprint& fp, const Vec3f& dpdu, const Vec3f& dpdv, Vec3f& n) const {
   const Slot& normal = slots_[m][size_t(MapSlot::Normal)];
   const Slot& bump = slots_[m][size_t(MapSlot::Bump)];
   const Slot& s = normal.handle ? normal : bump;

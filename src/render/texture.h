@@ -83,12 +83,12 @@ class Textures {
   struct Slot {
     void* handle = nullptr;
     const TextureMap* map = nullptr;
-    bool srgb = false;      // decode after filtering
-    int firstChannel = 0;   // colour: 3 channels from here; scalar: see `luminance`
-    bool luminance = false; // scalar from an RGB map: Rec. 709 luminance of its colour
-    bool normals = false;   // holds tangent-space normals (norm, or a bump file that does)
+    bool srgb = false;            // decode after filtering
+    int firstChannel = 0;         // colour: 3 channels from here; scalar: see `luminance`
+    bool luminance = false;       // scalar from an RGB map: Rec. 709 luminance of its colour
+    bool normals = false;         // holds tangent-space normals (norm, or a bump file that does)
     float texel[2] = {0.f, 0.f};  // one texel in u and v
-    int sameAs = -1;        // an earlier colour slot with the same map and options: its value
+    int sameAs = -1;              // an earlier colour slot with the same map and options: its value
   };
   enum : uint8_t { kShades = 1, kCuts = 2, kBends = 4 };
   bool looksLikeNormalMap(const Slot& s) const;

@@ -1,6 +1,8 @@
 #pragma once
 // The tile loop, as a template over the intersector so that every intersector (and the
 // cross-check's recording wrapper) runs the same shading, sampling and tiles.
+#include <tbb/enumerable_thread_specific.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -8,13 +10,11 @@
 #include <optional>
 #include <vector>
 
-#include <tbb/enumerable_thread_specific.h>
-
 #include "output/cryptomatte.h"
 #include "render/camera.h"
 #include "render/cryptomatte_names.h"
-#include "render/integrator.h"
 #include "render/features.h"
+#include "render/integrator.h"
 #include "render/renderer.h"
 #include "render/sampler.h"
 #include "util/progress.h"
@@ -50,8 +50,8 @@ constexpr double kDarkFloor = 0.02;
 struct PixelAccumulator {
   int samples = 0;
   // What only some renders need, so that the others do not pay for it per sample.
-  bool trackError = false;  // adaptive sampling: the luminance sums below
-  bool trackPosition = false;  // the P AOV: positionSum
+  bool trackError = false;                            // adaptive sampling: the luminance sums below
+  bool trackPosition = false;                         // the P AOV: positionSum
   double luminanceSum = 0.0, luminanceSquares = 0.0;  // for the error estimate
   Color color{0.f};
   float coverage = 0.f;
@@ -243,16 +243,19 @@ struct SecondaryWave {
     Branch next[2];
     const int n = integrator.branches(f, depth, weight, next, surface);
     for (int k = 0; k < n; ++k) {
-      const Pass branchPass =
-          depth > 0 ? pass : next[k].ray.kind == RayKind::Reflection ? Pass::Reflection : Pass::Refraction;
+      const Pass branchPass = depth > 0                                 ? pass
+                              : next[k].ray.kind == RayKind::Reflection ? Pass::Reflection
+                                                                        : Pass::Refraction;
       if (perLane[lane] < kPerLane) {
         ++perLane[lane];
         if (surface) {
           hasDiff[count] = next[k].hasDiff;
           diffs[count] = next[k].diff;
         }
-        items[count++] = {next[k].ray, scale * next[k].coefficient, next[k].weight, lane, depth + 1,
-                          integrator.seeded() ? childSeed(f.seed, k) : 0u, branchPass};
+        items[count++] = {next[k].ray,    scale * next[k].coefficient,
+                          next[k].weight, lane,
+                          depth + 1,      integrator.seeded() ? childSeed(f.seed, k) : 0u,
+                          branchPass};
       } else {
         const Color c = integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
                                          next[k].hasDiff ? &next[k].diff : nullptr, childSeed(f.seed, k)) *
@@ -310,9 +313,9 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
 struct PixelState {
   int x = 0, y = 0;
   PixelAccumulator acc;
-  Color* passSum = nullptr;  // kPasses sums (light passes only)
+  Color* passSum = nullptr;                                        // kPasses sums (light passes only)
   CryptoTally *cryptoObject = nullptr, *cryptoMaterial = nullptr;  // Cryptomatte only
-  ProgressiveSampler progressive;  // adaptive sampling only
+  ProgressiveSampler progressive;                                  // adaptive sampling only
 };
 
 // What an adaptive tile keeps across its rounds: every pixel's state, and which pixels
@@ -332,8 +335,8 @@ struct AdaptiveScratch {
 template <class Accel>
 bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera& camera,
                 const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts,
-                const std::atomic<bool>* cancel, const CryptoIds* crypto = nullptr,
-                AdaptiveScratch* adaptive = nullptr, int sppOverride = 0) {
+                const std::atomic<bool>* cancel, const CryptoIds* crypto = nullptr, AdaptiveScratch* adaptive = nullptr,
+                int sppOverride = 0) {
   // Camera rays go to the intersector 16 pixels at a time (one sample index across them):
   // 4x4 blocks, coherent packets that Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
@@ -364,7 +367,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
 
   // Traces sample s of each of the nl pixels lanes[0..nl) (at position(k) in its pixel)
   // and adds it to their state.
-  const auto traceSample = [&](PixelState* const* lanes, int nl, int s, auto&& position) __attribute__((always_inline)) {
+  const auto traceSample = [&](PixelState* const* lanes, int nl, int s, auto&& position)
+      __attribute__((always_inline)) {
     for (int k = 0; k < nl; ++k) {
       t.ps[k] = position(k);
       t.px[k] = float(lanes[k]->x) + t.ps[k].dx;
@@ -508,8 +512,7 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const PixelSteps steps = camera.pixelSteps(scene.render.adaptive() ? scene.render.minSpp : spp);
   const Emitters emitters(scene);
   const FaceNormals faces(scene, result.film.window().area() * size_t(spp));
-  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters,
-                                            &faces);
+  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters, &faces);
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;

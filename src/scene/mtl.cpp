@@ -38,9 +38,9 @@ struct OptionSpec {
   bool numeric;
 };
 constexpr OptionSpec kOptions[] = {
-    {"-blendu", 1, 1, false}, {"-blendv", 1, 1, false}, {"-clamp", 1, 1, false}, {"-cc", 1, 1, false},
-    {"-boost", 1, 1, true},   {"-bm", 1, 1, true},      {"-mm", 1, 2, true},     {"-o", 1, 3, true},
-    {"-s", 1, 3, true},       {"-t", 1, 3, true},       {"-texres", 1, 1, true}, {"-imfchan", 1, 1, false},
+    {"-blendu", 1, 1, false}, {"-blendv", 1, 1, false},     {"-clamp", 1, 1, false}, {"-cc", 1, 1, false},
+    {"-boost", 1, 1, true},   {"-bm", 1, 1, true},          {"-mm", 1, 2, true},     {"-o", 1, 3, true},
+    {"-s", 1, 3, true},       {"-t", 1, 3, true},           {"-texres", 1, 1, true}, {"-imfchan", 1, 1, false},
     {"-type", 1, 1, false},   {"-colorspace", 1, 1, false},
 };
 
@@ -60,14 +60,22 @@ bool parseOnOff(const std::string& w, bool& out) {
 
 const char* mapSlotName(MapSlot slot) {
   switch (slot) {
-    case MapSlot::Ambient: return "map_Ka";
-    case MapSlot::Diffuse: return "map_Kd";
-    case MapSlot::Specular: return "map_Ks";
-    case MapSlot::Shininess: return "map_Ns";
-    case MapSlot::Opacity: return "map_d";
-    case MapSlot::Bump: return "bump";
-    case MapSlot::Normal: return "norm";
-    case MapSlot::Count: break;
+    case MapSlot::Ambient:
+      return "map_Ka";
+    case MapSlot::Diffuse:
+      return "map_Kd";
+    case MapSlot::Specular:
+      return "map_Ks";
+    case MapSlot::Shininess:
+      return "map_Ns";
+    case MapSlot::Opacity:
+      return "map_d";
+    case MapSlot::Bump:
+      return "bump";
+    case MapSlot::Normal:
+      return "norm";
+    case MapSlot::Count:
+      break;
   }
   return "?";
 }
@@ -111,7 +119,8 @@ TextureMap parseTextureArguments(const std::string& args, const std::string& whe
     const std::string name = opt->name;
     if (name == "-clamp" || name == "-blendu" || name == "-blendv" || name == "-cc") {
       bool on = false;
-      if (!parseOnOff(value, on)) throw InputError(where, "texture option " + name + " takes on or off, not \"" + value + "\"");
+      if (!parseOnOff(value, on))
+        throw InputError(where, "texture option " + name + " takes on or off, not \"" + value + "\"");
       if (name == "-clamp") map.clamp = on;
     } else if (name == "-o" || name == "-s") {
       float* target = name == "-o" ? map.offset : map.scale;
@@ -143,7 +152,9 @@ TextureMap parseTextureArguments(const std::string& args, const std::string& whe
 
 namespace {
 // illum 4, 6, 7 and 9 are glass (docs/scene-format.md's table).
-bool isGlass(int illum) { return illum == 4 || illum == 6 || illum == 7 || illum == 9; }
+bool isGlass(int illum) {
+  return illum == 4 || illum == 6 || illum == 7 || illum == 9;
+}
 }  // namespace
 
 Material materialFromMtl(const std::string& name, const MtlValues& v) {
@@ -159,18 +170,32 @@ Material materialFromMtl(const std::string& name, const MtlValues& v) {
   const float ksMax = std::max(v.ks[0], std::max(v.ks[1], v.ks[2]));
   const bool glass = isGlass(v.illum);
   switch (v.illum) {
-    case 0: m.unlit = true; break;
-    case 1: m.specular = Color(0.f); break;
-    case 3: case 8: m.reflect = ksMax; break;       // Ks is the mirror's colour; its largest
-    case 4: case 6: m.reflect = ksMax; break;       // component is the (scalar) weight
-    case 5: m.reflect = 1.f; m.fresnelF0 = ksMax; break;  // Ks at normal incidence
+    case 0:
+      m.unlit = true;
+      break;
+    case 1:
+      m.specular = Color(0.f);
+      break;
+    case 3:
+    case 8:
+      m.reflect = ksMax;
+      break;  // Ks is the mirror's colour; its largest
+    case 4:
+    case 6:
+      m.reflect = ksMax;
+      break;  // component is the (scalar) weight
+    case 5:
+      m.reflect = 1.f;
+      m.fresnelF0 = ksMax;
+      break;  // Ks at normal incidence
     case 7: {
       const float r = (m.ior - 1.f) / (m.ior + 1.f);
       m.reflect = 1.f;
       m.fresnelF0 = r * r;
       break;
     }
-    default: break;  // 2 (and 9's reflection is off; 10 is documented as 2)
+    default:
+      break;  // 2 (and 9's reflection is off; 10 is documented as 2)
   }
   if (glass) {
     m.transmit = v.dissolve < 1.f ? 1.f - m.opacity : 1.f;
@@ -201,7 +226,8 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
     // transmit; glass keeps its transmission.
     if (m.cutout() && !isGlass(il)) m.transmit = 0.f;
     const std::string where = file + ":" + std::to_string(cur.line);
-    if (cur.v.illum < 0 || cur.v.illum > 10) warnings.add(where, "illum " + std::to_string(cur.v.illum) + " is not 0 to 10; shaded as illum 2");
+    if (cur.v.illum < 0 || cur.v.illum > 10)
+      warnings.add(where, "illum " + std::to_string(cur.v.illum) + " is not 0 to 10; shaded as illum 2");
     if (cur.v.illum == 10) warnings.add(where, "illum 10 (shadow matte) is shaded as illum 2");
     if (lib.index.count(cur.name)) {
       warnings.add(where, "material \"" + cur.name + "\" defined again; the first definition is used");
@@ -255,24 +281,39 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
       for (int i = 0; i < 3; ++i) out[i] = c.size() == 1 ? c[0] : c[size_t(i)];
     };
     auto slotOf = [&](const std::string& k, MapSlot& slot) {
-      if (k == "map_Ka") slot = MapSlot::Ambient;
-      else if (k == "map_Kd") slot = MapSlot::Diffuse;
-      else if (k == "map_Ks") slot = MapSlot::Specular;
-      else if (k == "map_Ns") slot = MapSlot::Shininess;
-      else if (k == "map_d") slot = MapSlot::Opacity;
-      else if (k == "bump" || k == "map_bump" || k == "map_Bump") slot = MapSlot::Bump;
-      else if (k == "norm" || k == "map_norm") slot = MapSlot::Normal;
-      else return false;
+      if (k == "map_Ka")
+        slot = MapSlot::Ambient;
+      else if (k == "map_Kd")
+        slot = MapSlot::Diffuse;
+      else if (k == "map_Ks")
+        slot = MapSlot::Specular;
+      else if (k == "map_Ns")
+        slot = MapSlot::Shininess;
+      else if (k == "map_d")
+        slot = MapSlot::Opacity;
+      else if (k == "bump" || k == "map_bump" || k == "map_Bump")
+        slot = MapSlot::Bump;
+      else if (k == "norm" || k == "map_norm")
+        slot = MapSlot::Normal;
+      else
+        return false;
       return true;
     };
     MapSlot slot;
-    if (key == "Ka") colour(cur.v.ka);
-    else if (key == "Kd") colour(cur.v.kd);
-    else if (key == "Ks") colour(cur.v.ks);
-    else if (key == "Tf" || key == "Kt") colour(cur.v.tf);
-    else if (key == "Ke") colour(cur.v.ke);
-    else if (key == "Ns") cur.v.ns = numbers(1, 1)[0];
-    else if (key == "Ni") cur.v.ni = numbers(1, 1)[0];
+    if (key == "Ka")
+      colour(cur.v.ka);
+    else if (key == "Kd")
+      colour(cur.v.kd);
+    else if (key == "Ks")
+      colour(cur.v.ks);
+    else if (key == "Tf" || key == "Kt")
+      colour(cur.v.tf);
+    else if (key == "Ke")
+      colour(cur.v.ke);
+    else if (key == "Ns")
+      cur.v.ns = numbers(1, 1)[0];
+    else if (key == "Ni")
+      cur.v.ni = numbers(1, 1)[0];
     else if (key == "d") {
       if (cur.hasTr) warnings.add(where, "material \"" + cur.name + "\" gives both d and Tr; d is used");
       cur.v.dissolve = numbers(1, 1)[0];

@@ -15,8 +15,8 @@
 namespace lumina {
 
 struct MtlLibrary {
-  std::vector<Material> materials;       // in file order, first definition of each name
-  std::map<std::string, uint32_t> index; // name -> position in materials
+  std::vector<Material> materials;        // in file order, first definition of each name
+  std::map<std::string, uint32_t> index;  // name -> position in materials
 };
 
 struct MtlOptions {

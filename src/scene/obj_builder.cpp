@@ -17,7 +17,9 @@ namespace {
 
 constexpr uint32_t kNone = ObjCorners::kNone;
 
-std::string at(const std::string& path, size_t line) { return path + ":" + std::to_string(line); }
+std::string at(const std::string& path, size_t line) {
+  return path + ":" + std::to_string(line);
+}
 
 // One index field ("12", "-3"), resolved against the count seen so far; -1 if absent or
 // malformed (the parsers refused malformed ones already).
@@ -52,8 +54,8 @@ InputError firstOutOfRange(const std::string& path, size_t positions, size_t uvs
       const size_t s1 = t.find('/'), s2 = s1 == std::string::npos ? s1 : t.find('/', s1 + 1);
       const long long v = resolvedIndex(t.substr(0, s1), seenV);
       if (v < 0 || size_t(v) >= positions)
-        return InputError(at(path, lineNo), "face refers to vertex out of range (file has " +
-                                                std::to_string(positions) + " vertices)");
+        return InputError(at(path, lineNo),
+                          "face refers to vertex out of range (file has " + std::to_string(positions) + " vertices)");
       if (s1 == std::string::npos) continue;
       const std::string vtField = t.substr(s1 + 1, s2 == std::string::npos ? std::string::npos : s2 - s1 - 1);
       const long long vt = vtField.empty() ? 0 : resolvedIndex(vtField, seenVt);
@@ -63,8 +65,8 @@ InputError firstOutOfRange(const std::string& path, size_t positions, size_t uvs
       if (s2 == std::string::npos) continue;
       const long long vn = resolvedIndex(t.substr(s2 + 1), seenVn);
       if (vn < 0 || size_t(vn) >= normals)
-        return InputError(at(path, lineNo), "face refers to normal out of range (file has " +
-                                                std::to_string(normals) + " normals)");
+        return InputError(at(path, lineNo),
+                          "face refers to normal out of range (file has " + std::to_string(normals) + " normals)");
     }
   }
   return InputError(path, "face refers to a vertex out of range");
@@ -77,8 +79,7 @@ struct CornerCheck {
 };
 
 CornerCheck checkCorners(const ObjCorners& c) {
-  std::atomic<bool> bad{false}, vnMissing{c.vn.empty() || c.normals.empty()},
-      vtMissing{c.vt.empty() || c.uvs.empty()};
+  std::atomic<bool> bad{false}, vnMissing{c.vn.empty() || c.normals.empty()}, vtMissing{c.vt.empty() || c.uvs.empty()};
   const size_t nV = c.positions.size(), nVn = c.normals.size(), nVt = c.uvs.size();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, c.v.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
     bool b = false, noVn = false, noVt = false;

@@ -46,8 +46,7 @@ size_t addObjToScene(ObjData data, const std::string& path, const std::string& o
     for (uint32_t& m : mesh.triangleMaterials) m = (m == UINT32_MAX) ? mesh.material : m + base;
     scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
   }
-  applyTransform(mesh, asPrototype ? xf
-                                   : Transform::translate(-scene.origin) * xf * Transform::translate(data.anchor));
+  applyTransform(mesh, asPrototype ? xf : Transform::translate(-scene.origin) * xf * Transform::translate(data.anchor));
   for (const Vec3f& p : mesh.positions)
     if (!isFinite(p)) throw InputError(path, "a transformed vertex is not finite (scale or translate too large)");
   const size_t removed = removeDegenerateTriangles(mesh);

@@ -3,12 +3,11 @@
 // own, obj_parser.h, or tinyobjloader's, obj_tinyobj.h; both feed one core,
 // obj_builder.h), and adding the result to a scene (zero-area triangles skipped and
 // counted).
-#include <istream>
 #include <filesystem>
+#include <istream>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <optional>
 
 #include "math/transform.h"
 #include "scene/mtl.h"
@@ -22,8 +21,8 @@ struct ObjData {
   // (the anchor), so that a model far from the origin (survey coordinates, 5e5 to 4e6)
   // keeps float's precision at its own size; addObjToScene moves it in double.
   Vec3d anchor{0, 0, 0};
-  Mesh mesh;                       // triangleMaterials index `materials` (empty if no MTL use)
-  std::vector<Material> materials; // from the MTL files, in file order
+  Mesh mesh;                           // triangleMaterials index `materials` (empty if no MTL use)
+  std::vector<Material> materials;     // from the MTL files, in file order
   std::vector<std::string> partNames;  // the o/g names; mesh.triangleNames index them
   size_t skippedDegenerate = 0;
 };

@@ -1,7 +1,5 @@
 #include "scene/obj_parser.h"
 
-#include "scene/obj_builder.h"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <tbb/parallel_for.h>
@@ -13,6 +11,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "scene/obj_builder.h"
 #include "util/memory.h"
 #include "util/progress.h"
 
@@ -37,14 +36,14 @@ struct Chunk {
   size_t lines = 0;
   std::vector<float> positions, normals;  // xyz triples
   std::vector<float> uvs;                 // uv pairs
-  std::vector<uint32_t> v, vn;           // per triangle corner; vn empty or parallel
-  std::vector<uint32_t> vt;              // empty until a corner names a vt, then parallel
+  std::vector<uint32_t> v, vn;            // per triangle corner; vn empty or parallel
+  std::vector<uint32_t> vt;               // empty until a corner names a vt, then parallel
   bool anyCornerWithoutNormal = false, anyCornerWithNormal = false;
   bool anyCornerWithoutUv = false, anyCornerWithUv = false;
-  bool anyVt = false;  // vt is kept (parallel to v) from the first corner naming one
+  bool anyVt = false;                                  // vt is kept (parallel to v) from the first corner naming one
   std::vector<std::pair<size_t, std::string>> usemtl;  // (first triangle in chunk, name)
   std::vector<std::pair<size_t, std::string>> groups;  // o and g lines, the same way
-  MtllibLines mtllibs;  // line within the chunk, name
+  MtllibLines mtllibs;                                 // line within the chunk, name
   std::vector<ChunkError> warnings;
   ChunkError error;  // first error, if any
   bool failed = false;
@@ -447,7 +446,8 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
     for (size_t k = 0; k < c.positions.size(); k += 3)
       out.positions.emplace_back(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
     if (anyNormal)
-      for (size_t k = 0; k < c.normals.size(); k += 3) out.normals.emplace_back(c.normals[k], c.normals[k + 1], c.normals[k + 2]);
+      for (size_t k = 0; k < c.normals.size(); k += 3)
+        out.normals.emplace_back(c.normals[k], c.normals[k + 1], c.normals[k + 2]);
     if (anyUv)
       for (size_t k = 0; k < c.uvs.size(); k += 2) out.uvs.push_back({c.uvs[k], c.uvs[k + 1]});
   }
@@ -473,7 +473,8 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
     if (anyNormal)
       for (size_t k = 0; k < c.v.size(); ++k) out.vn[first + k] = resolve(c.vn[k], nOffset[i]);
     if (anyUv)
-      for (size_t k = 0; k < c.v.size(); ++k) out.vt[first + k] = c.vt.empty() ? ObjCorners::kNone : resolve(c.vt[k], uvOffset[i]);
+      for (size_t k = 0; k < c.v.size(); ++k)
+        out.vt[first + k] = c.vt.empty() ? ObjCorners::kNone : resolve(c.vt[k], uvOffset[i]);
   });
   chunks.clear();
   chunks.shrink_to_fit();

@@ -201,12 +201,14 @@ ObjData parseObjTinyobj(const std::string& path, Warnings& warnings, const std::
   if (haveExact && !exact.empty()) out.anchor = {exact[0], exact[1], exact[2]};
   const Vec3d anchor = out.anchor;
   for (size_t i = 0; i + 2 < attrib.vertices.size(); i += 3)
-    out.positions.push_back(haveExact ? Vec3f(Vec3d(exact[i], exact[i + 1], exact[i + 2]) - anchor)
-                                      : Vec3f(float(attrib.vertices[i] - anchor.x), float(attrib.vertices[i + 1] - anchor.y),
-                                              float(attrib.vertices[i + 2] - anchor.z)));
+    out.positions.push_back(haveExact
+                                ? Vec3f(Vec3d(exact[i], exact[i + 1], exact[i + 2]) - anchor)
+                                : Vec3f(float(attrib.vertices[i] - anchor.x), float(attrib.vertices[i + 1] - anchor.y),
+                                        float(attrib.vertices[i + 2] - anchor.z)));
   for (size_t i = 0; i + 2 < attrib.normals.size(); i += 3)
     out.normals.emplace_back(attrib.normals[i], attrib.normals[i + 1], attrib.normals[i + 2]);
-  for (size_t i = 0; i + 1 < attrib.texcoords.size(); i += 2) out.uvs.push_back({attrib.texcoords[i], attrib.texcoords[i + 1]});
+  for (size_t i = 0; i + 1 < attrib.texcoords.size(); i += 2)
+    out.uvs.push_back({attrib.texcoords[i], attrib.texcoords[i + 1]});
 
   // tinyobjloader's indices are resolved and 0-based, -1 for none.
   auto index = [](int i) { return i < 0 ? ObjCorners::kNone : uint32_t(i); };
@@ -228,7 +230,8 @@ ObjData parseObjTinyobj(const std::string& path, Warnings& warnings, const std::
       }
       corner += n;
       if (n < 3) {
-        warnings.add(at(path, lineOfNth(path, "f", faceOrdinal, 3)), "face with " + std::to_string(n) + " vertices skipped");
+        warnings.add(at(path, lineOfNth(path, "f", faceOrdinal, 3)),
+                     "face with " + std::to_string(n) + " vertices skipped");
         continue;
       }
       const int id = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;

@@ -1,7 +1,7 @@
-#include <algorithm>
-#include <unordered_map>
 #include "scene/scene.h"
 
+#include <algorithm>
+#include <unordered_map>
 #include <utility>
 
 #include "math/transform.h"
@@ -85,7 +85,8 @@ Bounds3f Scene::bounds() const {
     Bounds3f p;
     for (const Vec3f& v : prototypes[inst.prototype].positions) p.extend(v);
     for (int c = 0; c < 8; ++c)  // the prototype box's corners, placed
-      b.extend(Vec3f(inst.toWorld.point(Vec3d(c & 1 ? p.hi.x : p.lo.x, c & 2 ? p.hi.y : p.lo.y, c & 4 ? p.hi.z : p.lo.z))));
+      b.extend(
+          Vec3f(inst.toWorld.point(Vec3d(c & 1 ? p.hi.x : p.lo.x, c & 2 ? p.hi.y : p.lo.y, c & 4 ? p.hi.z : p.lo.z))));
   }
   return b;
 }

@@ -39,8 +39,8 @@ enum class LightType { Point, Directional };
 
 struct Light {
   LightType type = LightType::Point;
-  Vec3f position{0, 0, 0};   // point lights
-  Vec3f direction{0, -1, 0}; // directional lights: the direction light travels, normalized
+  Vec3f position{0, 0, 0};    // point lights
+  Vec3f direction{0, -1, 0};  // directional lights: the direction light travels, normalized
   Color color{1, 1, 1};
   float intensity = 1.f;
   // Point lights only: radiance scale 1 / (constant + linear d + quadratic d^2).
@@ -72,8 +72,8 @@ struct TextureMap {
   // MTL -o and -s: the lookup is at uv * scale + offset.
   float offset[2] = {0.f, 0.f};
   float scale[2] = {1.f, 1.f};
-  bool clamp = false;        // -clamp on: no wrapping outside [0, 1]
-  int channel = -1;          // -imfchan r, g, b, m (matte/alpha) or l/z (luminance): -1 = all/luminance
+  bool clamp = false;          // -clamp on: no wrapping outside [0, 1]
+  int channel = -1;            // -imfchan r, g, b, m (matte/alpha) or l/z (luminance): -1 = all/luminance
   float bumpMultiplier = 1.f;  // -bm (bump maps)
   bool empty() const { return file.empty(); }
 };
@@ -88,8 +88,8 @@ const char* mapSlotName(MapSlot slot);  // "map_Kd", ...
 // Blinn-Phong plus the Whitted recursion weights, and the maps that vary them.
 struct Material : ShadingValues {
   std::string name;
-  float opacity = 1.f;  // MTL d; with map_d it scales the map (a cut-out)
-  bool unlit = false;   // MTL illum 0: the diffuse colour as it is, no lights
+  float opacity = 1.f;      // MTL d; with map_d it scales the map (a cut-out)
+  bool unlit = false;       // MTL illum 0: the diffuse colour as it is, no lights
   Color emission{0, 0, 0};  // MTL Ke: radiance leaving both sides of the surface
   bool emits() const { return emission.x > 0.f || emission.y > 0.f || emission.z > 0.f; }
   TextureMap maps[kMapSlots];
@@ -125,7 +125,7 @@ struct Mesh {
   std::string name;
   std::vector<Vec3f> positions;
   std::vector<Vec3f> normals;
-  std::vector<Vec2f> uvs;  // OBJ vt: v up
+  std::vector<Vec2f> uvs;         // OBJ vt: v up
   std::vector<uint32_t> indices;  // 3 per triangle
   std::vector<uint32_t> triangleMaterials;
   // Scene::objectNames of each triangle (OBJ o/g parts), or empty: all are nameId.
@@ -135,9 +135,7 @@ struct Mesh {
   uint32_t nameId = 0;
 
   size_t triangleCount() const { return indices.size() / 3; }
-  uint32_t materialOf(size_t tri) const {
-    return triangleMaterials.empty() ? material : triangleMaterials[tri];
-  }
+  uint32_t materialOf(size_t tri) const { return triangleMaterials.empty() ? material : triangleMaterials[tri]; }
   uint32_t nameOf(size_t tri) const { return triangleNames.empty() ? nameId : triangleNames[tri]; }
 };
 
@@ -160,7 +158,7 @@ struct Scene {
   std::vector<Material> materials;  // index 0 is always the default grey
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
-  std::vector<Mesh> prototypes;    // meshes placed by instances, in object space
+  std::vector<Mesh> prototypes;  // meshes placed by instances, in object space
   std::vector<Instance> instances;
   SceneStats stats;
   // The objects' names, for Cryptomatte (docs/scene-format.md): a JSON object's "name"

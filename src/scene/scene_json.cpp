@@ -1,12 +1,13 @@
 #include "scene/scene_json.h"
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
 #include <map>
 #include <optional>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "math/transform.h"
@@ -26,9 +27,12 @@ namespace {
 std::string printable(const std::string& text) {
   std::string out;
   for (const char c : text) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (c == '\r') out += "\\r";
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\t')
+      out += "\\t";
+    else if (c == '\r')
+      out += "\\r";
     else if ((unsigned char)c < 0x20 || c == 0x7f) {
       static const char hex[] = "0123456789abcdef";
       out += "\\x";
@@ -179,8 +183,8 @@ void parseRender(const Node& n, RenderSettings& r, Warnings& warnings) {
   ifHas(n, "max_depth", [&](const Node& v) {
     r.maxDepth = int(v.integer(0, 1000000));
     if (r.maxDepth > SceneLimits::kMaxDepth) {
-      warnings.add(v.where(), "max_depth " + std::to_string(r.maxDepth) + " clamped to " +
-                                  std::to_string(SceneLimits::kMaxDepth));
+      warnings.add(v.where(),
+                   "max_depth " + std::to_string(r.maxDepth) + " clamped to " + std::to_string(SceneLimits::kMaxDepth));
       r.maxDepth = SceneLimits::kMaxDepth;
     }
   });
@@ -198,14 +202,17 @@ Light parseLight(const Node& n, const Vec3d& origin) {
     ifHas(n, "falloff", [&](const Node& v) {
       if (v.value().is_string()) {
         const std::string f = v.string();
-        if (f == "none") l.falloff = {1, 0, 0};
-        else if (f == "linear") l.falloff = {0, 1, 0};
-        else if (f == "quadratic" || f == "inverse_square") l.falloff = {0, 0, 1};
-        else v.fail("unknown falloff \"" + printable(f) + "\" (none, linear, quadratic, or [c, l, q])");
+        if (f == "none")
+          l.falloff = {1, 0, 0};
+        else if (f == "linear")
+          l.falloff = {0, 1, 0};
+        else if (f == "quadratic" || f == "inverse_square")
+          l.falloff = {0, 0, 1};
+        else
+          v.fail("unknown falloff \"" + printable(f) + "\" (none, linear, quadratic, or [c, l, q])");
       } else {
         l.falloff = v.vec3();
-        if (l.falloff.x < 0 || l.falloff.y < 0 || l.falloff.z < 0 ||
-            l.falloff.x + l.falloff.y + l.falloff.z == 0)
+        if (l.falloff.x < 0 || l.falloff.y < 0 || l.falloff.z < 0 || l.falloff.x + l.falloff.y + l.falloff.z == 0)
           v.fail("falloff coefficients must be non-negative and not all zero");
       }
     });
@@ -252,11 +259,16 @@ TextureMap parseTextureMap(const Node& v, Resolve&& resolve) {
   });
   ifHas(v, "channel", [&](const Node& n) {
     const std::string c = n.string();
-    if (c == "r") map.channel = 0;
-    else if (c == "g") map.channel = 1;
-    else if (c == "b") map.channel = 2;
-    else if (c == "a") map.channel = 3;
-    else if (c != "luminance") n.fail("channel must be r, g, b, a or luminance");
+    if (c == "r")
+      map.channel = 0;
+    else if (c == "g")
+      map.channel = 1;
+    else if (c == "b")
+      map.channel = 2;
+    else if (c == "a")
+      map.channel = 3;
+    else if (c != "luminance")
+      n.fail("channel must be r, g, b, a or luminance");
   });
   return map;
 }
@@ -264,9 +276,9 @@ TextureMap parseTextureMap(const Node& v, Resolve&& resolve) {
 template <typename Resolve>
 Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve) {
   n.expectObject();
-  n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior", "filter", "opacity", "emission",
-                     "ambient_map", "diffuse_map", "specular_map", "shininess_map", "opacity_map", "bump_map",
-                     "normal_map"});
+  n.warnUnknownKeys({"ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior", "filter", "opacity",
+                     "emission", "ambient_map", "diffuse_map", "specular_map", "shininess_map", "opacity_map",
+                     "bump_map", "normal_map"});
   Material m;
   m.name = name;
   m.ambient = m.diffuse = Color(0.7f);  // overridden below; ambient follows diffuse by default
@@ -281,13 +293,10 @@ Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve
   ifHas(n, "filter", [&](const Node& v) { m.filter = v.color(); });
   ifHas(n, "opacity", [&](const Node& v) { m.opacity = float(v.number(0.0, 1.0)); });
   ifHas(n, "emission", [&](const Node& v) { m.emission = v.color(); });
-  const std::pair<const char*, MapSlot> maps[] = {{"ambient_map", MapSlot::Ambient},
-                                                  {"diffuse_map", MapSlot::Diffuse},
-                                                  {"specular_map", MapSlot::Specular},
-                                                  {"shininess_map", MapSlot::Shininess},
-                                                  {"opacity_map", MapSlot::Opacity},
-                                                  {"bump_map", MapSlot::Bump},
-                                                  {"normal_map", MapSlot::Normal}};
+  const std::pair<const char*, MapSlot> maps[] = {
+      {"ambient_map", MapSlot::Ambient},     {"diffuse_map", MapSlot::Diffuse}, {"specular_map", MapSlot::Specular},
+      {"shininess_map", MapSlot::Shininess}, {"opacity_map", MapSlot::Opacity}, {"bump_map", MapSlot::Bump},
+      {"normal_map", MapSlot::Normal}};
   for (const auto& [key, slot] : maps) ifHas(n, key, [&](const Node& v) { m.map(slot) = parseTextureMap(v, resolve); });
   return m;
 }
@@ -338,9 +347,8 @@ class SceneParser {
       for (auto it = v.value().begin(); it != v.value().end(); ++it) {
         const std::string name = it.key();
         namedMaterials_[name] = uint32_t(scene.materials.size());
-        scene.materials.push_back(parseMaterial(v.member(name), name, [&](const Node& f) {
-          return (baseDir_ / fileName(f)).lexically_normal().string();
-        }));
+        scene.materials.push_back(parseMaterial(
+            v.member(name), name, [&](const Node& f) { return (baseDir_ / fileName(f)).lexically_normal().string(); }));
       }
     });
     if (!n.has("objects")) n.fail("missing \"objects\": a scene needs geometry");
@@ -388,14 +396,12 @@ class SceneParser {
     mesh.objectId = objectId;
     if (obj.has("normals")) {
       const Node nv = obj["normals"];
-      if (!nv.value().is_array() || nv.size() != mesh.positions.size())
-        nv.fail("expected one normal per vertex");
+      if (!nv.value().is_array() || nv.size() != mesh.positions.size()) nv.fail("expected one normal per vertex");
       for (size_t k = 0; k < nv.size(); ++k) mesh.normals.push_back(nv[k].vec3());
     }
     if (obj.has("uvs")) {
       const Node uv = obj["uvs"];
-      if (!uv.value().is_array() || uv.size() != mesh.positions.size())
-        uv.fail("expected one [u, v] per vertex");
+      if (!uv.value().is_array() || uv.size() != mesh.positions.size()) uv.fail("expected one [u, v] per vertex");
       for (size_t k = 0; k < uv.size(); ++k) {
         const Node c = uv[k];
         if (!c.value().is_array() || c.size() != 2) c.fail("expected an array of 2 numbers");
@@ -415,8 +421,7 @@ class SceneParser {
   std::vector<Vec3f> vertexList(const Node& obj, size_t count) {
     if (!obj.has("vertices")) obj.fail("missing \"vertices\"");
     const Node v = obj["vertices"];
-    if (!v.value().is_array() || v.size() != count)
-      v.fail("expected an array of " + std::to_string(count) + " points");
+    if (!v.value().is_array() || v.size() != count) v.fail("expected an array of " + std::to_string(count) + " points");
     std::vector<Vec3f> pts;
     for (size_t k = 0; k < count; ++k) {
       pts.push_back(Vec3f(v[k].vec3d() - origin_));
@@ -552,8 +557,7 @@ std::string readFile(const std::string& path) {
 
 }  // namespace
 
-Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings,
-                     const LoadOptions& options) {
+Scene parseSceneJson(const std::string& text, const std::string& path, Warnings& warnings, const LoadOptions& options) {
   json root;
   try {
     root = json::parse(text);

@@ -23,6 +23,8 @@ const std::atomic<bool>& InterruptFlag::install() {
   return gInterrupted;
 }
 
-int InterruptFlag::signal() { return gSignal.load(); }
+int InterruptFlag::signal() {
+  return gSignal.load();
+}
 
 }  // namespace lumina

@@ -19,9 +19,13 @@ ProgressBar::ProgressBar(std::string label, size_t total, bool enabled)
   if (enabled_) thread_ = std::thread([this] { run(); });
 }
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+  finish();
+}
 
-bool ProgressBar::stderrIsTerminal() { return isatty(STDERR_FILENO) == 1; }
+bool ProgressBar::stderrIsTerminal() {
+  return isatty(STDERR_FILENO) == 1;
+}
 
 void ProgressBar::run() {
   Stopwatch clock;
@@ -46,8 +50,8 @@ void ProgressBar::draw(double elapsed, bool final) const {
   for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
   bar[kWidth] = '\0';
   const double eta = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-  std::fprintf(stderr, "\r%s [%s] %zu/%zu %5.1f%%  elapsed %.1fs  ETA %.1fs%s", label_.c_str(), bar,
-               done, total_, 100.0 * fraction, elapsed, eta, final ? "\n" : "");
+  std::fprintf(stderr, "\r%s [%s] %zu/%zu %5.1f%%  elapsed %.1fs  ETA %.1fs%s", label_.c_str(), bar, done, total_,
+               100.0 * fraction, elapsed, eta, final ? "\n" : "");
   std::fflush(stderr);
 }
 

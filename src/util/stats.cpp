@@ -1,6 +1,6 @@
-#include <malloc.h>
 #include "util/stats.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <fstream>
@@ -25,7 +25,9 @@ constexpr int kOwnMappingBytes = 128 * 1024;
 constexpr int kGlibcDefaultTrimBytes = 128 * 1024;
 }  // namespace
 
-void keepLargeAllocationsInTheirOwnMappings() { mallopt(M_MMAP_THRESHOLD, kOwnMappingBytes); }
+void keepLargeAllocationsInTheirOwnMappings() {
+  mallopt(M_MMAP_THRESHOLD, kOwnMappingBytes);
+}
 
 ReuseFreedBlocks::ReuseFreedBlocks() {
   mallopt(M_MMAP_THRESHOLD, 4 * 1024 * 1024);

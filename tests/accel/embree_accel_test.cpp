@@ -161,7 +161,9 @@ TEST(EmbreeAccel, PacketsMatchSingleRaysInEveryMode) {
       o.compact = compact;
       const EmbreeAccel accel(s, o);
       std::vector<Ray> rays;
-      for (int i = 0; i < 64; ++i) rays.push_back(ray({0.01f * float(i % 8) - 0.04f, 0.1f, 3}, normalize(Vec3f(0.02f * float(i / 8) - 0.08f, -0.03f, -1))));
+      for (int i = 0; i < 64; ++i)
+        rays.push_back(
+            ray({0.01f * float(i % 8) - 0.04f, 0.1f, 3}, normalize(Vec3f(0.02f * float(i / 8) - 0.08f, -0.03f, -1))));
       SCOPED_TRACE(std::string("robust ") + (robust ? "on" : "off") + ", compact " + (compact ? "on" : "off"));
       expectBatchesMatchSingleRays(accel, rays);
     }

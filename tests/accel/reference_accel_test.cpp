@@ -44,8 +44,8 @@ TYPED_TEST(ReferenceTest, CramerEdgesAreExclusiveAndDegenerateTrianglesMiss) {
   // Exactly on the edge a-b (gamma = 0): the method's strict inequalities reject it.
   EXPECT_FALSE(intersectTriangleCramer(Vec3<T>(0.5, 0, 1), Vec3<T>(0, 0, -1), a, b, c, T(0), T(INFINITY), h));
   // Collinear vertices: M = 0, never a NaN hit.
-  EXPECT_FALSE(intersectTriangleCramer(Vec3<T>(0.5, 0, 1), Vec3<T>(0, 0, -1), a, b, Vec3<T>(2, 0, 0), T(0),
-                                       T(INFINITY), h));
+  EXPECT_FALSE(
+      intersectTriangleCramer(Vec3<T>(0.5, 0, 1), Vec3<T>(0, 0, -1), a, b, Vec3<T>(2, 0, 0), T(0), T(INFINITY), h));
   EXPECT_FALSE(intersectTriangleCramer(Vec3<T>(0.5, 0, 1), Vec3<T>(0, 0, -1), a, a, c, T(0), T(INFINITY), h));
 }
 

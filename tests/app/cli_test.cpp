@@ -1,12 +1,12 @@
 // The command line as a user meets it: help, errors, outputs, the summary.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "support/run_cli.h"
 #include "support/temp_dir.h"
@@ -32,9 +32,9 @@ TEST_F(Cli, HelpListsEveryRenderOption) {
 }
 
 TEST_F(Cli, RendersAnExrWithPreviewAovsAndStats) {
-  const auto r = runLumina("render scenes/fig3-blinn-phong.json --width 64 --height 48 -o " + file("a.exr") +
-                           " --preview " + file("a.png") + " --aov depth,normal,albedo,object --stats-json " +
-                           file("s.json"));
+  const auto r =
+      runLumina("render scenes/fig3-blinn-phong.json --width 64 --height 48 -o " + file("a.exr") + " --preview " +
+                file("a.png") + " --aov depth,normal,albedo,object --stats-json " + file("s.json"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto in = OIIO::ImageInput::open(file("a.exr"));
   ASSERT_TRUE(in);
@@ -42,8 +42,8 @@ TEST_F(Cli, RendersAnExrWithPreviewAovsAndStats) {
   EXPECT_EQ(in->spec().nchannels, 12);
   EXPECT_TRUE(fs::exists(file("a.png")));
   const nlohmann::json j = nlohmann::json::parse(test::slurp(file("s.json")));
-  for (const char* key : {"load_seconds", "build_seconds", "render_seconds", "rays", "mrays_per_second",
-                          "peak_rss_bytes"})
+  for (const char* key :
+       {"load_seconds", "build_seconds", "render_seconds", "rays", "mrays_per_second", "peak_rss_bytes"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["rays"]["primary"].get<int>(), 64 * 48 * 4);
   for (const char* kind : {"shadow", "reflection", "refraction"}) EXPECT_TRUE(j["rays"].contains(kind)) << kind;
@@ -192,8 +192,8 @@ TEST_F(Cli, ReferenceImageGivesMseAndPsnr) {
   EXPECT_GT(j["reference_image"]["mse"].get<double>(), 0.0);
   EXPECT_GT(j["reference_image"]["psnr"].get<double>(), 20.0);
   EXPECT_LT(j["reference_image"]["psnr"].get<double>(), 80.0);
-  const auto wrongSize = runLumina("render scenes/fig3-blinn-phong.json --width 10 -o " + file("c.exr") +
-                                   " --reference-image " + ref);
+  const auto wrongSize =
+      runLumina("render scenes/fig3-blinn-phong.json --width 10 -o " + file("c.exr") + " --reference-image " + ref);
   EXPECT_NE(wrongSize.exitCode, 0);
   EXPECT_FALSE(fs::exists(file("c.exr")));
 }
@@ -202,13 +202,13 @@ TEST_F(Cli, ReferenceImageGivesMseAndPsnr) {
 // of start-up); a JPEG preview does, through the module, and still works.
 TEST_F(Cli, OpenImageIOIsLoadedOnlyByRunsThatNeedIt) {
   const std::string args = "render scenes/fig2-triangle.json --width 16 --height 16 -q -o " + file("a.exr");
-  const auto plain = test::runCommand("LD_DEBUG=libs " + std::string(LUMINA_BINARY) + " " + args + " --preview " +
-                                      file("a.png"));
+  const auto plain =
+      test::runCommand("LD_DEBUG=libs " + std::string(LUMINA_BINARY) + " " + args + " --preview " + file("a.png"));
   ASSERT_EQ(plain.exitCode, 0) << plain.err;
   EXPECT_NE(plain.err.find("libOpenEXR"), std::string::npos);  // the probe itself works
   EXPECT_EQ(plain.err.find("libOpenImageIO"), std::string::npos);
-  const auto jpeg = test::runCommand("LD_DEBUG=libs " + std::string(LUMINA_BINARY) + " " + args + " --preview " +
-                                     file("a.jpg"));
+  const auto jpeg =
+      test::runCommand("LD_DEBUG=libs " + std::string(LUMINA_BINARY) + " " + args + " --preview " + file("a.jpg"));
   ASSERT_EQ(jpeg.exitCode, 0) << jpeg.err;
   EXPECT_NE(jpeg.err.find("libOpenImageIO"), std::string::npos);
   auto in = OIIO::ImageInput::open(file("a.jpg"));

@@ -3,11 +3,11 @@
 // non-zero exit, no temporary file, and any existing good output untouched.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/mount.h>
 
 #include <chrono>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "render/memory_estimate.h"
@@ -161,8 +161,10 @@ PartialContents readPartial(const std::string& path) {
   c.pixels = size_t(spec.width) * size_t(spec.height);
   for (size_t i = 0; i < c.pixels; ++i) {
     const float* p = &px[i * size_t(spec.nchannels)];
-    if (p[mask] == 1.f) ++c.finished;
-    else if (p[0] != 0.f || p[1] != 0.f || p[2] != 0.f || p[3] != 0.f) ++c.unfinishedNotBlack;
+    if (p[mask] == 1.f)
+      ++c.finished;
+    else if (p[0] != 0.f || p[1] != 0.f || p[2] != 0.f || p[3] != 0.f)
+      ++c.unfinishedNotBlack;
   }
   c.ok = true;
   return c;
@@ -273,9 +275,10 @@ TEST_F(Faults, AFilmLargerThanTheMachineIsRefusedInsteadOfKilled) {
   // 32768 x 8192 pixels with every AOV: 12 floats a pixel, twice (film and writer copy).
   const uint64_t film = 32768ull * 8192ull * 12 * 4 * 2;
   const uint64_t available = availableMemoryBytes();
-  if (available == 0 || available > film) GTEST_SKIP() << "this machine has room for a " << film / 1000000 << " MB film";
-  const auto r = runLumina("render scenes/fig1-flat-sphere.json --width 32768 --height 8192 --aov all -o " +
-                           file("out.exr"));
+  if (available == 0 || available > film)
+    GTEST_SKIP() << "this machine has room for a " << film / 1000000 << " MB film";
+  const auto r =
+      runLumina("render scenes/fig1-flat-sphere.json --width 32768 --height 8192 --aov all -o " + file("out.exr"));
   EXPECT_EQ(r.exitCode, 3) << r.err;
   EXPECT_NE(r.err.find("this machine has available"), std::string::npos) << r.err;
   EXPECT_EQ(entries(), 0u);

@@ -184,7 +184,8 @@ TEST(Stability, EmbreeAgainstTheDoubleReferenceHasNoUnexplainedDisagreement) {
     // accurate float distance (its error grows as 1/sin of the angle); everywhere else:
     EXPECT_GE(c.crossCheck.primAgreement(), 0.9999);
     EXPECT_LT(c.crossCheck.distanceRel.p999, 1e-5);
-  }  EXPECT_EQ(checked, 2u);  // degenerate and refraction
+  }
+  EXPECT_EQ(checked, 2u);  // degenerate and refraction
 }
 
 }  // namespace

@@ -1,12 +1,12 @@
 // One frame across MPI ranks: the same image as a single process, for any rank count and
 // tile assignment; one message and no output when anything goes wrong.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <signal.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "support/exr_image.h"
@@ -24,7 +24,8 @@ using test::readExr;
 // unloads at MPI_Finalize, which LeakSanitizer can only report as "<unknown module>", so
 // no suppression can name them (tests/lsan.supp). Everything else in a rank is checked;
 // the same render in one process (as every other test runs it) is leak-checked.
-const std::string kMpirun = "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=0\" mpirun --oversubscribe --mca btl self,vader ";
+const std::string kMpirun =
+    "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=0\" mpirun --oversubscribe --mca btl self,vader ";
 
 class Mpi : public test::TempDirTest {
  protected:
@@ -54,8 +55,8 @@ TEST_F(Mpi, AnyRankCountAndTileAssignmentGivesTheSingleProcessImage) {
     std::string options;
   };
   // Different tile sizes and thread counts change which rank renders which pixels.
-  const Case cases[] = {{1, "--threads 2"}, {2, "--threads 1"}, {2, "--threads 2 --tile-size 7"},
-                        {3, "--threads 1 --tile-size 5"}};
+  const Case cases[] = {
+      {1, "--threads 2"}, {2, "--threads 1"}, {2, "--threads 2 --tile-size 7"}, {3, "--threads 1 --tile-size 5"}};
   for (const Case& c : cases) {
     const std::string out = file("mpi" + std::to_string(c.ranks) + ".exr");
     const auto r = mpirun(c.ranks, kScene + c.options + " -o " + out);
@@ -88,8 +89,8 @@ TEST_F(Mpi, AdaptiveSamplingGivesTheSingleProcessImageOnAnyRankCount) {
 }
 
 TEST_F(Mpi, StatsJsonCountsEveryRanksTilesAndBytes) {
-  const auto r = mpirun(3, kScene + "--threads 1 --tile-size 8 -o " + file("a.exr") + " --stats-json " +
-                               file("s.json"));
+  const auto r =
+      mpirun(3, kScene + "--threads 1 --tile-size 8 -o " + file("a.exr") + " --stats-json " + file("s.json"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(test::slurp(file("s.json")));
   ASSERT_TRUE(j.contains("ranks"));
@@ -128,8 +129,9 @@ TEST_F(Mpi, ARankThatDiesEndsTheJobAndLeavesNoFile) {
   // Long enough (tens of seconds alone) that rank 1 is killed mid-render.
   const std::string out = file("out.exr");
   std::ofstream(out) << "a good image from before";
-  const std::string cmd = kMpirun + "-np 2 '" + LUMINA_BINARY + "' render scenes/showcase.json -q --spp 64 --threads 1 -o " +
-                          out + " >/dev/null 2>&1 & echo $!";
+  const std::string cmd = kMpirun + "-np 2 '" + LUMINA_BINARY +
+                          "' render scenes/showcase.json -q --spp 64 --threads 1 -o " + out +
+                          " >/dev/null 2>&1 & echo $!";
   FILE* launched = popen(("cd '" + std::string(LUMINA_SOURCE_DIR) + "' && " + cmd).c_str(), "r");
   ASSERT_TRUE(launched);
   int mpirunPid = 0;

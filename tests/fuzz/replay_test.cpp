@@ -49,10 +49,18 @@ size_t replay(const std::string& target, void (*run)(const uint8_t*, size_t)) {
   return files.size();
 }
 
-TEST(FuzzReplay, SceneJson) { EXPECT_GE(replay("fuzz_scene_json", fuzz::fuzzSceneJson), 15u); }
-TEST(FuzzReplay, Obj) { EXPECT_GE(replay("fuzz_obj", fuzz::fuzzObj), 15u); }
-TEST(FuzzReplay, Mtl) { EXPECT_GE(replay("fuzz_mtl", fuzz::fuzzMtl), 15u); }
-TEST(FuzzReplay, Render) { EXPECT_GE(replay("fuzz_render", fuzz::fuzzRender), 15u); }
+TEST(FuzzReplay, SceneJson) {
+  EXPECT_GE(replay("fuzz_scene_json", fuzz::fuzzSceneJson), 15u);
+}
+TEST(FuzzReplay, Obj) {
+  EXPECT_GE(replay("fuzz_obj", fuzz::fuzzObj), 15u);
+}
+TEST(FuzzReplay, Mtl) {
+  EXPECT_GE(replay("fuzz_mtl", fuzz::fuzzMtl), 15u);
+}
+TEST(FuzzReplay, Render) {
+  EXPECT_GE(replay("fuzz_render", fuzz::fuzzRender), 15u);
+}
 
 }  // namespace
 }  // namespace lumina

@@ -1,13 +1,12 @@
 // What a compositor reads: `lumina render --aov all` read back by OpenImageIO and by
 // OpenEXR's own exrheader (Debian's openexr package, where installed), channel by channel.
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstring>
 #include <map>
-#include <nlohmann/json.hpp>
 
 #include "support/run_cli.h"
 #include "support/temp_dir.h"
@@ -35,11 +34,13 @@ std::string sceneJson() {
   return R"({"camera": {"position": )" + pt(0, 0, 5) + R"(, "look_at": )" + pt(0, 0, 0) +
          R"(, "fov": 45, "width": 16, "height": 16},
   "render": {"spp": 256, "max_depth": 4},
-  "lights": [{"type": "point", "position": )" + pt(1, 2, 4) + R"(, "intensity": 1.0}],
+  "lights": [{"type": "point", "position": )" +
+         pt(1, 2, 4) + R"(, "intensity": 1.0}],
   "materials": {"red": {"diffuse": [0.8, 0.1, 0.1], "specular": [0.3, 0.3, 0.3], "shininess": 20},
                 "blue": {"diffuse": [0.1, 0.1, 0.8], "reflect": 0.3},
                 "glass": {"diffuse": [0, 0, 0], "transmit": 0.9, "reflect": 0.1, "ior": 1.5}},
-  "objects": [)" + quad(-10, edge, "left", "red") + ", " + quad(edge, 10, "right", "blue") +
+  "objects": [)" +
+         quad(-10, edge, "left", "red") + ", " + quad(edge, 10, "right", "blue") +
          R"(, {"type": "sphere", "name": "ball", "center": )" + pt(-1.2, 0.8, 1) +
          R"(, "radius": 0.5, "material": "glass"}]})";
 }
@@ -84,7 +85,8 @@ TEST_F(CompositingExr, ChannelsHaveTheNamesAndTypesCompositorsExpect) {
   auto typeOf = [&](const std::string& name) { return spec.channelformat(channel.at(name)); };
   for (const char* half : {"R", "G", "B", "A", "albedo.R"}) EXPECT_EQ(typeOf(half), OIIO::TypeDesc::HALF) << half;
   for (const char* pass : {"ambient", "diffuse", "specular", "emission", "reflection", "refraction", "background"})
-    for (const char* c : {".R", ".G", ".B"}) EXPECT_EQ(typeOf(std::string(pass) + c), OIIO::TypeDesc::HALF) << pass << c;
+    for (const char* c : {".R", ".G", ".B"})
+      EXPECT_EQ(typeOf(std::string(pass) + c), OIIO::TypeDesc::HALF) << pass << c;
   for (const char* f : {"Z", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "object"})
     EXPECT_EQ(typeOf(f), OIIO::TypeDesc::FLOAT) << f;
   for (const char* layer : {"CryptoObject", "CryptoMaterial"})
@@ -108,7 +110,8 @@ TEST_F(CompositingExr, HeaderCarriesCameraRendererAndCryptomatteMetadata) {
   const float* w2c = static_cast<const float*>(spec.find_attribute("worldToCamera")->data());
   const double eye[3] = {5000.5, -30.25, 75.125};
   for (int k = 0; k < 3; ++k)
-    EXPECT_NEAR(eye[0] * w2c[0 * 4 + k] + eye[1] * w2c[1 * 4 + k] + eye[2] * w2c[2 * 4 + k] + w2c[3 * 4 + k], 0.0, 2e-3);
+    EXPECT_NEAR(eye[0] * w2c[0 * 4 + k] + eye[1] * w2c[1 * 4 + k] + eye[2] * w2c[2 * 4 + k] + w2c[3 * 4 + k], 0.0,
+                2e-3);
   const OIIO::ParamValue* software = spec.find_attribute("Software");
   ASSERT_NE(software, nullptr);
   EXPECT_EQ(software->get_string().rfind("Lumina ", 0), 0u) << software->get_string();
@@ -131,7 +134,8 @@ TEST_F(CompositingExr, HeaderCarriesCameraRendererAndCryptomatteMetadata) {
 // The matte of "left" keyed from the manifest, decoded as the Nuke and Fusion decoders do
 // (the sum of the coverages of every rank holding the id), against the geometry.
 TEST_F(CompositingExr, MatteKeyedFromTheManifestFollowsTheGeometry) {
-  const auto manifest = nlohmann::json::parse(in->spec().get_string_attribute(cryptoPrefix("CryptoObject") + "manifest"));
+  const auto manifest =
+      nlohmann::json::parse(in->spec().get_string_attribute(cryptoPrefix("CryptoObject") + "manifest"));
   auto idOf = [&](const std::string& name) {
     const uint32_t bits = uint32_t(std::stoul(manifest.at(name).get<std::string>(), nullptr, 16));
     float id;
@@ -193,12 +197,14 @@ TEST_F(CompositingExr, PassesReadBackRebuildTheBeauty) {
 }
 
 TEST_F(CompositingExr, ExrheaderReadsTheSameChannelsAndAttributes) {
-  if (runCommand("command -v exrheader").exitCode != 0) GTEST_SKIP() << "exrheader not installed (apt-get install openexr)";
+  if (runCommand("command -v exrheader").exitCode != 0)
+    GTEST_SKIP() << "exrheader not installed (apt-get install openexr)";
   const CliResult r = runCommand("exrheader '" + exr + "'");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  for (const char* line : {"worldToCamera (type m44f)", "worldToNDC (type m44f)", "CryptoObject00.R, 32-bit floating-point",
-                           "CryptoMaterial02.A, 32-bit floating-point", "diffuse.R, 16-bit floating-point",
-                           "P.X, 32-bit floating-point", "lumina:spp (type int): 256", "(type string): \"CryptoObject\""})
+  for (const char* line :
+       {"worldToCamera (type m44f)", "worldToNDC (type m44f)", "CryptoObject00.R, 32-bit floating-point",
+        "CryptoMaterial02.A, 32-bit floating-point", "diffuse.R, 16-bit floating-point", "P.X, 32-bit floating-point",
+        "lumina:spp (type int): 256", "(type string): \"CryptoObject\""})
     EXPECT_NE(r.out.find(line), std::string::npos) << line;
 }
 

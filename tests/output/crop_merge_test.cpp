@@ -64,8 +64,8 @@ TEST_F(CropMerge, MergeReassemblesTheFrameBitForBit) {
   ASSERT_EQ(renderPart("a.exr", "--crop 0 1 0 0.25").exitCode, 0);
   ASSERT_EQ(renderPart("b.exr", "--crop 0 0.6 0.25 1").exitCode, 0);
   ASSERT_EQ(renderPart("c.exr", "--crop 0.6 1 0.25 1").exitCode, 0);
-  const auto r = runLumina("merge " + file("c.exr") + " " + file("a.exr") + " " + file("b.exr") + " -o " +
-                           file("merged.exr"));
+  const auto r =
+      runLumina("merge " + file("c.exr") + " " + file("a.exr") + " " + file("b.exr") + " -o " + file("merged.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const test::ExrImage full = readExr(file("full.exr")), merged = readExr(file("merged.exr"));
   ASSERT_TRUE(merged.ok);
@@ -123,8 +123,8 @@ TEST_F(CropMerge, MergeRefusesOverlapsGapsAndMismatchedParts) {
 }
 
 TEST_F(CropMerge, BadCropWindowsAreRefusedBeforeRendering) {
-  for (const char* w : {"--crop 0 1.5 0 1", "--crop 0.5 0.2 0 1", "--crop 0.5 0.5 0 1",
-                        "--pixel-bounds 0 102 0 10", "--pixel-bounds 5 5 0 10", "--pixel-bounds 0 10 60 70"}) {
+  for (const char* w : {"--crop 0 1.5 0 1", "--crop 0.5 0.2 0 1", "--crop 0.5 0.5 0 1", "--pixel-bounds 0 102 0 10",
+                        "--pixel-bounds 5 5 0 10", "--pixel-bounds 0 10 60 70"}) {
     const auto r = renderPart("x.exr", w);
     EXPECT_EQ(r.exitCode, 2) << w;
     EXPECT_NE(r.err.find(std::string(w).substr(0, std::string(w).find(' '))), std::string::npos) << w << ": " << r.err;

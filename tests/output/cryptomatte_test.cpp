@@ -1,9 +1,9 @@
 // Cryptomatte's ids and ranking filter, against the specification's own figures.
+#include "output/cryptomatte.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
-
-#include "output/cryptomatte.h"
 
 namespace lumina {
 namespace {

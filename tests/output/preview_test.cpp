@@ -1,8 +1,7 @@
 // The 8-bit preview's exposure and view transforms (OpenColorIO's built-ins and a config
 // given by the user), read back by OpenImageIO against the linear EXR of the same render.
-#include <gtest/gtest.h>
-
 #include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
@@ -40,8 +39,10 @@ Image read(const std::string& path, OIIO::TypeDesc type) {
   return img;
 }
 
-bool haveOcio() { return std::filesystem::exists(std::string(LUMINA_SOURCE_DIR) + "/build/lumina-ocio.so") ||
-                         std::filesystem::exists(std::filesystem::path(LUMINA_BINARY).parent_path() / "lumina-ocio.so"); }
+bool haveOcio() {
+  return std::filesystem::exists(std::string(LUMINA_SOURCE_DIR) + "/build/lumina-ocio.so") ||
+         std::filesystem::exists(std::filesystem::path(LUMINA_BINARY).parent_path() / "lumina-ocio.so");
+}
 
 // Two emitters, radiance 0.5 and 6, beside a lit grey quad: values under and over 1.
 constexpr const char* kBright = R"({
@@ -58,8 +59,8 @@ class Preview : public TempDirTest {
   // Renders the bright scene to a float EXR and a preview with `args`.
   void renderBoth(const std::string& args, const std::string& env = "") {
     const std::string scene = write("bright.json", kBright);
-    const CliResult r = runCommand(env + " '" + std::string(LUMINA_BINARY) + "' render '" + scene + "' -q --float -o '" +
-                                   file("a.exr") + "' --preview '" + file("a.png") + "' " + args);
+    const CliResult r = runCommand(env + " '" + std::string(LUMINA_BINARY) + "' render '" + scene +
+                                   "' -q --float -o '" + file("a.exr") + "' --preview '" + file("a.png") + "' " + args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
     exr = read(file("a.exr"), OIIO::TypeDesc::FLOAT);
     png = read(file("a.png"), OIIO::TypeDesc::UINT8);
@@ -132,8 +133,7 @@ TEST_F(Preview, AUsersConfigGivesItsDefaultViewByOptionOrByEnvironment) {
     else
       renderBoth("--ocio-config '" + config + "'");
     for (int i = 0; i < exr.width * exr.height; ++i)
-      for (int c = 0; c < 3; ++c)
-        ASSERT_EQ(png.at(i, c), std::lround(255.f * std::min(1.f, 0.5f * exr.at(i, c)))) << i;
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(png.at(i, c), std::lround(255.f * std::min(1.f, 0.5f * exr.at(i, c)))) << i;
   }
 }
 

@@ -1,9 +1,9 @@
 // Adaptive sampling (--target-error) and progressive passes (--time-limit).
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "render/camera.h"
 #include "render/sampler.h"
@@ -165,8 +165,10 @@ TEST(Progressive, EachPassIsExactlyTheRenderAtItsSpp) {
 class AdaptiveCli : public TempDirTest {};
 
 TEST_F(AdaptiveCli, SummaryAndStatsReportTheSamplesTheAovHolds) {
-  const CliResult r = runLumina("render scenes/fig6-refraction.json --width 64 --height 48 --spp 64 --target-error 0.03 "
-                                "--aov samples -o " + file("a.exr") + " --stats-json " + file("s.json"));
+  const CliResult r =
+      runLumina("render scenes/fig6-refraction.json --width 64 --height 48 --spp 64 --target-error 0.03 "
+                "--aov samples -o " +
+                file("a.exr") + " --stats-json " + file("s.json"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("adaptive to error 0.03"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(slurp(file("s.json")));
@@ -224,7 +226,8 @@ TEST_F(AdaptiveCli, TimeLimitWritesTheLastFinishedPassInTime) {
 // replaces the last partial file: the final pass, without a "finished" channel.
 TEST_F(AdaptiveCli, TimeLimitWorksWithPartialEvery) {
   const CliResult r = runLumina("render scenes/fig6-refraction.json --width 48 --height 36 --spp 16 --time-limit 60 "
-                                "--partial-every 30 -q -o " + file("p.exr") + " --stats-json " + file("s.json"));
+                                "--partial-every 30 -q -o " +
+                                file("p.exr") + " --stats-json " + file("s.json"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(file("s.json")));
   EXPECT_EQ(j["progressive"]["passes"].get<int>(), 5);  // 1, 2, 4, 8, 16

@@ -1,8 +1,9 @@
 // Whitted shading on one-pixel scenes whose answer follows from the formulas by hand.
+#include "render/integrator.h"
+
 #include <gtest/gtest.h>
 
 #include "render/face_normals.h"
-#include "render/integrator.h"
 #include "render/sampler.h"
 #include "support/test_scenes.h"
 
@@ -134,8 +135,8 @@ TEST(FaceNormals, CachedNormalsAreTheBitsEachHitWouldCompute) {
     const uint32_t b = uint32_t(m.positions.size());
     const Vec3f o(1234.5f * rng.uniform(), 10.f * rng.uniform() - 5.f, 3.f * rng.uniform());
     const float tiny = t % 5 == 0 ? 1e-7f : 0.7f;
-    m.positions.insert(m.positions.end(), {o, o + Vec3f(1.f, 0.1f * rng.uniform(), 0.f),
-                                           o + Vec3f(0.5f, tiny, 0.3f * rng.uniform())});
+    m.positions.insert(m.positions.end(),
+                       {o, o + Vec3f(1.f, 0.1f * rng.uniform(), 0.f), o + Vec3f(0.5f, tiny, 0.3f * rng.uniform())});
     m.indices.insert(m.indices.end(), {b, b + 1, b + 2});
   }
   const uint32_t flat = uint32_t(m.positions.size());  // collinear: no normal of its own
@@ -162,9 +163,9 @@ TEST(FaceNormals, CachedNormalsAreTheBitsEachHitWouldCompute) {
     EXPECT_EQ(none.of(0, t), nullptr);
     cached += cache.of(0, t) != nullptr;
   }
-  EXPECT_EQ(cached, 500u);                 // every triangle but the collinear one
-  EXPECT_EQ(cache.of(0, 500), nullptr);    // which keeps the intersector's normal
-  EXPECT_EQ(cache.of(1, 0), nullptr);      // not a mesh of the scene's own
+  EXPECT_EQ(cached, 500u);               // every triangle but the collinear one
+  EXPECT_EQ(cache.of(0, 500), nullptr);  // which keeps the intersector's normal
+  EXPECT_EQ(cache.of(1, 0), nullptr);    // not a mesh of the scene's own
 }
 
 }  // namespace

@@ -26,7 +26,8 @@ AovSet passesOnly() {
 std::vector<std::string> shippedScenes() {
   std::vector<std::string> out;
   for (const auto& e : std::filesystem::recursive_directory_iterator(sourcePath("scenes")))
-    if (e.path().extension() == ".json" || (e.path().extension() == ".obj" && e.path().parent_path().filename() == "cornell"))
+    if (e.path().extension() == ".json" ||
+        (e.path().extension() == ".obj" && e.path().parent_path().filename() == "cornell"))
       out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
   return out;
@@ -149,7 +150,8 @@ TEST(Cryptomatte, CoverageFollowsTheGeometryAndAddsUpToOne) {
   auto matte = [&](const std::vector<float>& plane, size_t i, float id) {
     float m = 0;
     for (int r = 0; r < a.cryptoRanks; ++r)
-      if (plane[i * size_t(2 * a.cryptoRanks) + size_t(2 * r)] == id) m += plane[i * size_t(2 * a.cryptoRanks) + size_t(2 * r + 1)];
+      if (plane[i * size_t(2 * a.cryptoRanks) + size_t(2 * r)] == id)
+        m += plane[i * size_t(2 * a.cryptoRanks) + size_t(2 * r + 1)];
     return m;
   };
   for (int y = 0; y < 8; ++y)
@@ -201,7 +203,8 @@ TEST(CameraMatrices, ProjectEveryHitBackToItsPixel) {
       ASSERT_GT(p.x, 990.0);  // world space: the origin's shift is in P
       double h[4], c[4];
       for (int k = 0; k < 4; ++k) {
-        h[k] = p.x * m.worldToNDC.m[0][k] + p.y * m.worldToNDC.m[1][k] + p.z * m.worldToNDC.m[2][k] + m.worldToNDC.m[3][k];
+        h[k] =
+            p.x * m.worldToNDC.m[0][k] + p.y * m.worldToNDC.m[1][k] + p.z * m.worldToNDC.m[2][k] + m.worldToNDC.m[3][k];
         c[k] = p.x * m.worldToCamera.m[0][k] + p.y * m.worldToCamera.m[1][k] + p.z * m.worldToCamera.m[2][k] +
                m.worldToCamera.m[3][k];
       }

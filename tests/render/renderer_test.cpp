@@ -99,7 +99,7 @@ TEST(Renderer, AWaveTakesAtMostFourRaysAPixelAndTracesTheRestAtOnce) {
   for (int k = 0; k < 3; ++k) wave.spawn(integrator, glass, 0, 1.f, Color(1.f), 5, colour, counts);  // 6 branches
   EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane);
   EXPECT_EQ(wave.perLane[5], detail::SecondaryWave::kPerLane);
-  EXPECT_GT(counts.total(), 0u);                   // the two over the cap were traced...
+  EXPECT_GT(counts.total(), 0u);                            // the two over the cap were traced...
   EXPECT_GT(colour[5].x + colour[5].y + colour[5].z, 0.f);  // ...and their light added
   EXPECT_EQ(colour[4], Color(0.f));
   wave.spawn(integrator, glass, 0, 1.f, Color(1.f), 6, colour, counts);

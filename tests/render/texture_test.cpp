@@ -93,8 +93,8 @@ class TextureRender : public test::TempDirTest {};
 // OBJ's vt has v up: the image's top row lands at the top of the quad.
 TEST_F(TextureRender, QuadrantsLandTheRightWayUp) {
   const std::string tex = writeTexture(file("quadrants.png"), 2, 2,
-                                       {255, 0, 0, 255, 0, 255, 0, 255,       // top: red, green
-                                        0, 0, 255, 255, 255, 255, 255, 255}); // bottom: blue, white
+                                       {255, 0, 0, 255, 0, 255, 0, 255,        // top: red, green
+                                        0, 0, 255, 255, 255, 255, 255, 255});  // bottom: blue, white
   Scene s = framedScene(64);
   addQuad(s, -1, -1, 1, 1, 0, test::addMaterial(s, unlitWithMap(tex)));
   const Film& f = renderWith(s).film;

@@ -27,12 +27,11 @@ const Material& only(const MtlLibrary& lib) {
 
 TEST(Mtl, TextureOptionsMayComeBeforeOrAfterTheName) {
   Warnings w;
-  const MtlLibrary lib = parse(
-      "newmtl m\n"
-      "map_Kd -s 2 3 -o 0.25 0.5 -clamp on wood.png\n"
-      "map_Ks specular.png -clamp off -imfchan r\n"
-      "map_d -imfchan m leaf.png -blendu off\n",
-      w);
+  const MtlLibrary lib = parse("newmtl m\n"
+                               "map_Kd -s 2 3 -o 0.25 0.5 -clamp on wood.png\n"
+                               "map_Ks specular.png -clamp off -imfchan r\n"
+                               "map_d -imfchan m leaf.png -blendu off\n",
+                               w);
   const Material& m = only(lib);
   const TextureMap& kd = m.map(MapSlot::Diffuse);
   EXPECT_EQ(kd.file, "/models/wood.png");
@@ -52,10 +51,9 @@ TEST(Mtl, TextureOptionsMayComeBeforeOrAfterTheName) {
 
 TEST(Mtl, NamesKeepTheirSpacesAndBackslashesAreFolderSeparators) {
   Warnings w;
-  const MtlLibrary lib = parse(
-      "newmtl a\nmap_Kd texture 01.png\n"
-      "newmtl b\nmap_Kd -bm 2 textures\\\\bark\\\\bark  02.jpg\n",
-      w);
+  const MtlLibrary lib = parse("newmtl a\nmap_Kd texture 01.png\n"
+                               "newmtl b\nmap_Kd -bm 2 textures\\\\bark\\\\bark  02.jpg\n",
+                               w);
   ASSERT_EQ(lib.materials.size(), 2u);
   EXPECT_EQ(lib.materials[0].map(MapSlot::Diffuse).file, "/models/texture 01.png");
   EXPECT_EQ(lib.materials[1].map(MapSlot::Diffuse).file, "/models/textures/bark/bark  02.jpg");
@@ -154,8 +152,8 @@ TEST_F(MtlFiles, TinyobjloaderTextureCasesLoadAsTheirAuthorsMeant) {
   EXPECT_EQ(lib.materials[0].map(MapSlot::Diffuse).offset[0], 0.1f);
   EXPECT_EQ(lib.materials[0].map(MapSlot::Specular).scale[1], 0.2f);
   EXPECT_EQ(lib.materials[0].map(MapSlot::Shininess).file, dir + "specular_highlight.jpg");
-  EXPECT_EQ(lib.materials[1].map(MapSlot::Diffuse).file, dir + "diffuse.jpg");   // -blendu on
-  EXPECT_EQ(lib.materials[2].map(MapSlot::Opacity).file, dir + "alpha.jpg");     // -type cube_right
+  EXPECT_EQ(lib.materials[1].map(MapSlot::Diffuse).file, dir + "diffuse.jpg");  // -blendu on
+  EXPECT_EQ(lib.materials[2].map(MapSlot::Opacity).file, dir + "alpha.jpg");    // -type cube_right
   MtlLibrary spaces;
   readMtlFile(dir + "texture-filename-with-whitespace.mtl", "x.obj", {}, spaces, w);
   EXPECT_EQ(spaces.materials.at(0).map(MapSlot::Diffuse).file, dir + "texture 01.png");
@@ -179,10 +177,9 @@ TEST_F(MtlFiles, SandboxRefusesTexturesOutsideIt) {
 
 // Both OBJ parsers read vt and share vertices by (position, uv).
 TEST_F(MtlFiles, BothParsersReadTextureCoordinates) {
-  const std::string obj = write("quad.obj",
-                                "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
-                                "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
-                                "f 1/1 2/2 3/3 4/4\nf 1/5 3/3 4/4\n");
+  const std::string obj = write("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                                            "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n"
+                                            "f 1/1 2/2 3/3 4/4\nf 1/5 3/3 4/4\n");
   for (auto parser : {LoadOptions::ObjParser::Fast, LoadOptions::ObjParser::Tinyobj}) {
     Warnings w;
     LoadOptions lo;

@@ -1,17 +1,19 @@
 #include "scene/obj_mesh.h"
-#include "scene/obj_tinyobj.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "scene/load_scene.h"
+#include "scene/obj_tinyobj.h"
 #include "support/test_scenes.h"
 
 namespace lumina {
 namespace {
 
-std::string data(const std::string& f) { return test::sourcePath("tests/data/" + f); }
+std::string data(const std::string& f) {
+  return test::sourcePath("tests/data/" + f);
+}
 
 TEST(ObjMesh, LoadsNormalsAndSplitsVerticesWithDifferentNormals) {
   Warnings w;

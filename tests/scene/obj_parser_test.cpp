@@ -2,13 +2,13 @@
 // the same triangles (corner positions and normals, in order), the same materials, and
 // the same errors (message and line).
 #include "scene/obj_parser.h"
-#include "scene/obj_tinyobj.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
+#include "scene/obj_tinyobj.h"
 #include "support/test_scenes.h"
 
 namespace lumina {
@@ -180,8 +180,9 @@ TEST(ObjParser, BothParsersRefuseAnOutOfRangeIndexAtItsLine) {
       parser ? parseObjTinyobj(path, w) : parseObjParallel(path, w);
       ADD_FAILURE() << "parser " << parser << " accepted normal 2 of 1";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("lumina-mixed-vn.obj:7: face refers to normal out of range (file has 1 normals)"),
-                std::string::npos)
+      EXPECT_NE(
+          std::string(e.what()).find("lumina-mixed-vn.obj:7: face refers to normal out of range (file has 1 normals)"),
+          std::string::npos)
           << e.what();
     }
   }

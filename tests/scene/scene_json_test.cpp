@@ -109,8 +109,7 @@ TEST(SceneJson, MeshWithoutMaterialKeepsItsMtl) {
   const Mesh& mesh = s.meshes[0];
   ASSERT_EQ(mesh.triangleMaterials.size(), mesh.triangleCount());
   bool sawRed = false;
-  for (size_t t = 0; t < mesh.triangleCount(); ++t)
-    sawRed = sawRed || s.materials[mesh.materialOf(t)].name == "red";
+  for (size_t t = 0; t < mesh.triangleCount(); ++t) sawRed = sawRed || s.materials[mesh.materialOf(t)].name == "red";
   EXPECT_TRUE(sawRed);
 }
 
@@ -146,7 +145,8 @@ TEST(SceneJson, ZeroAreaTrianglesAreSkippedAndCounted) {
   Warnings w;
   const Scene s = parse(R"({"objects":[)" + kSphere + R"(,
       {"type":"triangle","vertices":[[0,0,0],[1,1,1],[2,2,2]]},
-      {"type":"triangle","vertices":[[0,0,0],[0,0,0],[1,0,0]]}]})", &w);
+      {"type":"triangle","vertices":[[0,0,0],[0,0,0],[1,0,0]]}]})",
+                        &w);
   EXPECT_EQ(s.meshes.size(), 0u);
   EXPECT_EQ(s.stats.skippedDegenerateTriangles, 2u);
   EXPECT_FALSE(w.lines.empty());
@@ -177,8 +177,7 @@ TEST(SceneJson, ErrorsNameTheLineOrPathAndWhatIsWrong) {
               "look_at equals position");
   expectError(R"({"camera":{"position":[0,0,5],"up":[0,0,-1]},)" + objs + "}", "/camera/up", "parallel");
   expectError(R"({"lights":[{"type":"spot"}],)" + objs + "}", "/lights/0/type", "unknown light type");
-  expectError(R"({"lights":[{"type":"directional","direction":[0,0,0]}],)" + objs + "}", "/lights/0/direction",
-              "zero");
+  expectError(R"({"lights":[{"type":"directional","direction":[0,0,0]}],)" + objs + "}", "/lights/0/direction", "zero");
   expectError(R"({"materials":{"m":{"diffuse":[-1,0,0]}},)" + objs + "}", "/materials/m/diffuse", "negative");
   expectError(R"({"materials":{"m":{"reflect":2}},)" + objs + "}", "/materials/m/reflect", "out of range");
   expectError(R"({"objects":[{"type":"mesh","file":"missing.obj"}]})", "missing.obj", "cannot open file");
@@ -214,8 +213,8 @@ TEST(SceneJson, InstancesPlaceOnePrototypeManyTimes) {
   EXPECT_TRUE(s.meshes.empty());
   ASSERT_EQ(s.prototypes.size(), 1u);
   EXPECT_EQ(s.instances.size(), 2u + 6u);
-  EXPECT_EQ(s.triangleCount(), 12u);             // stored once
-  EXPECT_EQ(s.instancedTriangleCount(), 96u);    // placed eight times
+  EXPECT_EQ(s.triangleCount(), 12u);           // stored once
+  EXPECT_EQ(s.instancedTriangleCount(), 96u);  // placed eight times
   // The prototype is stored less its anchor, the file's first vertex (0, 2, 2), and
   // each transform ends in render space: the file's origin lands where it says.
   const Vec3d fileOrigin(0, -2, -2);

@@ -2,10 +2,10 @@
 // render like the same scenes at the origin: every loader reads coordinates in double and
 // subtracts the camera (or, for an OBJ, its first vertex) before storing float.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "check/image_compare.h"

@@ -27,8 +27,8 @@ inline std::string slurp(const std::string& path) {
 inline CliResult runCommand(const std::string& line) {
   const std::string base =
       (std::filesystem::temp_directory_path() / ("lumina-cli-" + std::to_string(::getpid()))).string();
-  const std::string cmd = std::string("cd '") + LUMINA_SOURCE_DIR + "' && " + line + " >'" + base + ".out' 2>'" +
-                          base + ".err' </dev/null";
+  const std::string cmd =
+      std::string("cd '") + LUMINA_SOURCE_DIR + "' && " + line + " >'" + base + ".out' 2>'" + base + ".err' </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(base + ".out"),
               slurp(base + ".err")};

@@ -75,10 +75,16 @@ inline RenderResult renderScene(const Scene& s, int threads = 1, AovSet aovs = {
   return render(s, o);
 }
 
-inline Color pixel(const Film& f, int x, int y) { return f.color[f.index(x, y)]; }
+inline Color pixel(const Film& f, int x, int y) {
+  return f.color[f.index(x, y)];
+}
 
-inline float luminance(const Color& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+inline float luminance(const Color& c) {
+  return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+}
 
-inline std::string sourcePath(const std::string& rel) { return std::string(LUMINA_SOURCE_DIR) + "/" + rel; }
+inline std::string sourcePath(const std::string& rel) {
+  return std::string(LUMINA_SOURCE_DIR) + "/" + rel;
+}
 
 }  // namespace lumina::test
