@@ -369,9 +369,7 @@ int main(int argc, char** argv) {
   if (args.viewer) {
     Warnings w;
     Scene bunny = loadScene("scenes/models/bunny.obj", w);
-    bunny.camera.width = 1024;
-    bunny.camera.height = 768;
-    frameBounds(bunny.bounds(), bunny.camera);
+    resizeFrame(bunny, 1024, 768, "bunny.obj");
     viewer = viewerMrays(bunny, "scenes/models/bunny.obj", 1024, 768);
   }
   head["viewer_mrays"] = viewer;
