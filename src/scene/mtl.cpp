@@ -278,6 +278,8 @@ void parseMtl(std::istream& in, const std::string& file, const std::filesystem::
         return;
       }
       const std::vector<float> c = numbers(1, 3);
+      // One number is a grey (the MTL spec: g and b equal r); two say nothing clear.
+      if (c.size() == 2) throw InputError(where, "'" + key + "' takes 1 or 3 numbers, not 2");
       for (int i = 0; i < 3; ++i) out[i] = c.size() == 1 ? c[0] : c[size_t(i)];
     };
     auto slotOf = [&](const std::string& k, MapSlot& slot) {

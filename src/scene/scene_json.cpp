@@ -297,7 +297,12 @@ Material parseMaterial(const Node& n, const std::string& name, Resolve&& resolve
       {"ambient_map", MapSlot::Ambient},     {"diffuse_map", MapSlot::Diffuse}, {"specular_map", MapSlot::Specular},
       {"shininess_map", MapSlot::Shininess}, {"opacity_map", MapSlot::Opacity}, {"bump_map", MapSlot::Bump},
       {"normal_map", MapSlot::Normal}};
-  for (const auto& [key, slot] : maps) ifHas(n, key, [&](const Node& v) { m.map(slot) = parseTextureMap(v, resolve); });
+  // Not a structured binding: C++17 lambdas cannot capture one (clang, which builds the
+  // fuzzers, refuses it; GCC accepts it as an extension).
+  for (const auto& entry : maps) {
+    const MapSlot slot = entry.second;
+    ifHas(n, entry.first, [&](const Node& v) { m.map(slot) = parseTextureMap(v, resolve); });
+  }
   return m;
 }
 

@@ -75,6 +75,7 @@ TEST(Mtl, MalformedOptionsNameFileAndLine) {
   fails("newmtl m\nmap_Kd -imfchan q a.png\n", "-imfchan");
   fails("newmtl m\nmap_Kd -clamp on\n", "names no file");
   fails("newmtl m\nKd 0.5 nan 0.5\n", "not a finite number");
+  fails("newmtl m\nKd 0.5 0.25\n", "takes 1 or 3 numbers, not 2");  // read past its end (fuzz_mtl)
   fails("newmtl m\nNs\n", "takes 1 numbers");
   fails("newmtl m\nillum 2.5\n", "whole number");
 }
