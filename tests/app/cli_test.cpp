@@ -137,8 +137,9 @@ TEST_F(Cli, InterruptStopsTheRenderAndWritesNothing) {
 }
 
 TEST_F(Cli, ProgressBarOnlyOnATerminal) {
-  // A render of about two seconds; `script` gives it a pseudo-terminal as stderr.
-  const std::string args = "render scenes/showcase.json --spp 12 --threads 1 -o " + file("p.exr");
+  // A render of two to three seconds (the bar shows after one: ProgressBar's
+  // kShowAfterSeconds); `script` gives it a pseudo-terminal as stderr.
+  const std::string args = "render scenes/showcase.json --spp 32 --threads 1 -o " + file("p.exr");
   const std::string cmd = std::string("cd '") + LUMINA_SOURCE_DIR + "' && script -qec \"'" + LUMINA_BINARY + "' " +
                           args + "\" /dev/null >'" + file("tty") + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
