@@ -49,8 +49,7 @@ struct StabilityRow {
   StabilityIntersector intersector = StabilityIntersector::Reference;
   StabilityProbe probe = StabilityProbe::Watertight;
   StabilityPlacement placement = StabilityPlacement::None;
-  double scale = 1;   // Image and Acne rows: the scene's scale
-  double offset = 0;  // and the largest coordinate of its move (0: not moved)
+  double offset = 0;  // Image and Acne rows: the largest coordinate of the scene's move (0: not moved)
   size_t rays = 0;
   size_t hits = 0;         // rays that hit what they were aimed at (or anything, per case)
   size_t leaks = 0;        // rays aimed at a surface point that found no surface

@@ -119,7 +119,6 @@ std::vector<StabilityCase> scaleCases(const StabilityOptions& opt) {
         r.intersector = name;
         r.probe = probe;
         r.placement = placement;
-        r.scale = p.scale;
         r.offset = largest(p.offset);
         return r;
       };

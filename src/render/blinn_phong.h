@@ -22,7 +22,8 @@ constexpr float kSpecularFloor = 4.2e-8f;  // > e^-17
 // products of an n below 2^16 leave the result within 2^-48 of x^n before it is rounded
 // to float, so it is the correctly rounded x^n except within 2^-48 of a rounding tie
 // (none in 12M samples against powl; glibc's powf, whose error bound is 0.82 ulp, is
-// off by one ulp on 0.07% to 0.5% of them). It is also 1.1 to 2.5 times as fast as powf.
+// off by one ulp on 0.07% to 0.5% of them). In a throughput loop it takes 0.4 (s = 8) to
+// 0.94 (s = 300) of powf's time.
 inline float wholePower(float x, uint32_t n) {
   double base = x, result = 1.0;
   for (;;) {

@@ -38,8 +38,7 @@ struct Chunk {
   std::vector<float> uvs;                 // uv pairs
   std::vector<uint32_t> v, vn;            // per triangle corner; vn empty or parallel
   std::vector<uint32_t> vt;               // empty until a corner names a vt, then parallel
-  bool anyCornerWithoutNormal = false, anyCornerWithNormal = false;
-  bool anyCornerWithoutUv = false, anyCornerWithUv = false;
+  bool anyCornerWithNormal = false;
   bool anyVt = false;                                  // vt is kept (parallel to v) from the first corner naming one
   std::vector<std::pair<size_t, std::string>> usemtl;  // (first triangle in chunk, name)
   std::vector<std::pair<size_t, std::string>> groups;  // o and g lines, the same way
@@ -214,10 +213,9 @@ class ChunkParser {
       c_.warnings.push_back({c_.lines, "face with " + std::to_string(n) + " vertices skipped"});
       return;
     }
-    for (int k = 0; k < n; ++k) (cn[k] == kNone ? c_.anyCornerWithoutNormal : c_.anyCornerWithNormal) = true;
     bool withUv = false;
     for (int k = 0; k < n; ++k) {
-      (ct[k] == kNone ? c_.anyCornerWithoutUv : c_.anyCornerWithUv) = true;
+      c_.anyCornerWithNormal = c_.anyCornerWithNormal || cn[k] != kNone;
       withUv = withUv || ct[k] != kNone;
     }
     // Files without texture coordinates keep no per-corner array for them.
@@ -434,7 +432,7 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
     uvBase += c.uvs.size() / 2;
     triangles += c.v.size() / 3;
     anyNormal = anyNormal || c.anyCornerWithNormal;
-    anyUv = anyUv || c.anyCornerWithUv;
+    anyUv = anyUv || c.anyVt;
   }
   MtlLibrary materials = readObjMaterials(mtllibs, path, options.sandboxRoot, warnings);
 

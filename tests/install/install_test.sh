@@ -18,11 +18,14 @@ scenes=$prefix/share/lumina/scenes
 [ -f "$prefix/share/doc/lumina/README.md" ] || fail "README.md not installed"
 [ -x "$prefix/bin/exr-compose" ] || fail "exr-compose not installed"
 
-# The showcase as EXR with a JPEG preview: the JPEG needs lumina-oiio.so.
-"$lumina" render "$scenes/showcase.json" --width 160 --height 120 -q -o "$tmp/s.exr" --preview "$tmp/s.jpg" \
-  || fail "the installed lumina did not render the showcase"
+# The showcase as EXR (with its light passes) and a JPEG preview: the JPEG needs
+# lumina-oiio.so. The installed exr-compose rebuilds the beauty from the passes.
+"$lumina" render "$scenes/showcase.json" --width 160 --height 120 --aov passes -q -o "$tmp/s.exr" \
+  --preview "$tmp/s.jpg" || fail "the installed lumina did not render the showcase"
 [ -s "$tmp/s.exr" ] && [ -s "$tmp/s.jpg" ] || fail "outputs missing"
-"$prefix/bin/exr-compose" passes "$tmp/s.exr" > /dev/null 2>&1 || true  # no passes in it: only that it runs
+"$prefix/bin/exr-compose" passes "$tmp/s.exr" -o "$tmp/rebuilt.exr" > "$tmp/compose.log" 2>&1 \
+  || fail "the installed exr-compose failed: $(cat "$tmp/compose.log")"
+[ -s "$tmp/rebuilt.exr" ] || fail "exr-compose wrote nothing"
 if [ -f "$prefix/lib/lumina/lumina-ocio.so" ]; then
   "$lumina" render "$scenes/showcase.json" --width 32 --height 24 -q -o "$tmp/f.png" --view filmic \
     || fail "the filmic view (lumina-ocio.so) failed from the prefix"
