@@ -13,7 +13,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -97,8 +99,39 @@ double renderSeconds(const Scene& s, const Accel& accel, int frames, RayCounts* 
 // The same rays the render traced, through the same Embree calls (packets where the
 // render used packets, single rays elsewhere), in the order each thread traced them:
 // no camera, shading, film or tile scheduling, only a parallel loop over the threads'
-// call logs.
+// call logs. Packets are laid out in Embree's form before the clock starts, as the
+// render writes them in place, so the loop times the traversal alone.
+struct RawCall {
+  // RayPacket's first nine arrays (org, tnear, dir, time, tfar), copied into a packet
+  // per call: a memcpy of 576 bytes against a traversal of thousands of cycles.
+  static constexpr size_t kBytes = offsetof(RayPacket, tfar) + sizeof(RayPacket::tfar);
+  alignas(64) unsigned char rays[kBytes];
+  LaneMask valid;
+  bool occlusion;
+};
+std::vector<std::vector<RawCall>> rawPackets(const std::vector<RecordedRays>& logs) {
+  std::vector<std::vector<RawCall>> out(logs.size());
+  RayPacket packet;
+  for (size_t li = 0; li < logs.size(); ++li)
+    for (const RecordedCall& call : logs[li].calls) {
+      if (!call.batch) continue;
+      for (uint32_t base = 0; base < call.count; base += kPacketLanes) {
+        RawCall& c = out[li].emplace_back();
+        c.occlusion = call.occlusion;
+        for (int k = 0; k < kPacketLanes; ++k) {
+          const bool on = base + uint32_t(k) < call.count;
+          c.valid[k] = on ? -1 : 0;
+          // Lanes past the call repeat its last ray, as the render's packets hold sane rays.
+          packet.setRay(k, logs[li].rays[call.first + std::min(base + uint32_t(k), call.count - 1)]);
+        }
+        std::memcpy(c.rays, &packet, RawCall::kBytes);
+      }
+    }
+  return out;
+}
+
 double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& logs, int repeats) {
+  const std::vector<std::vector<RawCall>> packets = rawPackets(logs);
   std::vector<double> t;
   for (int k = 0; k < repeats; ++k) {
     const Stopwatch clock;
@@ -107,24 +140,28 @@ double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& log
       // Split each thread's log in slices, so that more threads than logs stay busy.
       tbb::parallel_for(tbb::blocked_range<size_t>(0, log.calls.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
         size_t sink = 0;
-        Hit hits[16];
-        bool blocked[16];
+        Hit hit;
         for (size_t c = r.begin(); c != r.end(); ++c) {
           const RecordedCall& call = log.calls[c];
-          const Ray* rays = &log.rays[call.first];
-          if (call.batch && call.occlusion) {
-            accel.occluded(rays, blocked, call.count);
-            sink += blocked[0];
-          } else if (call.batch) {
-            accel.intersect(rays, hits, call.count);
-            sink += hits[0].primId;
-          } else if (call.occlusion) {
-            sink += accel.occluded(rays[0]);
-          } else {
-            sink += accel.intersect(rays[0], hits[0]);
-          }
+          if (call.batch) continue;
+          const Ray& ray = log.rays[call.first];
+          sink += call.occlusion ? accel.occluded(ray) : accel.intersect(ray, hit);
         }
         if (sink == size_t(-1)) std::abort();  // keeps the loop from being optimized away
+      });
+      const std::vector<RawCall>& calls = packets[li];
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, calls.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+        size_t sink = 0;
+        RayPacket packet;
+        for (size_t c = r.begin(); c != r.end(); ++c) {
+          std::memcpy(static_cast<void*>(&packet), calls[c].rays, RawCall::kBytes);
+          if (calls[c].occlusion)
+            accel.occludedPacket(packet, calls[c].valid);
+          else
+            accel.intersectPacket(packet, calls[c].valid);
+          sink += packet.geomId[0] + (packet.tfar[0] < 0.f);
+        }
+        if (sink == size_t(-1)) std::abort();
       });
     });
     t.push_back(clock.seconds());

@@ -3,6 +3,7 @@
 #include <emmintrin.h>
 
 #include <cmath>
+#include <cstddef>
 
 #include "accel/sphere_math.h"
 #include "util/error.h"
@@ -299,10 +300,28 @@ void EmbreeAccel::allHits(const Ray& ray, std::vector<Hit>& hits) const {
   rtcIntersect1(rtcScene_, &ctx.base, &rh);
 }
 
-// Lanes m..15 repeat the last ray, so invalid lanes hold sane values. The copy gathers
-// from the rays; the constant fields are a loop the compiler vectorizes, and the
-// validity (finiteRay) is computed 4 lanes at a time on the SoA copy (x - x is 0 exactly
-// when x is finite), where a branch per lane cost as much as the copy.
+// The lanes of `valid` whose rays Embree can trace (finiteRay), 4 lanes at a time on
+// the SoA copy (x - x is 0 exactly when x is finite): a branch per lane cost as much as
+// the copy. Lanes from `count` on are never live.
+static void liveLanes(const RTCRay16& ray, const int* valid, int count, int* live) {
+  const __m128 zero = _mm_setzero_ps();
+  const __m128i n = _mm_set1_epi32(count);
+  for (int i = 0; i < 16; i += 4) {
+    const __m128 ox = _mm_load_ps(ray.org_x + i), oy = _mm_load_ps(ray.org_y + i), oz = _mm_load_ps(ray.org_z + i);
+    const __m128 dx = _mm_load_ps(ray.dir_x + i), dy = _mm_load_ps(ray.dir_y + i), dz = _mm_load_ps(ray.dir_z + i);
+    const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_sub_ps(ox, ox), _mm_sub_ps(oy, oy)), _mm_sub_ps(oz, oz)),
+                                  _mm_add_ps(_mm_add_ps(_mm_sub_ps(dx, dx), _mm_sub_ps(dy, dy)), _mm_sub_ps(dz, dz)));
+    const __m128 finite = _mm_cmpeq_ps(sum, zero);
+    const __m128 nonZero =
+        _mm_or_ps(_mm_cmpneq_ps(dx, zero), _mm_or_ps(_mm_cmpneq_ps(dy, zero), _mm_cmpneq_ps(dz, zero)));
+    const __m128i inRange = _mm_cmplt_epi32(_mm_setr_epi32(i, i + 1, i + 2, i + 3), n);
+    const __m128i asked = valid ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(valid + i)) : _mm_set1_epi32(-1);
+    _mm_store_si128(reinterpret_cast<__m128i*>(live + i),
+                    _mm_and_si128(_mm_and_si128(_mm_castps_si128(_mm_and_ps(finite, nonZero)), inRange), asked));
+  }
+}
+
+// Lanes m..15 repeat the last ray, so invalid lanes hold sane values.
 static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
   for (size_t i = 0; i < 16; ++i) {
     const Ray& r = rays[i < m ? i : m - 1];
@@ -321,20 +340,57 @@ static void fillRay16(const Ray* rays, size_t m, RTCRay16& ray, int* valid) {
     ray.id[i] = unsigned(i);
     ray.flags[i] = 0;
   }
-  const __m128 zero = _mm_setzero_ps();
-  const __m128i count = _mm_set1_epi32(int(m));
-  for (int i = 0; i < 16; i += 4) {
-    const __m128 ox = _mm_load_ps(ray.org_x + i), oy = _mm_load_ps(ray.org_y + i), oz = _mm_load_ps(ray.org_z + i);
-    const __m128 dx = _mm_load_ps(ray.dir_x + i), dy = _mm_load_ps(ray.dir_y + i), dz = _mm_load_ps(ray.dir_z + i);
-    const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_sub_ps(ox, ox), _mm_sub_ps(oy, oy)), _mm_sub_ps(oz, oz)),
-                                  _mm_add_ps(_mm_add_ps(_mm_sub_ps(dx, dx), _mm_sub_ps(dy, dy)), _mm_sub_ps(dz, dz)));
-    const __m128 finite = _mm_cmpeq_ps(sum, zero);
-    const __m128 nonZero =
-        _mm_or_ps(_mm_cmpneq_ps(dx, zero), _mm_or_ps(_mm_cmpneq_ps(dy, zero), _mm_cmpneq_ps(dz, zero)));
-    const __m128i inRange = _mm_cmplt_epi32(_mm_setr_epi32(i, i + 1, i + 2, i + 3), count);
-    _mm_store_si128(reinterpret_cast<__m128i*>(valid + i),
-                    _mm_and_si128(_mm_castps_si128(_mm_and_ps(finite, nonZero)), inRange));
+  liveLanes(ray, nullptr, int(m), valid);
+}
+
+// RayPacket is RTCRayHit16 with Lumina's bookkeeping after it.
+static_assert(offsetof(RayPacket, orgX) == offsetof(RTCRayHit16, ray.org_x));
+static_assert(offsetof(RayPacket, tfar) == offsetof(RTCRayHit16, ray.tfar));
+static_assert(offsetof(RayPacket, flags) == offsetof(RTCRayHit16, ray.flags));
+static_assert(offsetof(RayPacket, ngX) == offsetof(RTCRayHit16, hit.Ng_x));
+static_assert(offsetof(RayPacket, primId) == offsetof(RTCRayHit16, hit.primID));
+static_assert(offsetof(RayPacket, geomId) == offsetof(RTCRayHit16, hit.geomID));
+static_assert(offsetof(RayPacket, instId) == offsetof(RTCRayHit16, hit.instID));
+static_assert(offsetof(RayPacket, kind) >= sizeof(RTCRayHit16) && alignof(RayPacket) >= alignof(RTCRayHit16));
+
+void EmbreeAccel::intersectPacket(RayPacket& p, const int* valid) const {
+  for (int k = 0; k < 16; ++k) p.geomId[k] = p.primId[k] = p.instId[k] = RTC_INVALID_GEOMETRY_ID;
+  if (!packets_) {
+    Hit h;
+    for (int k = 0; k < 16; ++k)
+      if (valid[k] && intersect(p.ray(k), h)) p.setHit(k, h);
+    return;
   }
+  auto& rh = *reinterpret_cast<RTCRayHit16*>(&p);
+  alignas(64) int live[16];  // Embree reads it with 64-byte loads
+  liveLanes(rh.ray, valid, 16, live);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(live, rtcScene_, &context, &rh);
+  if (scene_.instances.empty()) return;
+  for (int k = 0; k < 16; ++k) {
+    if (p.geomId[k] == RTC_INVALID_GEOMETRY_ID) continue;
+    Hit h = p.hitOf(k);
+    h.geomId = hitGeomId(p.geomId[k], p.instId[k]);
+    toWorldNormal(h);
+    p.setHit(k, h);
+  }
+}
+
+void EmbreeAccel::occludedPacket(RayPacket& p, const int* valid) const {
+  if (!packets_) {
+    for (int k = 0; k < 16; ++k)
+      if (valid[k]) p.setBlocked(k, occluded(p.ray(k)));
+    return;
+  }
+  auto& ray = *reinterpret_cast<RTCRay16*>(&p);
+  alignas(64) int live[16];  // Embree reads it with 64-byte loads
+  liveLanes(ray, valid, 16, live);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcOccluded16(live, rtcScene_, &context, &ray);
 }
 
 // Batches go through rtcIntersect16/rtcOccluded16 as coherent packets: callers pass

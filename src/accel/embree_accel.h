@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "accel/intersector.h"
+#include "accel/ray_packet.h"
 #include "scene/scene.h"
 
 namespace lumina {
@@ -30,6 +31,9 @@ class EmbreeAccel {
   bool occluded(const Ray& ray) const;
   void intersect(const Ray* rays, Hit* hits, size_t n) const;
   void occluded(const Ray* rays, bool* blocked, size_t n) const;
+  // Packets where they lie (accel/ray_packet.h), as rtcIntersect16 / rtcOccluded16.
+  void intersectPacket(RayPacket& p, const int* valid) const;
+  void occludedPacket(RayPacket& p, const int* valid) const;
 
   // Every triangle the ray crosses in [tnear, tfar], each once, unsorted (a sphere
   // reports its nearest root and stops the search beyond it). Needs

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "accel/ray_packet.h"
 #include "math/ray.h"
 #include "output/exr_file.h"
 #include "scene/scene.h"
@@ -49,13 +50,13 @@ class PinholeCamera {
     r.kind = RayKind::Primary;
   }
 
-  // n rays through (px[i], py[i]), in lanes the compiler can vectorize: sqrt and
-  // divide are correctly rounded in SIMD as in scalar, so each ray is exactly the one
-  // generate(px[i], py[i]) gives.
-  void generate(const float* px, const float* py, int n, Ray* out) const {
-    constexpr int kMax = 16;
-    float dx[kMax], dy[kMax], dz[kMax];
-    for (int i = 0; i < kMax; ++i) {  // all 16 lanes: a fixed count vectorizes cleanly
+  // The rays through (px[i], py[i]) for lanes 0..n-1 of a packet (lanes n..15 repeat
+  // the last), computed in lanes the compiler vectorizes: sqrt and divide are correctly
+  // rounded in SIMD as in scalar, so each ray is exactly the one generate(px[i], py[i])
+  // gives.
+  void generate(const float* px, const float* py, int n, RayPacket& out) const {
+    float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing to keep it scalar
+    for (int i = 0; i < kPacketLanes; ++i) {                     // all 16 lanes: a fixed count vectorizes cleanly
       const float sx = 2.f * px[std::min(i, n - 1)] / float(width_) - 1.f;
       const float sy = 1.f - 2.f * py[std::min(i, n - 1)] / float(height_);
       const float x = forward_.x + right_.x * sx + up_.x * sy;
@@ -66,13 +67,16 @@ class PinholeCamera {
       dy[i] = y / len;
       dz[i] = z / len;
     }
-    for (int i = 0; i < n; ++i) {
-      Ray& r = out[i];
-      r.org = origin_;
-      r.dir = {dx[i], dy[i], dz[i]};
-      r.tnear = 0.f;
-      r.tfar = INFINITY;
-      r.kind = RayKind::Primary;
+    for (int i = 0; i < kPacketLanes; ++i) {
+      out.dirX[i] = dx[i];
+      out.dirY[i] = dy[i];
+      out.dirZ[i] = dz[i];
+      out.orgX[i] = origin_.x;
+      out.orgY[i] = origin_.y;
+      out.orgZ[i] = origin_.z;
+      out.tnear[i] = 0.f;
+      out.tfar[i] = INFINITY;
+      out.kind[i] = RayKind::Primary;
     }
   }
 

@@ -50,7 +50,7 @@ struct SurfacePoint {
 // Resolves a hit into what shading needs, in place (a SurfacePoint returned by value
 // and copied into a frame costs store-forwarding stalls). Spheres are geomId ==
 // scene.meshes.size(). `faces`: the render's cached triangle normals, if any.
-inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hit, SurfacePoint& sp,
+[[gnu::always_inline]] inline void resolveSurfaceInto(const Scene& scene, const Ray& ray, const Hit& hit, SurfacePoint& sp,
                                const FaceNormals* faces = nullptr) {
   sp.p = ray.org + ray.dir * hit.t;
   sp.errorScale = hitPointErrorScale(sp.p, ray.org, hit.t * length(ray.dir));
@@ -362,6 +362,8 @@ class WhittedIntegrator {
 
   const Accel& accel() const { return accel_; }
   const Scene& scene() const { return scene_; }
+  // Whether light i can light anything (Features::lightActive); shadowTest checks it too.
+  bool lightActive(size_t i) const { return features_.lightActive[i] != 0; }
 
  private:
   Color direct(const LocalFrame& f, RayCounts& counts) const {

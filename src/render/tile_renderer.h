@@ -10,11 +10,13 @@
 #include <optional>
 #include <vector>
 
+#include "accel/ray_packet.h"
 #include "output/cryptomatte.h"
 #include "render/camera.h"
 #include "render/cryptomatte_names.h"
 #include "render/features.h"
 #include "render/integrator.h"
+#include "render/light_lanes.h"
 #include "render/renderer.h"
 #include "render/sampler.h"
 #include "util/progress.h"
@@ -131,13 +133,14 @@ struct PixelAccumulator {
 };
 
 constexpr int kLanes = 16;  // a 4x4 block of pixels, one packet
+static_assert(kLanes == kPacketLanes);
 
 // One packet's rays, what they hit, and the shading frames and direct light of the hits.
 // Kept for the life of a tile: as locals, these arrays of 16 were constructed (zeroed)
 // for every sample, which cost as much as tracing the camera rays of a mostly empty frame.
 struct Packet {
-  Ray rays[kLanes];
-  Hit hits[kLanes];
+  RayPacket rays;    // the rays, in Embree's layout; after the intersect, their hits
+  Hit hits[kLanes];  // the hits unpacked for shading (directLight)
   LocalFrame frames[kLanes];
   Color direct[kLanes];
   // Scenes with filtered maps only (WhittedIntegrator::differentials): the rays'
@@ -149,52 +152,75 @@ struct Packet {
   LightTerms terms[kLanes];        // light passes only: `direct` split (directLight's split)
 };
 
-// The shadow rays of a packet toward one light.
+// The shadow rays of a packet toward one light, each in its pixel's lane.
 struct ShadowPacket {
-  Ray rays[kLanes];
+  FrameLanes frames;  // what the tests read of the packet's frames
+  RayPacket rays;
+  LaneMask live;  // the lanes whose point has a shadow ray toward the light
   Color contribution[kLanes];
   LightTerms terms[kLanes];  // with directLight's split only
-  bool blocked[kLanes];
-  int lane[kLanes];
 };
 
-// Frames and traced direct light for the first n rays of a packet and their hits (misses
-// are left alone): the shadow rays go light by light, as packets too. With `split`, the
+// Lanes 0..n-1 of a packet.
+inline void firstLanes(int n, LaneMask& mask) {
+  for (int k = 0; k < kLanes; ++k) mask[k] = k < n ? -1 : 0;
+}
+
+// Unpacks the hits of the first n rays of a packet, then frames and traced direct light
+// for those that hit (misses are left alone): the shadow rays go light by light, as
+// packets too, each in its point's lane. With `split`, the
 // direct light's diffuse and specular parts also go to p.terms (the light passes).
 template <class Accel>
 void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts,
                  bool split = false) {
   int hitLanes[kLanes], nh = 0;
   const bool differentials = integrator.differentials(), textured = integrator.textured();
+  for (int i = n; i < kLanes; ++i) sh.frames.clear(i);
   for (int i = 0; i < n; ++i) {
-    if (p.hits[i].geomId == UINT32_MAX) continue;
+    p.hits[i] = p.rays.hitOf(i);
+    if (p.hits[i].geomId == UINT32_MAX) {
+      sh.frames.clear(i);
+      continue;
+    }
+    const Ray ray = p.rays.ray(i);
     if (textured)
-      integrator.frame(p.rays[i], p.hits[i], p.frames[i], differentials && p.hasDiff[i] ? &p.diffs[i] : nullptr,
+      integrator.frame(ray, p.hits[i], p.frames[i], differentials && p.hasDiff[i] ? &p.diffs[i] : nullptr,
                        differentials ? &p.surface[i] : nullptr, &p.textured[i]);
     else
-      integrator.frame(p.rays[i], p.hits[i], p.frames[i]);
+      integrator.frame(ray, p.hits[i], p.frames[i]);
+    sh.frames.set(i, p.frames[i]);
     p.direct[i] = Color(0.f);
     if (split) p.terms[i] = {Color(0.f), Color(0.f)};
     hitLanes[nh++] = i;
   }
+  const Scene& scene = integrator.scene();
   const size_t lights = integrator.lightSlots();
   for (size_t l = 0; l < lights && nh > 0; ++l) {
     int ns = 0;
-    for (int k = 0; k < nh; ++k) {
-      const int i = hitLanes[k];
-      if (!integrator.shadowTest(p.frames[i], l, sh.rays[ns], sh.contribution[ns], split ? &sh.terms[ns] : nullptr))
-        continue;
-      sh.lane[ns++] = i;
+    if (l < scene.lights.size()) {  // point and directional lights: all lanes at once
+      if (!integrator.lightActive(l)) continue;
+      ns = shadowTestLanes(sh.frames, scene.lights[l], sh.rays, sh.contribution, split ? sh.terms : nullptr, sh.live);
+    } else {  // emitter samples, lane by lane
+      std::fill(std::begin(sh.live), std::end(sh.live), 0);
+      for (int k = 0; k < nh; ++k) {
+        const int i = hitLanes[k];
+        Ray ray;
+        if (!integrator.shadowTest(p.frames[i], l, ray, sh.contribution[i], split ? &sh.terms[i] : nullptr)) continue;
+        sh.rays.setRay(i, ray);
+        sh.live[i] = -1;
+        ++ns;
+      }
     }
     if (ns == 0) continue;
-    integrator.accel().occluded(sh.rays, sh.blocked, size_t(ns));
-    for (int k = 0; k < ns; ++k) {
-      counts.add(RayKind::Shadow);
-      if (sh.blocked[k]) continue;
-      p.direct[sh.lane[k]] += sh.contribution[k];
+    occludedPacket(integrator.accel(), sh.rays, sh.live);
+    counts.add(RayKind::Shadow, uint64_t(ns));
+    for (int k = 0; k < nh; ++k) {
+      const int i = hitLanes[k];
+      if (!sh.live[i] || sh.rays.blocked(i)) continue;
+      p.direct[i] += sh.contribution[i];
       if (split) {
-        p.terms[sh.lane[k]].diffuse += sh.terms[k].diffuse;
-        p.terms[sh.lane[k]].specular += sh.terms[k].specular;
+        p.terms[i].diffuse += sh.terms[i].diffuse;
+        p.terms[i].specular += sh.terms[i].specular;
       }
     }
   }
@@ -283,15 +309,17 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       const SecondaryWave::Item* item = wave->items + base;
       const bool differentials = integrator.differentials(), seeded = integrator.seeded();
       for (int k = 0; k < n; ++k) {
-        p.rays[k] = item[k].ray;
+        p.rays.setRay(k, item[k].ray);
         if (seeded) p.frames[k].seed = item[k].seed;  // frame() keeps it: the shadow tests read it
-        counts.add(p.rays[k].kind);
+        counts.add(item[k].ray.kind);
         if (differentials) {
           p.hasDiff[k] = wave->hasDiff[base + k];
           p.diffs[k] = wave->diffs[base + k];
         }
       }
-      integrator.accel().intersect(p.rays, p.hits, size_t(n));
+      LaneMask valid;
+      firstLanes(n, valid);
+      intersectPacket(integrator.accel(), p.rays, valid);
       directLight(integrator, p, n, sh, counts);
       for (int k = 0; k < n; ++k) {
         const SecondaryWave::Item& it = item[k];
@@ -379,7 +407,9 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       for (int k = 0; k < nl; ++k) p.frames[k].seed = pixelSeed(lanes[k]->x, lanes[k]->y, s, scene.render.sampleSeed);
     if (differentials) std::fill(p.hasDiff, p.hasDiff + nl, false);  // the camera gives them
     counts.add(RayKind::Primary, uint64_t(nl));
-    integrator.accel().intersect(p.rays, p.hits, size_t(nl));
+    LaneMask valid;
+    firstLanes(nl, valid);
+    intersectPacket(integrator.accel(), p.rays, valid);
     directLight(integrator, p, nl, t.shadow, counts, passes);
     if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + size_t(nl) * kPasses, Color(0.f));
     SecondaryWave& wave = t.waves[0];
@@ -400,7 +430,10 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     for (int k = 0; k < nl; ++k) {
       PixelState& px = *lanes[k];
       const FirstHit& first = t.first[k];
-      px.acc.add(t.colour[k], first, first.hit ? first.t * dot(p.rays[k].dir, camera.forward()) : 0.f, t.ps[k]);
+      px.acc.add(
+          t.colour[k], first,
+          first.hit ? first.t * dot(Vec3f(p.rays.dirX[k], p.rays.dirY[k], p.rays.dirZ[k]), camera.forward()) : 0.f,
+          t.ps[k]);
       if (passes)
         for (size_t q = 0; q < kPasses; ++q) px.passSum[q] += t.passes[k][q];
       if (ranks > 0 && first.hit) {

@@ -27,13 +27,14 @@ TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
         px[i] = float((y * 31 + i * 67) % c.width) + 0.1234567f * float(i % 8);
         py[i] = float(y) + 0.7654321f * float(i % 5) / 5.f;
       }
-      Ray rays[16];
-      camera.generate(px, py, n, rays);
+      RayPacket packet;
+      camera.generate(px, py, n, packet);
       for (int i = 0; i < n; ++i, ++lanes) {
         const Ray one = camera.generate(px[i], py[i]);
-        differ += std::memcmp(&one.org, &rays[i].org, sizeof one.org) != 0 ||
-                  std::memcmp(&one.dir, &rays[i].dir, sizeof one.dir) != 0 || one.tnear != rays[i].tnear ||
-                  one.tfar != rays[i].tfar || one.kind != rays[i].kind;
+        const Ray lane = packet.ray(i);
+        differ += std::memcmp(&one.org, &lane.org, sizeof one.org) != 0 ||
+                  std::memcmp(&one.dir, &lane.dir, sizeof one.dir) != 0 || one.tnear != lane.tnear ||
+                  one.tfar != lane.tfar || one.kind != lane.kind;
       }
     }
   }

@@ -1,0 +1,171 @@
+#pragma once
+// The shadow tests of a packet's 16 shading points toward one point or directional
+// light, 16 lanes at a time: WhittedIntegrator::shadowTest's arithmetic in structure-of-
+// arrays form, in SIMD. The square roots and divisions that
+// dominate it (a distance, a direction, a falloff and a halfway vector per light) are
+// correctly rounded in SIMD as in scalar, and every expression keeps the scalar code's
+// order of operations, so each lane's contribution and shadow ray are the same bits as
+// shadowTest's (tests/render/light_lanes_test.cpp holds them to it).
+#include <emmintrin.h>
+
+#include <cstdint>
+
+#include "accel/ray_packet.h"
+#include "math/spawn.h"
+#include "render/blinn_phong.h"
+#include "render/integrator.h"
+
+namespace lumina {
+
+// What the shadow tests read of a packet's shading points (LocalFrame), one lane each.
+struct alignas(16) FrameLanes {
+  static constexpr int N = kPacketLanes;
+  float px[N], py[N], pz[N];  // the point
+  float gx[N], gy[N], gz[N];  // geometric normal facing the ray's side (ngFacing)
+  float nx[N], ny[N], nz[N];  // shading normal, same side (nFacing)
+  float vx[N], vy[N], vz[N];  // toward the viewer (-d)
+  float ox[N], oy[N], oz[N];  // the unit geometric normal the spawn offset follows (sp.ng)
+  float eps[N];               // the spawn offset's size (offsetRayOriginUnit)
+  float kdR[N], kdG[N], kdB[N], ksR[N], ksG[N], ksB[N], shininess[N];
+  int32_t lit[N];  // -1: a hit whose material takes lights (not MTL illum 0); 0: none
+
+  // Lane k from frame f; lanes without a frame must be cleared.
+  void set(int k, const LocalFrame& f) {
+    px[k] = f.sp.p.x, py[k] = f.sp.p.y, pz[k] = f.sp.p.z;
+    gx[k] = f.ngFacing.x, gy[k] = f.ngFacing.y, gz[k] = f.ngFacing.z;
+    nx[k] = f.nFacing.x, ny[k] = f.nFacing.y, nz[k] = f.nFacing.z;
+    vx[k] = -f.d.x, vy[k] = -f.d.y, vz[k] = -f.d.z;
+    ox[k] = f.sp.ng.x, oy[k] = f.sp.ng.y, oz[k] = f.sp.ng.z;
+    eps[k] = SpawnOffset::kRelative * f.sp.errorScale + SpawnOffset::kAbsolute;
+    const ShadingValues& m = f.sp.values();
+    kdR[k] = m.diffuse.x, kdG[k] = m.diffuse.y, kdB[k] = m.diffuse.z;
+    ksR[k] = m.specular.x, ksG[k] = m.specular.y, ksB[k] = m.specular.z;
+    shininess[k] = m.shininess;
+    lit[k] = f.sp.material->unlit ? 0 : -1;
+  }
+  // Every lane zero and unlit: the SIMD loops read unlit lanes too (masked), so they
+  // must never hold garbage (a denormal would slow them; values from earlier frames do
+  // not).
+  FrameLanes() {
+    for (int k = 0; k < N; ++k) {
+      clear(k);
+      px[k] = py[k] = pz[k] = gx[k] = gy[k] = gz[k] = nx[k] = ny[k] = nz[k] = 0.f;
+      vx[k] = vy[k] = vz[k] = ox[k] = oy[k] = oz[k] = eps[k] = 0.f;
+      kdR[k] = kdG[k] = kdB[k] = ksR[k] = ksG[k] = ksB[k] = shininess[k] = 0.f;
+    }
+  }
+  // Lane k has nothing to light (its other values stay, finite, from an earlier frame).
+  void clear(int k) { lit[k] = 0; }
+};
+
+// Light `light`'s term at every lit lane of `f` (contribution, and with `terms` its
+// diffuse and specular parts) and the shadow ray that decides it, written into `rays`;
+// live[k] is -1 where lane k has a shadow ray to trace, 0 where the light cannot
+// contribute (below the geometric surface, a zero term, an unlit material), as
+// shadowTest decides. Only live lanes' outputs are written. Returns the live count.
+// SSE2 four lanes at a time, written out: with the light type and NaN-exact rejections
+// in it, GCC 12 left the loop scalar.
+inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, RayPacket& __restrict rays,
+                           Color* __restrict contribution, LightTerms* __restrict terms, int* __restrict live) {
+  constexpr int N = FrameLanes::N;
+  const bool point = light.type != LightType::Directional;
+  const Color base = light.radiance();
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), sign = _mm_set1_ps(-0.f);
+  const __m128 k0 = _mm_set1_ps(light.falloff.x), k1 = _mm_set1_ps(light.falloff.y), k2 = _mm_set1_ps(light.falloff.z);
+  const __m128 bR = _mm_set1_ps(base.x), bG = _mm_set1_ps(base.y), bB = _mm_set1_ps(base.z);
+  const auto dot3 = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));  // dot()'s order
+  };
+  alignas(16) float nl[N], nh[N], power[N], rR[N], rG[N], rB[N], cR[N], cG[N], cB[N];
+  alignas(16) int ok[N];
+  for (int g = 0; g < N; g += 4) {
+    const __m128 lit = _mm_load_ps(reinterpret_cast<const float*>(f.lit + g));
+    if (_mm_movemask_ps(lit) == 0) {
+      _mm_store_si128(reinterpret_cast<__m128i*>(ok + g), _mm_setzero_si128());
+      continue;
+    }
+    const __m128 px = _mm_load_ps(f.px + g), py = _mm_load_ps(f.py + g), pz = _mm_load_ps(f.pz + g);
+    __m128 x, y, z, d, r = bR, gG = bG, gB = bB, valid = lit;
+    if (point) {
+      x = _mm_sub_ps(_mm_set1_ps(light.position.x), px);
+      y = _mm_sub_ps(_mm_set1_ps(light.position.y), py);
+      z = _mm_sub_ps(_mm_set1_ps(light.position.z), pz);
+      d = _mm_sqrt_ps(dot3(x, y, z, x, y, z));
+      x = _mm_div_ps(x, d);
+      y = _mm_div_ps(y, d);
+      z = _mm_div_ps(z, d);
+      const __m128 att =
+          _mm_div_ps(one, _mm_add_ps(_mm_add_ps(k0, _mm_mul_ps(k1, d)), _mm_mul_ps(_mm_mul_ps(k2, d), d)));
+      r = _mm_mul_ps(bR, att);
+      gG = _mm_mul_ps(bG, att);
+      gB = _mm_mul_ps(bB, att);
+      valid = _mm_and_ps(valid, _mm_cmpgt_ps(d, zero));
+    } else {
+      x = _mm_set1_ps(-light.direction.x);
+      y = _mm_set1_ps(-light.direction.y);
+      z = _mm_set1_ps(-light.direction.z);
+      d = _mm_set1_ps(INFINITY);
+    }
+    const __m128 nx = _mm_load_ps(f.nx + g), ny = _mm_load_ps(f.ny + g), nz = _mm_load_ps(f.nz + g);
+    const __m128 facing = dot3(_mm_load_ps(f.gx + g), _mm_load_ps(f.gy + g), _mm_load_ps(f.gz + g), x, y, z);
+    const __m128 cosine = dot3(nx, ny, nz, x, y, z);
+    const __m128 hx = _mm_add_ps(x, _mm_load_ps(f.vx + g)), hy = _mm_add_ps(y, _mm_load_ps(f.vy + g)),
+                 hz = _mm_add_ps(z, _mm_load_ps(f.vz + g));
+    const __m128 hl = _mm_sqrt_ps(dot3(hx, hy, hz, hx, hy, hz));
+    const __m128 c = dot3(nx, ny, nz, _mm_div_ps(hx, hl), _mm_div_ps(hy, hl), _mm_div_ps(hz, hl));
+    // shadowTest's rejections, negated (cmpnle), so that NaN lanes go the same way.
+    valid = _mm_and_ps(valid, _mm_and_ps(_mm_cmpnle_ps(facing, zero), _mm_cmpnle_ps(cosine, zero)));
+    _mm_store_ps(nl + g, cosine);
+    _mm_store_ps(nh + g, _mm_and_ps(_mm_cmplt_ps(zero, c), c));  // std::max(0.f, c)
+    _mm_store_ps(rR + g, r);
+    _mm_store_ps(rG + g, gG);
+    _mm_store_ps(rB + g, gB);
+    _mm_store_si128(reinterpret_cast<__m128i*>(ok + g), _mm_castps_si128(valid));
+    // The shadow ray, as spawnRayInto: offset along sp.ng toward the light's side.
+    const __m128 ox = _mm_load_ps(f.ox + g), oy = _mm_load_ps(f.oy + g), oz = _mm_load_ps(f.oz + g);
+    const __m128 eps = _mm_load_ps(f.eps + g);
+    const __m128 up = _mm_cmpge_ps(dot3(x, y, z, ox, oy, oz), zero);
+    const __m128 e = _mm_or_ps(_mm_and_ps(up, eps), _mm_andnot_ps(up, _mm_xor_ps(eps, sign)));
+    _mm_store_ps(rays.orgX + g, _mm_add_ps(px, _mm_mul_ps(ox, e)));
+    _mm_store_ps(rays.orgY + g, _mm_add_ps(py, _mm_mul_ps(oy, e)));
+    _mm_store_ps(rays.orgZ + g, _mm_add_ps(pz, _mm_mul_ps(oz, e)));
+    _mm_store_ps(rays.dirX + g, x);
+    _mm_store_ps(rays.dirY + g, y);
+    _mm_store_ps(rays.dirZ + g, z);
+    _mm_store_ps(rays.tnear + g, zero);
+    _mm_store_ps(rays.tfar + g, d);
+  }
+  for (int k = 0; k < N; ++k) power[k] = ok[k] ? specularPower(nh[k], f.shininess[k]) : 0.f;
+  int count = 0;
+  for (int g = 0; g < N; g += 4) {
+    const __m128 valid = _mm_load_ps(reinterpret_cast<const float*>(ok + g));
+    if (_mm_movemask_ps(valid) == 0) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(live + g), _mm_setzero_si128());
+      continue;
+    }
+    const __m128 n = _mm_load_ps(nl + g), s = _mm_load_ps(power + g);
+    const auto term = [&](const float* kd, const float* ks, const float* rad, float* out) {
+      const __m128 v = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(kd + g), n), _mm_mul_ps(_mm_load_ps(ks + g), s)),
+                                  _mm_load_ps(rad + g));
+      _mm_store_ps(out + g, v);
+      return _mm_cmpnle_ps(v, zero);
+    };
+    const __m128 on = _mm_and_ps(valid, _mm_or_ps(_mm_or_ps(term(f.kdR, f.ksR, rR, cR), term(f.kdG, f.ksG, rG, cG)),
+                                                  term(f.kdB, f.ksB, rB, cB)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(live + g), _mm_castps_si128(on));
+  }
+  for (int k = 0; k < N; ++k) {
+    if (!live[k]) continue;
+    ++count;
+    contribution[k] = {cR[k], cG[k], cB[k]};
+    rays.kind[k] = RayKind::Shadow;
+    if (terms) {
+      const Color radiance(rR[k], rG[k], rB[k]);
+      terms[k].diffuse = Color(f.kdR[k], f.kdG[k], f.kdB[k]) * nl[k] * radiance;
+      terms[k].specular = Color(f.ksR[k], f.ksG[k], f.ksB[k]) * power[k] * radiance;
+    }
+  }
+  return count;
+}
+
+}  // namespace lumina
