@@ -213,7 +213,9 @@ class WhittedIntegrator {
   // ray's differentials) or, for camera rays without them, from the camera.
   // A material with maps shades with their values at the hit, written to `textured`
   // (which must outlive the frame's use); without it, with its plain values.
-  void frame(const Ray& ray, const Hit& hit, LocalFrame& f, const RayDifferential* diff = nullptr,
+  // Always inlined: the tile loop builds the Ray from its packet just before the call,
+  // and through a call the narrow stores stall the callee's wide loads.
+  [[gnu::always_inline]] void frame(const Ray& ray, const Hit& hit, LocalFrame& f, const RayDifferential* diff = nullptr,
              SurfaceDifferentials* sd = nullptr, ShadingValues* textured = nullptr) const {
     resolveSurfaceInto(scene_, ray, hit, f.sp, faces_);
     f.d = normalize(ray.dir);
