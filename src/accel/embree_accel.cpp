@@ -41,19 +41,50 @@ void sphereBounds(const RTCBoundsFunctionArguments* args) {
   b->upper_z = s.center.z + s.radius;
 }
 
+Vec3d rayOrigin(RTCRayN* ray, unsigned N, unsigned i) {
+  return {RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i)};
+}
+Vec3d rayDirection(RTCRayN* ray, unsigned N, unsigned i) {
+  return {RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i)};
+}
+
+// Embree calls the callbacks with at most the widest packet Lumina traces.
+constexpr unsigned kMaxPairedLanes = 16;
+
+// The active lanes of a callback's rays in double, two at a time through
+// sphereHitTPair (an odd last lane is paired with itself): t[i] for lane[i], NaN for a
+// miss. Returns how many lanes were active.
+int sphereHitsN(const Sphere& s, RTCRayN* ray, unsigned N, const int* valid, unsigned* lane, double* t) {
+  constexpr unsigned kMax = kMaxPairedLanes;
+  double ox[kMax + 1], oy[kMax + 1], oz[kMax + 1], dx[kMax + 1], dy[kMax + 1], dz[kMax + 1], tn[kMax + 1],
+      tf[kMax + 1];
+  unsigned n = 0;
+  for (unsigned i = 0; i < N; ++i) {
+    if (valid[i] != -1) continue;
+    lane[n] = i;
+    ox[n] = RTCRayN_org_x(ray, N, i), oy[n] = RTCRayN_org_y(ray, N, i), oz[n] = RTCRayN_org_z(ray, N, i);
+    dx[n] = RTCRayN_dir_x(ray, N, i), dy[n] = RTCRayN_dir_y(ray, N, i), dz[n] = RTCRayN_dir_z(ray, N, i);
+    tn[n] = RTCRayN_tnear(ray, N, i), tf[n] = RTCRayN_tfar(ray, N, i);
+    ++n;
+  }
+  if (n % 2) {
+    ox[n] = ox[n - 1], oy[n] = oy[n - 1], oz[n] = oz[n - 1], dx[n] = dx[n - 1], dy[n] = dy[n - 1];
+    dz[n] = dz[n - 1], tn[n] = tn[n - 1], tf[n] = tf[n - 1];
+  }
+  const Vec3d c(s.center);
+  for (unsigned k = 0; k < n; k += 2)
+    sphereHitTPair(c, double(s.radius), ox + k, oy + k, oz + k, dx + k, dy + k, dz + k, tn + k, tf + k, t + k);
+  return int(n);
+}
+
 void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
   const Sphere& s = scene->spheres[args->primID];
   RTCRayHitN* rayhit = args->rayhit;
   RTCRayN* ray = RTCRayHitN_RayN(rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(rayhit, args->N);
-  for (unsigned i = 0; i < args->N; ++i) {
-    if (args->valid[i] != -1) continue;
-    const Vec3d o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
-    const Vec3d d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
-    const double t = sphereHitT(s, o, d, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i));
-    if (std::isnan(t)) continue;
-    const Vec3d ng = o + d * t - Vec3d(s.center);
+  const auto report = [&](unsigned i, double t) {
+    const Vec3d ng = rayOrigin(ray, args->N, i) + rayDirection(ray, args->N, i) * t - Vec3d(s.center);
     RTCRayN_tfar(ray, args->N, i) = float(t);
     RTCHitN_Ng_x(hit, args->N, i) = float(ng.x);
     RTCHitN_Ng_y(hit, args->N, i) = float(ng.y);
@@ -63,20 +94,39 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
     RTCHitN_primID(hit, args->N, i) = args->primID;
     RTCHitN_geomID(hit, args->N, i) = args->geomID;
     RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
+  };
+  if (args->N == 1 || args->N > kMaxPairedLanes) {  // single rays: no partner for a pair
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] != -1) continue;
+      const double t = sphereHitT(s, rayOrigin(ray, args->N, i), rayDirection(ray, args->N, i),
+                                  RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i));
+      if (!std::isnan(t)) report(i, t);
+    }
+    return;
   }
+  unsigned lane[17];
+  double t[17];
+  const int n = sphereHitsN(s, ray, args->N, args->valid, lane, t);
+  for (int k = 0; k < n; ++k)
+    if (!std::isnan(t[k])) report(lane[k], t[k]);
 }
 
 void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
   const Sphere& s = scene->spheres[args->primID];
   RTCRayN* ray = args->ray;
-  for (unsigned i = 0; i < args->N; ++i) {
-    if (args->valid[i] != -1) continue;
-    const Vec3d o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
-    const Vec3d d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
-    if (!std::isnan(sphereHitT(s, o, d, RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i))))
-      RTCRayN_tfar(ray, args->N, i) = -INFINITY;  // Embree's "occluded" mark
+  if (args->N == 1 || args->N > kMaxPairedLanes) {
+    for (unsigned i = 0; i < args->N; ++i)
+      if (args->valid[i] == -1 && !std::isnan(sphereHitT(s, rayOrigin(ray, args->N, i), rayDirection(ray, args->N, i),
+                                                         RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i))))
+        RTCRayN_tfar(ray, args->N, i) = -INFINITY;  // Embree's "occluded" mark
+    return;
   }
+  unsigned lane[17];
+  double t[17];
+  const int n = sphereHitsN(s, ray, args->N, args->valid, lane, t);
+  for (int k = 0; k < n; ++k)
+    if (!std::isnan(t[k])) RTCRayN_tfar(ray, args->N, lane[k]) = -INFINITY;
 }
 
 // The context carries the output list to the filter, which records each hit and
