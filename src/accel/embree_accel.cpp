@@ -56,8 +56,7 @@ constexpr unsigned kMaxPairedLanes = 16;
 // miss. Returns how many lanes were active.
 int sphereHitsN(const Sphere& s, RTCRayN* ray, unsigned N, const int* valid, unsigned* lane, double* t) {
   constexpr unsigned kMax = kMaxPairedLanes;
-  double ox[kMax + 1], oy[kMax + 1], oz[kMax + 1], dx[kMax + 1], dy[kMax + 1], dz[kMax + 1], tn[kMax + 1],
-      tf[kMax + 1];
+  double ox[kMax + 1], oy[kMax + 1], oz[kMax + 1], dx[kMax + 1], dy[kMax + 1], dz[kMax + 1], tn[kMax + 1], tf[kMax + 1];
   unsigned n = 0;
   for (unsigned i = 0; i < N; ++i) {
     if (valid[i] != -1) continue;
@@ -117,8 +116,9 @@ void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   RTCRayN* ray = args->ray;
   if (args->N == 1 || args->N > kMaxPairedLanes) {
     for (unsigned i = 0; i < args->N; ++i)
-      if (args->valid[i] == -1 && !std::isnan(sphereHitT(s, rayOrigin(ray, args->N, i), rayDirection(ray, args->N, i),
-                                                         RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i))))
+      if (args->valid[i] == -1 &&
+          !std::isnan(sphereHitT(s, rayOrigin(ray, args->N, i), rayDirection(ray, args->N, i),
+                                 RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i))))
         RTCRayN_tfar(ray, args->N, i) = -INFINITY;  // Embree's "occluded" mark
     return;
   }

@@ -1,6 +1,8 @@
 #pragma once
 // The Blinn-Phong term of one light: kd max(0, n.l) + ks max(0, n.h)^shininess, times the
 // light's radiance, with h the normalized halfway vector of l and v.
+#include <emmintrin.h>
+
 #include <cmath>
 #include <cstdint>
 
@@ -42,6 +44,51 @@ constexpr float kMaxWholeShininess = 65536.f;
   if (shininess <= kMaxWholeShininess && float(uint32_t(shininess)) == shininess)
     return wholePower(nh, uint32_t(shininess));
   return std::pow(nh, shininess);
+}
+
+// specularPower for 4 lanes (nh[k], shininess[k]) where ok[k] is non-zero, 0 elsewhere.
+// Where the lanes share one whole exponent (one material: the common case), the squaring
+// runs on all four at once in SSE2 double, the scalar's products in the scalar's order,
+// so each lane is wholePower's bits; other lanes go one by one through specularPower.
+[[gnu::always_inline]] inline void specularPower4(const float* nh, const float* shininess, const int* ok,
+                                                  float* power) {
+  int first = -1;
+  bool shared = true;
+  for (int k = 0; k < 4; ++k) {
+    if (!ok[k]) continue;
+    if (first < 0) first = k;
+    shared = shared && shininess[k] == shininess[first];
+  }
+  if (first < 0) {
+    for (int k = 0; k < 4; ++k) power[k] = 0.f;
+    return;
+  }
+  const float s = shininess[first];
+  if (!shared || !(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+    for (int k = 0; k < 4; ++k) power[k] = ok[k] ? specularPower(nh[k], shininess[k]) : 0.f;
+    return;
+  }
+  const __m128 x = _mm_loadu_ps(nh);
+  __m128d base[2] = {_mm_cvtps_pd(x), _mm_cvtps_pd(_mm_movehl_ps(x, x))},
+          result[2] = {_mm_set1_pd(1.0), _mm_set1_pd(1.0)};
+  for (uint32_t n = uint32_t(s);;) {
+    if (n & 1) {
+      result[0] = _mm_mul_pd(result[0], base[0]);
+      result[1] = _mm_mul_pd(result[1], base[1]);
+    }
+    n >>= 1;
+    if (n == 0) break;
+    base[0] = _mm_mul_pd(base[0], base[0]);
+    base[1] = _mm_mul_pd(base[1], base[1]);
+  }
+  const __m128 p = _mm_movelh_ps(_mm_cvtpd_ps(result[0]), _mm_cvtpd_ps(result[1]));
+  // specularPower's cut, in float as there; lanes not asked for are 0.
+  const __m128 cut =
+      _mm_cmpgt_ps(_mm_mul_ps(_mm_set1_ps(s), _mm_sub_ps(_mm_set1_ps(1.f), x)), _mm_set1_ps(kSpecularExponentCut));
+  const __m128 asked = _mm_castsi128_ps(
+      _mm_cmpeq_epi32(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ok)), _mm_setzero_si128()),
+                      _mm_setzero_si128()));
+  _mm_storeu_ps(power, _mm_andnot_ps(cut, _mm_and_ps(asked, p)));
 }
 
 // A light's term split in two, for the light passes (film.h's Pass).

@@ -135,7 +135,7 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
     _mm_store_ps(rays.tnear + g, zero);
     _mm_store_ps(rays.tfar + g, d);
   }
-  for (int k = 0; k < N; ++k) power[k] = ok[k] ? specularPower(nh[k], f.shininess[k]) : 0.f;
+  for (int g = 0; g < N; g += 4) specularPower4(nh + g, f.shininess + g, ok + g, power + g);
   int count = 0;
   for (int g = 0; g < N; g += 4) {
     const __m128 valid = _mm_load_ps(reinterpret_cast<const float*>(ok + g));

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "render/blinn_phong.h"
 #include "render/sampler.h"
@@ -113,6 +114,36 @@ TEST(BlinnPhong, SkippedSpecularPowersAreUnderTheStatedFloor) {
   EXPECT_LT(std::pow(0.9433f, 300.f), kSpecularFloor);
   EXPECT_GT(specularPower(0.9434f, 300.f), 0.f);
   EXPECT_EQ(specularPower(0.5f, 0.f), 1.f);
+}
+
+// Four lanes at once must be specularPower lane for lane, bit for bit: one shared whole
+// exponent (the SIMD squaring), mixed and fractional exponents (lane by lane), lanes not
+// asked for (0), the cut, and nh NaN.
+TEST(BlinnPhong, FourLanePowersAreTheScalarPowersBitForBit) {
+  Pcg32 rng(17, 3);
+  const float exponents[] = {1.f, 2.f, 8.f, 48.f, 300.f, 65536.f, 7.5f, 0.f, 70000.f};
+  long lanes = 0, differ = 0, shared = 0;
+  for (int n = 0; n < 200000; ++n) {
+    float nh[4], s[4], power[4];
+    int ok[4];
+    const float common = exponents[rng.next() % std::size(exponents)];
+    const bool mixed = n % 4 == 0;
+    shared += !mixed;
+    for (int k = 0; k < 4; ++k) {
+      nh[k] = rng.uniform();
+      if (n % 3 == 0) nh[k] = 1.f - nh[k] * 0.05f;  // near the highlight, past the cut
+      if (n % 997 == 0 && k == 2) nh[k] = NAN;
+      s[k] = mixed ? exponents[rng.next() % std::size(exponents)] : common;
+      ok[k] = rng.uniform() < 0.8f ? -1 : 0;
+    }
+    specularPower4(nh, s, ok, power);
+    for (int k = 0; k < 4; ++k, ++lanes) {
+      const float want = ok[k] ? specularPower(nh[k], s[k]) : 0.f;
+      differ += std::memcmp(&want, &power[k], sizeof want) != 0;
+    }
+  }
+  EXPECT_EQ(differ, 0) << "of " << lanes;
+  EXPECT_GT(shared, 100000);
 }
 
 TEST(BlinnPhong, NothingFromLightsBelowTheSurface) {
