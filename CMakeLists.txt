@@ -19,6 +19,8 @@ find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # the EXR zip blocks (output/exr_deflate.h)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(OpenImageIOIncludes)
@@ -68,6 +70,7 @@ add_library(lumina_core STATIC
   src/output/film.cpp
   src/output/image_writer.cpp
   src/output/exr_file.cpp
+  src/output/exr_deflate.cpp
   src/output/png_file.cpp
   src/output/module_loader.cpp
   src/output/oiio_module.cpp
@@ -79,7 +82,7 @@ add_library(lumina_core STATIC
 target_include_directories(lumina_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 lumina_warnings(lumina_core)
 target_link_libraries(lumina_core PUBLIC
-  embree TBB::tbb OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader
+  embree TBB::tbb OpenEXR::OpenEXR OpenEXR::OpenEXRCore PkgConfig::DEFLATE PNG::PNG tinyobjloader::tinyobjloader
   nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 # Where the modules are looked for last, by executables inside the build folder (the
 # tests and tools in its subfolders): the build folder.
@@ -92,10 +95,7 @@ lumina_add_module(lumina_oiio lumina-oiio src/output/oiio_plugin.cpp LIBS OpenIm
 
 # OpenColorIO, for the preview's view transforms, in a module of its own as well
 # (output/ocio_module.h). Optional: without it, --view and --ocio-config are refused.
-find_package(PkgConfig QUIET)
-if(PkgConfig_FOUND)
-  pkg_check_modules(OCIO QUIET IMPORTED_TARGET OpenColorIO)
-endif()
+pkg_check_modules(OCIO QUIET IMPORTED_TARGET OpenColorIO)
 if(OCIO_FOUND)
   lumina_add_module(lumina_ocio lumina-ocio src/output/ocio_plugin.cpp LIBS PkgConfig::OCIO)
 else()

@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   cmake g++ pkg-config dpkg-dev  # dpkg-dev: dpkg-shlibdeps, for cpack's Depends
   libembree-dev libtbb-dev
-  libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev libopencolorio-dev
+  libopenimageio-dev openimageio-tools libopenexr-dev libdeflate-dev libpng-dev libopencolorio-dev
   libtinyobjloader-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev
   libopenmpi-dev openmpi-bin

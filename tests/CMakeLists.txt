@@ -23,6 +23,7 @@ add_executable(lumina_tests
   scene/obj_parser_test.cpp
   scene/sandbox_test.cpp
   output/image_writer_test.cpp
+  output/exr_deflate_test.cpp
   output/crop_merge_test.cpp
   output/cryptomatte_test.cpp
   output/compositing_exr_test.cpp

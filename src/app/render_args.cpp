@@ -17,7 +17,7 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
                   "or lossy pxr24, b44, b44a, dwaa, dwab")
       ->check(CLI::IsMember(compressionNames()))
       ->capture_default_str();
-  cmd->add_option("--zip-level", a.zipLevel, "zlib level for zip and zips, 1 (fastest) to 9 (smallest)")
+  cmd->add_option("--zip-level", a.zipLevel, "Deflate level for zip and zips, 1 (fastest) to 9 (smallest)")
       ->check(CLI::Range(1, 9))
       ->capture_default_str();
   cmd->add_option("--width", a.width, "Image width (overrides the scene)")

@@ -18,6 +18,7 @@
 #include <optional>
 #include <thread>
 
+#include "output/exr_deflate.h"
 #include "util/error.h"
 #include "util/memory.h"
 
@@ -115,6 +116,7 @@ std::optional<ExrAttribute> readAttribute(const char* name, const Imf::Attribute
 }  // namespace
 
 void writeExrFile(const std::string& path, const ExrLayout& layout, const std::vector<ExrChannel>& channels) {
+  if (deflateWrites(layout.compression)) return writeExrDeflate(path, layout, channels);
   try {
     Imf::Header header(box({0, layout.frameWidth, 0, layout.frameHeight}), box(layout.dataWindow), 1.f,
                        Imath::V2f(0, 0), 1.f, Imf::INCREASING_Y, Imf::Compression(layout.compression));

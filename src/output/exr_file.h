@@ -1,7 +1,8 @@
 #pragma once
 // EXR files through OpenEXR itself, not through OpenImageIO: the render's start-up path
-// then loads OpenEXR's five small libraries instead of OpenImageIO's ~260, and the
-// write compresses scanline blocks on OpenEXR's thread pool.
+// then loads OpenEXR's small libraries instead of OpenImageIO's ~260. zip, zips and
+// uncompressed files go through OpenEXR's core with libdeflate (output/exr_deflate.h),
+// the other compressions through OpenEXR's own, on its thread pool.
 #include <string>
 #include <variant>
 #include <vector>
@@ -13,8 +14,8 @@ namespace lumina {
 // OpenEXR's compressions, by the names `exrheader` and OpenImageIO use.
 enum class ExrCompression { None, Rle, Zips, Zip, Piz, Pxr24, B44, B44a, Dwaa, Dwab };
 constexpr ExrCompression kDefaultCompression = ExrCompression::Zip;
-// zlib's level for zip and zips. OpenEXR's own default is 6; on a render's pixels 4 takes
-// half the time for a file about 5% larger (docs/benchmarks.md), so Lumina writes 4.
+// The deflate level for zip and zips. OpenEXR's own default is 6; on a render's pixels 4
+// takes 0.8 of its time for a file about 3% larger (docs/benchmarks.md), so Lumina writes 4.
 constexpr int kDefaultZipLevel = 4;
 
 // "zip" -> Zip; throws InputError naming `what` for an unknown name.
@@ -52,7 +53,7 @@ struct ExrLayout {
   int frameWidth = 0, frameHeight = 0;  // the display window
   ExrCompression compression = kDefaultCompression;
   int zipLevel = kDefaultZipLevel;  // 1 (fastest) to 9 (smallest), for zip and zips
-  int threads = 0;                  // OpenEXR's pool size for this write; 0 = all cores
+  int threads = 0;                  // threads compressing this write; 0 = all cores
   std::vector<ExrAttribute> attributes;
 };
 
