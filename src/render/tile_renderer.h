@@ -482,15 +482,19 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
         PixelState* lanes[kLanes];
         int n = 0;
-        // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
-        std::optional<PixelSampler> samplers[kLanes];
         for (int y = by; y < std::min(by + kBlock, tile.y1); ++y)
           for (int x = bx; x < std::min(bx + kBlock, tile.x1); ++x, ++n) {
             reset(t.block[n], x, y, t.passSum[n], &t.cryptoObject[n], &t.cryptoMaterial[n]);
-            samplers[n].emplace(x, y, spp, scene.render.sampleSeed);
             lanes[n] = &t.block[n];
           }
-        for (int s = 0; s < spp; ++s) traceSample(lanes, n, s, [&](int k) { return samplers[k]->sample(s); });
+        if (spp == 1) {  // the pixel centre (PixelSampler's one sample), with no sampler to set up
+          traceSample(lanes, n, 0, [](int) { return PixelSample{0.5f, 0.5f}; });
+        } else {
+          // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
+          std::optional<PixelSampler> samplers[kLanes];
+          for (int k = 0; k < n; ++k) samplers[k].emplace(lanes[k]->x, lanes[k]->y, spp, scene.render.sampleSeed);
+          for (int s = 0; s < spp; ++s) traceSample(lanes, n, s, [&](int k) { return samplers[k]->sample(s); });
+        }
         for (int i = 0; i < n; ++i) store(t.block[i]);
       }
     }
