@@ -73,16 +73,20 @@ struct Compressor {
 // F16C's conversion, 8 lanes at a time where the floats are contiguous.
 [[gnu::target("f16c")]] void halvesF16c(const float* src, size_t stride, size_t n, unsigned char* out) {
   size_t x = 0;
-  if (stride == 1)
+  if (stride == 1) {
     for (; x + 8 <= n; x += 8)
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * x),
                        _mm256_cvtps_ph(_mm256_loadu_ps(src + x), _MM_FROUND_TO_NEAREST_INT));
-  for (; x < n; x += 4) {
-    alignas(16) float v[4] = {};
-    for (size_t k = 0; k < 4 && x + k < n; ++k) v[k] = src[(x + k) * stride];
-    alignas(16) uint16_t h[8];
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(h), _mm_cvtps_ph(_mm_load_ps(v), _MM_FROUND_TO_NEAREST_INT));
-    std::memcpy(out + 2 * x, h, 2 * std::min<size_t>(4, n - x));
+  } else {
+    for (; x + 4 <= n; x += 4) {
+      const float* p = src + x * stride;
+      const __m128 v = _mm_setr_ps(p[0], p[stride], p[2 * stride], p[3 * stride]);
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + 2 * x), _mm_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT));
+    }
+  }
+  for (; x < n; ++x) {
+    const uint16_t bits = half(src[x * stride]).bits();
+    std::memcpy(out + 2 * x, &bits, 2);
   }
 }
 
