@@ -303,22 +303,24 @@ struct WriteFigures {
   double fraction = 0, fractionAll = 0, fractionAllZip = 0, fractionEverything = 0;
 };
 WriteFigures measureWrites(const Args& args, int rounds) {
-  const std::vector<std::string> base = {args.lumina, "render", "scenes/showcase.json", "-o",
-                                         tempFile("lumina-bench-write.exr")};
   std::vector<double> f, fa, fz, fe;
-  const auto one = [&](std::vector<std::string> extra, std::vector<double>& frac) {
-    std::vector<std::string> cmd = base;
+  // Each variant replaces its own file, as a user rendering again does: replacing another
+  // variant's (a 60-channel file over a 4-channel one) would time the kernel freeing the
+  // old file's pages at the rename, 20 ms for 115 MB here.
+  const auto one = [&](const char* name, std::vector<std::string> extra, std::vector<double>& frac) {
+    std::vector<std::string> cmd = {args.lumina, "render", "scenes/showcase.json", "-o",
+                                    tempFile(std::string("lumina-bench-write-") + name + ".exr")};
     cmd.insert(cmd.end(), extra.begin(), extra.end());
     const json j = runLuminaStats(cmd);
     frac.push_back(j["write_seconds"].get<double>() / j["render_seconds"].get<double>());
   };
   for (int k = 0; k < rounds; ++k) {
-    one({}, f);
+    one("default", {}, f);
     // The 12 channels issue 10's targets were set on (RGBA, Z, N, albedo, object); `all`
     // has since grown to 60 (P, light passes, Cryptomatte), reported apart.
-    one({"--aov", "depth,normal,albedo,object", "--float", "--compression", "none"}, fa);
-    one({"--aov", "depth,normal,albedo,object", "--float"}, fz);
-    one({"--aov", "all", "--float", "--compression", "none"}, fe);
+    one("all12", {"--aov", "depth,normal,albedo,object", "--float", "--compression", "none"}, fa);
+    one("all12-zip", {"--aov", "depth,normal,albedo,object", "--float"}, fz);
+    one("all60", {"--aov", "all", "--float", "--compression", "none"}, fe);
   }
   return {median(f), median(fa), median(fz), median(fe)};
 }
