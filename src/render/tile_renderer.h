@@ -278,10 +278,21 @@ struct SecondaryWave {
           hasDiff[count] = next[k].hasDiff;
           diffs[count] = next[k].diff;
         }
-        items[count++] = {next[k].ray,    scale * next[k].coefficient,
-                          next[k].weight, lane,
-                          depth + 1,      integrator.seeded() ? childSeed(f.seed, k) : 0u,
-                          branchPass};
+        // Field by field: an Item built whole on the stack and copied in stalled its
+        // wide loads on the narrow stores just made (a quarter of traceWaves).
+        Item& item = items[count++];
+        const Ray& ray = next[k].ray;
+        item.ray.org = ray.org;
+        item.ray.dir = ray.dir;
+        item.ray.tnear = ray.tnear;
+        item.ray.tfar = ray.tfar;
+        item.ray.kind = ray.kind;
+        item.scale = scale * next[k].coefficient;
+        item.weight = next[k].weight;
+        item.lane = lane;
+        item.depth = depth + 1;
+        item.seed = integrator.seeded() ? childSeed(f.seed, k) : 0u;
+        item.pass = branchPass;
       } else {
         const Color c = integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
                                          next[k].hasDiff ? &next[k].diff : nullptr, childSeed(f.seed, k)) *
