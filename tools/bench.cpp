@@ -304,12 +304,16 @@ struct WriteFigures {
 };
 WriteFigures measureWrites(const Args& args, int rounds) {
   std::vector<double> f, fa, fz, fe;
-  // Each variant replaces its own file, as a user rendering again does: replacing another
-  // variant's (a 60-channel file over a 4-channel one) would time the kernel freeing the
-  // old file's pages at the rename, 20 ms for 115 MB here.
+  // Each run writes a new file, as a farm writes frames: the previous one is removed
+  // first, outside the timing. Replacing a file makes the rename free the old one's
+  // pages, which the kernel does there and then: about 0.1 ms for the default output,
+  // 4-20 ms for the 23 MB 12-channel one and 20 ms for 115 MB on this machine, whatever
+  // wrote it (docs/benchmarks.md).
   const auto one = [&](const char* name, std::vector<std::string> extra, std::vector<double>& frac) {
-    std::vector<std::string> cmd = {args.lumina, "render", "scenes/showcase.json", "-o",
-                                    tempFile(std::string("lumina-bench-write-") + name + ".exr")};
+    const std::string out = tempFile(std::string("lumina-bench-write-") + name + ".exr");
+    std::error_code ec;
+    fs::remove(out, ec);
+    std::vector<std::string> cmd = {args.lumina, "render", "scenes/showcase.json", "-o", out};
     cmd.insert(cmd.end(), extra.begin(), extra.end());
     const json j = runLuminaStats(cmd);
     frac.push_back(j["write_seconds"].get<double>() / j["render_seconds"].get<double>());
