@@ -108,6 +108,17 @@ struct TracesPackets : std::false_type {};
 template <class A>
 struct TracesPackets<A, std::void_t<decltype(std::declval<const A&>().intersectPacket(
                             std::declval<RayPacket&>(), std::declval<const int*>()))>> : std::true_type {};
+
+// The active lanes' rays, packed, and their lanes; returns how many.
+inline int activeRays(const RayPacket& p, const int* valid, Ray* rays, int* lane) {
+  int n = 0;
+  for (int k = 0; k < kPacketLanes; ++k)
+    if (valid[k]) {
+      rays[n] = p.ray(k);
+      lane[n++] = k;
+    }
+  return n;
+}
 }  // namespace detail
 
 // Closest hits for the active lanes, into the packet's hit fields (the others are left
@@ -119,12 +130,8 @@ void intersectPacket(const Accel& accel, RayPacket& p, const int* valid) {
   } else {
     Ray rays[kPacketLanes];
     Hit hits[kPacketLanes];
-    int lane[kPacketLanes], n = 0;
-    for (int k = 0; k < kPacketLanes; ++k)
-      if (valid[k]) {
-        rays[n] = p.ray(k);
-        lane[n++] = k;
-      }
+    int lane[kPacketLanes];
+    const int n = detail::activeRays(p, valid, rays, lane);
     if (n == 0) return;
     accel.intersect(rays, hits, size_t(n));
     for (int i = 0; i < n; ++i) p.setHit(lane[i], hits[i]);
@@ -139,12 +146,8 @@ void occludedPacket(const Accel& accel, RayPacket& p, const int* valid) {
   } else {
     Ray rays[kPacketLanes];
     bool blocked[kPacketLanes];
-    int lane[kPacketLanes], n = 0;
-    for (int k = 0; k < kPacketLanes; ++k)
-      if (valid[k]) {
-        rays[n] = p.ray(k);
-        lane[n++] = k;
-      }
+    int lane[kPacketLanes];
+    const int n = detail::activeRays(p, valid, rays, lane);
     if (n == 0) return;
     accel.occluded(rays, blocked, size_t(n));
     for (int i = 0; i < n; ++i) p.setBlocked(lane[i], blocked[i]);
