@@ -1,5 +1,6 @@
 #include "output/exr_deflate.h"
 
+#include <cpuid.h>
 #include <half.h>
 #include <immintrin.h>
 #include <libdeflate.h>
@@ -70,6 +71,18 @@ struct Compressor {
   ~Compressor() { libdeflate_free_compressor(c); }
 };
 
+// F16C, and the AVX register state its VEX encoding needs, enabled by the OS (CPUID
+// leaf 1, XGETBV): clang 14's __builtin_cpu_supports does not know "f16c".
+bool hasF16c() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+  const bool osxsave = c & (1u << 27), avx = c & (1u << 28), f16c = c & (1u << 29);
+  if (!osxsave || !avx || !f16c) return false;
+  unsigned lo = 0, hi = 0;
+  __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+  return (lo & 6u) == 6u;  // XMM and YMM state saved by the OS
+}
+
 // F16C's conversion, 8 lanes at a time where the floats are contiguous.
 [[gnu::target("f16c")]] void halvesF16c(const float* src, size_t stride, size_t n, unsigned char* out) {
   size_t x = 0;
@@ -93,7 +106,7 @@ struct Compressor {
 }  // namespace
 
 void floatsToHalves(const float* src, size_t stride, size_t n, unsigned char* out) {
-  static const bool f16c = __builtin_cpu_supports("f16c");
+  static const bool f16c = hasF16c();
   if (f16c) return halvesF16c(src, stride, n, out);
   for (size_t x = 0; x < n; ++x) {
     const uint16_t bits = half(src[x * stride]).bits();
@@ -161,9 +174,16 @@ void writeExrDeflate(const std::string& path, const ExrLayout& layout, const std
     int part = 0;
     w.check(exr_add_part(w.ctxt, nullptr, EXR_STORAGE_SCANLINE, &part), "part");
     const PixelBounds& dw = layout.dataWindow;
-    const exr_attr_box2i_t display = {{0, 0}, {layout.frameWidth - 1, layout.frameHeight - 1}};
-    const exr_attr_box2i_t data = {{dw.x0, dw.y0}, {dw.x1 - 1, dw.y1 - 1}};
-    const exr_attr_v2f_t centre = {0.f, 0.f};
+    // The core's vectors are unions (x, y or an array): set by member.
+    const auto box = [](int x0, int y0, int x1, int y1) {
+      exr_attr_box2i_t b;
+      b.min.x = x0, b.min.y = y0, b.max.x = x1, b.max.y = y1;
+      return b;
+    };
+    const exr_attr_box2i_t display = box(0, 0, layout.frameWidth - 1, layout.frameHeight - 1);
+    const exr_attr_box2i_t data = box(dw.x0, dw.y0, dw.x1 - 1, dw.y1 - 1);
+    exr_attr_v2f_t centre;
+    centre.x = centre.y = 0.f;
     const exr_compression_t compression = exr_compression_t(int(layout.compression));  // the same numbering
     w.check(exr_initialize_required_attr(w.ctxt, part, &display, &data, 1.f, &centre, 1.f, EXR_LINEORDER_INCREASING_Y,
                                          compression),
