@@ -1,11 +1,11 @@
 #pragma once
 // The shadow tests of a packet's 16 shading points toward one point or directional
 // light, 16 lanes at a time: WhittedIntegrator::shadowTest's arithmetic in structure-of-
-// arrays form, in SIMD. The square roots and divisions that
-// dominate it (a distance, a direction, a falloff and a halfway vector per light) are
-// correctly rounded in SIMD as in scalar, and every expression keeps the scalar code's
-// order of operations, so each lane's contribution and shadow ray are the same bits as
-// shadowTest's (tests/render/light_lanes_test.cpp holds them to it).
+// arrays form, in SIMD. The square roots and divisions that dominate it (a distance, a
+// direction, a falloff and a halfway vector per light) are correctly rounded in SIMD as
+// in scalar, and every expression keeps the scalar code's order of operations, so each
+// lane's contribution and shadow ray are the same bits as shadowTest's
+// (tests/render/light_lanes_test.cpp holds them to it).
 #include <emmintrin.h>
 
 #include <cstdint>
@@ -43,9 +43,8 @@ struct alignas(16) FrameLanes {
     shininess[k] = m.shininess;
     lit[k] = f.sp.material->unlit ? 0 : -1;
   }
-  // Every lane zero and unlit: the SIMD loops read unlit lanes too (masked), so they
-  // must never hold garbage (a denormal would slow them; values from earlier frames do
-  // not).
+  // Every lane zero and unlit: the SIMD loops read unlit lanes too (masked out), so
+  // they must never hold uninitialized memory.
   FrameLanes() {
     for (int k = 0; k < N; ++k) {
       clear(k);
@@ -54,7 +53,7 @@ struct alignas(16) FrameLanes {
       kdR[k] = kdG[k] = kdB[k] = ksR[k] = ksG[k] = ksB[k] = shininess[k] = 0.f;
     }
   }
-  // Lane k has nothing to light (its other values stay, finite, from an earlier frame).
+  // Lane k has nothing to light (its other values stay from an earlier frame, unread).
   void clear(int k) { lit[k] = 0; }
 };
 
