@@ -23,12 +23,17 @@ inline float hitPointErrorScale(const Vec3f& p, const Vec3f& org, float tTimesDi
   return std::max(maxComponent(vabs(p)), std::max(maxComponent(vabs(org)), tTimesDirLen));
 }
 
+// How far a spawned ray's origin moves off a hit point of that error scale.
+inline float spawnOffsetSize(float errorScale) {
+  return SpawnOffset::kRelative * errorScale + SpawnOffset::kAbsolute;
+}
+
 // Origin for a ray leaving p in direction dir; n is the unit geometric normal (any side).
 // Always inlined: it runs for every secondary and shadow ray, and as a call its result
 // comes back through the stack. (p + n * -eps is bit for bit p - n * eps.)
 [[gnu::always_inline]] inline Vec3f offsetRayOriginUnit(const Vec3f& p, const Vec3f& n, const Vec3f& dir,
                                                         float errorScale) {
-  const float eps = SpawnOffset::kRelative * errorScale + SpawnOffset::kAbsolute;
+  const float eps = spawnOffsetSize(errorScale);
   return p + n * (dot(dir, n) >= 0.f ? eps : -eps);
 }
 

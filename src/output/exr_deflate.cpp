@@ -220,12 +220,13 @@ void writeExrDeflate(const std::string& path, const ExrLayout& layout, const std
         std::min(chunks, std::max(size_t(threads), std::min(size_t(8 * threads), (size_t(32) << 20) / rawBytes)));
     const bool deflate = layout.compression != ExrCompression::None;
     tbb::enumerable_thread_specific<Compressor> compressors;
-    const size_t bound = rawBytes + rawBytes / 8 + 1024;  // libdeflate's zlib bound is far below this
-    std::unique_ptr<unsigned char[]> raw(new unsigned char[band * rawBytes]), packed(new unsigned char[band * bound]);
+    // Each block's raw bytes, then its compressed ones in the same place; the predicted
+    // bytes in between go to `predicted` (deflate only).
+    std::unique_ptr<unsigned char[]> raw(new unsigned char[band * rawBytes]);
+    std::unique_ptr<unsigned char[]> predicted(deflate ? new unsigned char[band * rawBytes] : nullptr);
     populateForWrite(raw.get(), band * rawBytes);  // a fault per page costs as much as deflate here
-    populateForWrite(packed.get(), band * bound);
+    if (deflate) populateForWrite(predicted.get(), band * rawBytes);
     std::unique_ptr<size_t[]> sizes(new size_t[band]);
-    std::unique_ptr<unsigned char*[]> blocks(new unsigned char*[band]);
     tbb::task_arena arena(threads);
     for (size_t first = 0; first < chunks; first += band) {
       const size_t count = std::min(band, chunks - first);
@@ -236,16 +237,15 @@ void writeExrDeflate(const std::string& path, const ExrLayout& layout, const std
           unsigned char* in = raw.get() + k * rawBytes;
           const size_t n = packBlock(sorted, width, row, rows, in);
           sizes[k] = n;
-          blocks[k] = in;
           if (!deflate) return;
           Compressor& c = compressors.local();
           if (!c.c) c.c = libdeflate_alloc_compressor(std::clamp(layout.zipLevel, 1, 12));
           if (!c.c) throw std::bad_alloc();
-          unsigned char* predicted = packed.get() + k * bound;
-          zipPredict(in, n, predicted);
-          // Compressed in place of the predicted bytes' copy in `in`: EXR keeps a block
-          // raw when compression does not make it smaller.
-          const size_t z = libdeflate_zlib_compress(c.c, predicted, n, in, n);
+          unsigned char* p = predicted.get() + k * rawBytes;
+          zipPredict(in, n, p);
+          // Compressed over the raw bytes, at most as many: EXR keeps a block raw when
+          // compression does not make it smaller.
+          const size_t z = libdeflate_zlib_compress(c.c, p, n, in, n);
           if (z > 0 && z < n) {
             sizes[k] = z;
           } else {
@@ -255,9 +255,9 @@ void writeExrDeflate(const std::string& path, const ExrLayout& layout, const std
         });
       });
       for (size_t k = 0; k < count; ++k)
-        w.check(
-            exr_write_scanline_chunk(w.ctxt, part, dw.y0 + int((first + k) * size_t(chunkRows)), blocks[k], sizes[k]),
-            "write");
+        w.check(exr_write_scanline_chunk(w.ctxt, part, dw.y0 + int((first + k) * size_t(chunkRows)),
+                                         raw.get() + k * rawBytes, sizes[k]),
+                "write");
     }
     const exr_result_t done = exr_finish(&w.ctxt);
     w.ctxt = nullptr;

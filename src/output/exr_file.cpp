@@ -52,8 +52,8 @@ int rowsPerBand(ExrCompression c, int threads) {
       c == ExrCompression::Dwab ? 256
       : c == ExrCompression::Piz || c == ExrCompression::B44 || c == ExrCompression::B44a || c == ExrCompression::Dwaa
           ? 32
-      : c == ExrCompression::Zip || c == ExrCompression::Pxr24 ? 16
-                                                               : 1;
+      : c == ExrCompression::Pxr24 ? 16  // zip, zips and none go through exr_deflate.cpp
+                                   : 1;
   return std::max(64, block * 4 * std::max(1, threads));
 }
 

@@ -36,7 +36,7 @@ struct alignas(16) FrameLanes {
     nx[k] = f.nFacing.x, ny[k] = f.nFacing.y, nz[k] = f.nFacing.z;
     vx[k] = -f.d.x, vy[k] = -f.d.y, vz[k] = -f.d.z;
     ox[k] = f.sp.ng.x, oy[k] = f.sp.ng.y, oz[k] = f.sp.ng.z;
-    eps[k] = SpawnOffset::kRelative * f.sp.errorScale + SpawnOffset::kAbsolute;
+    eps[k] = spawnOffsetSize(f.sp.errorScale);
     const ShadingValues& m = f.sp.values();
     kdR[k] = m.diffuse.x, kdG[k] = m.diffuse.y, kdB[k] = m.diffuse.z;
     ksR[k] = m.specular.x, ksG[k] = m.specular.y, ksB[k] = m.specular.z;

@@ -9,7 +9,6 @@ namespace lumina {
 // PCG32 (O'Neill 2014): small state, good statistics, cheap to seed per pixel.
 class Pcg32 {
  public:
-  Pcg32() = default;  // unseeded: for samplers that draw nothing
   Pcg32(uint64_t seed, uint64_t stream) {
     inc_ = (stream << 1u) | 1u;
     next();
@@ -50,10 +49,8 @@ class PixelSampler {
   bool useLatin_;
 };
 
-// One sample per pixel draws nothing (the centre), so its generator is not seeded.
 inline PixelSampler::PixelSampler(int x, int y, int spp, uint32_t seed)
-    : spp_(spp), grid_(1), rng_(spp == 1 ? Pcg32() : Pcg32((uint64_t(uint32_t(y)) << 32) | uint32_t(x), seed)),
-      useLatin_(false) {
+    : spp_(spp), grid_(1), rng_((uint64_t(uint32_t(y)) << 32) | uint32_t(x), seed), useLatin_(false) {
   while ((grid_ + 1) * (grid_ + 1) <= spp) ++grid_;
   if (grid_ * grid_ != spp && spp <= 256) {
     useLatin_ = true;
