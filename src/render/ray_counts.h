@@ -18,6 +18,13 @@ struct RayCounts {
     pixelSamples += samples;
     if (samples > maxPixelSamples) maxPixelSamples = samples;
   }
+  // n pixels of `samples` each.
+  void addPixels(uint32_t n, uint32_t samples) {
+    if (n == 0) return;
+    pixels += n;
+    pixelSamples += uint64_t(n) * samples;
+    if (samples > maxPixelSamples) maxPixelSamples = samples;
+  }
   void add(RayKind k) { ++byKind[size_t(k)]; }
   void add(RayKind k, uint64_t n) { byKind[size_t(k)] += n; }
   uint64_t operator[](RayKind k) const { return byKind[size_t(k)]; }

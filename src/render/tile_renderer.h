@@ -404,18 +404,19 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   const bool trackError = scene.render.adaptive(), trackPosition = film.aovs().position;
   LanePasses* lanePasses = passes ? t.passes : nullptr;
 
-  // Traces sample s of each of the nl pixels lanes[0..nl) (at position(k) in its pixel)
-  // and adds it to their state.
-  const auto traceSample = [&](PixelState* const* lanes, int nl, int s, auto&& position)
-      __attribute__((always_inline)) {
+  // Traces sample s of each of the nl pixels (xs[k], ys[k]) (at position(k) in its
+  // pixel), then hands each lane k to accumulate(k). With `firstHits`, t.first says what
+  // each camera ray hit (the AOVs need it); without, only whether it hit, p.hits does.
+  const auto traceSample = [&](const int* xs, const int* ys, int nl, int s, bool firstHits, auto&& position,
+                               auto&& accumulate) __attribute__((always_inline)) {
     for (int k = 0; k < nl; ++k) {
       t.ps[k] = position(k);
-      t.px[k] = float(lanes[k]->x) + t.ps[k].dx;
-      t.py[k] = float(lanes[k]->y) + t.ps[k].dy;
+      t.px[k] = float(xs[k]) + t.ps[k].dx;
+      t.py[k] = float(ys[k]) + t.ps[k].dy;
     }
     camera.generate(t.px, t.py, nl, p.rays);
     if (seeded)
-      for (int k = 0; k < nl; ++k) p.frames[k].seed = pixelSeed(lanes[k]->x, lanes[k]->y, s, scene.render.sampleSeed);
+      for (int k = 0; k < nl; ++k) p.frames[k].seed = pixelSeed(xs[k], ys[k], s, scene.render.sampleSeed);
     if (differentials) std::fill(p.hasDiff, p.hasDiff + nl, false);  // the camera gives them
     counts.add(RayKind::Primary, uint64_t(nl));
     LaneMask valid;
@@ -426,19 +427,23 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     SecondaryWave& wave = t.waves[0];
     wave.clear();
     for (int k = 0; k < nl; ++k) {
-      t.first[k].hit = false;
+      if (firstHits) t.first[k].hit = false;
       if (p.hits[k].geomId == UINT32_MAX) {
         t.colour[k] = scene.render.background;
         if (passes) t.passes[k][size_t(Pass::Background)] = scene.render.background;
         continue;
       }
-      t.colour[k] = integrator.local(p.frames[k], p.hits[k], &t.first[k], p.direct[k]);
+      t.colour[k] = integrator.local(p.frames[k], p.hits[k], firstHits ? &t.first[k] : nullptr, p.direct[k]);
       if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
       wave.spawn(integrator, p.frames[k], 0, 1.f, Color(1.f), k, t.colour, counts,
                  differentials ? &p.surface[k] : nullptr, Pass::Count, lanePasses);
     }
     traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
-    for (int k = 0; k < nl; ++k) {
+    for (int k = 0; k < nl; ++k) accumulate(k);
+  };
+  // Adds lane k's sample to pixel *lanes[k]: colour, coverage, AOVs, passes, Cryptomatte.
+  const auto intoPixelStates = [&](PixelState* const* lanes) __attribute__((always_inline)) {
+    return [&, lanes ](int k) __attribute__((always_inline)) {
       PixelState& px = *lanes[k];
       const FirstHit& first = t.first[k];
       px.acc.add(
@@ -451,7 +456,17 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         px.cryptoObject->add(crypto->object(scene.nameOf(first.geomId, first.primId)), 1.f);
         px.cryptoMaterial->add(crypto->material(first.materialIndex), 1.f);
       }
+    };
+  };
+  // Samples of the pixels lanes[0..nl), into their states.
+  const auto traceIntoStates = [&](PixelState* const* lanes, int nl, int s, auto&& position)
+      __attribute__((always_inline)) {
+    int xs[kLanes], ys[kLanes];
+    for (int k = 0; k < nl; ++k) {
+      xs[k] = lanes[k]->x;
+      ys[k] = lanes[k]->y;
     }
+    traceSample(xs, ys, nl, s, true, position, intoPixelStates(lanes));
   };
   const auto store = [&](const PixelState& px) {
     const size_t at = film.index(px.x, px.y);
@@ -486,26 +501,68 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     }
   };
 
+  // Every sample of the n pixels (xs[k], ys[k]), each lane handed to accumulate(k).
+  const auto sampleBlock = [&](const int* xs, const int* ys, int n, bool firstHits, auto&& accumulate)
+      __attribute__((always_inline)) {
+    if (spp == 1) {  // the pixel centre (PixelSampler's one sample), with no sampler to set up
+      traceSample(
+          xs, ys, n, 0, firstHits,
+          [](int) {
+            return PixelSample{0.5f, 0.5f};
+          },
+          accumulate);
+      return;
+    }
+    // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
+    std::optional<PixelSampler> samplers[kLanes];
+    for (int k = 0; k < n; ++k) samplers[k].emplace(xs[k], ys[k], spp, scene.render.sampleSeed);
+    for (int s = 0; s < spp; ++s)
+      traceSample(
+          xs, ys, n, s, firstHits, [&](int k) { return samplers[k]->sample(s); }, accumulate);
+  };
+
   if (!scene.render.adaptive() || !adaptive) {
+    // A film of colour and alpha alone needs only their sums: kept per lane, with
+    // PixelAccumulator's arithmetic (so the same bits), instead of a whole pixel state
+    // reset, added to and stored per pixel, which cost a bare-bunny frame 15%.
+    const bool beautyOnly = !trackError && !film.aovs().any();
     // Every pixel takes spp samples, a 4x4 block at a time.
     for (int by = tile.y0; by < tile.y1; by += kBlock) {
       for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
-        PixelState* lanes[kLanes];
-        int n = 0;
+        int xs[kLanes], ys[kLanes], n = 0;
         for (int y = by; y < std::min(by + kBlock, tile.y1); ++y)
           for (int x = bx; x < std::min(bx + kBlock, tile.x1); ++x, ++n) {
-            reset(t.block[n], x, y, t.passSum[n], &t.cryptoObject[n], &t.cryptoMaterial[n]);
-            lanes[n] = &t.block[n];
+            xs[n] = x;
+            ys[n] = y;
           }
-        if (spp == 1) {  // the pixel centre (PixelSampler's one sample), with no sampler to set up
-          traceSample(lanes, n, 0, [](int) { return PixelSample{0.5f, 0.5f}; });
-        } else {
-          // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
-          std::optional<PixelSampler> samplers[kLanes];
-          for (int k = 0; k < n; ++k) samplers[k].emplace(lanes[k]->x, lanes[k]->y, spp, scene.render.sampleSeed);
-          for (int s = 0; s < spp; ++s) traceSample(lanes, n, s, [&](int k) { return samplers[k]->sample(s); });
+        if (beautyOnly) {
+          Color sum[kLanes];
+          float cover[kLanes];
+          for (int k = 0; k < n; ++k) {
+            sum[k] = Color(0.f);
+            cover[k] = 0.f;
+          }
+          sampleBlock(
+              xs, ys, n, false, [&](int k) __attribute__((always_inline)) {
+                sum[k] += t.colour[k];
+                if (p.hits[k].geomId != UINT32_MAX) cover[k] += 1.f;
+              });
+          const float inv = 1.f / float(spp);
+          for (int k = 0; k < n; ++k) {
+            const size_t at = film.index(xs[k], ys[k]);
+            film.color[at] = sum[k] * inv;
+            film.alpha[at] = cover[k] * inv;
+          }
+          counts.addPixels(uint32_t(n), uint32_t(spp));
+          continue;
         }
+        PixelState* lanes[kLanes];
+        for (int k = 0; k < n; ++k) {
+          reset(t.block[k], xs[k], ys[k], t.passSum[k], &t.cryptoObject[k], &t.cryptoMaterial[k]);
+          lanes[k] = &t.block[k];
+        }
+        sampleBlock(xs, ys, n, true, intoPixelStates(lanes));
         for (int i = 0; i < n; ++i) store(t.block[i]);
       }
     }
@@ -539,7 +596,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       const int nl = int(std::min<size_t>(kLanes, a.live.size() - c));
       for (int k = 0; k < nl; ++k) lanes[k] = &a.pixels[a.live[c + size_t(k)]];
       for (int s = first; s < last; ++s)
-        traceSample(lanes, nl, s, [&](int k) { return lanes[k]->progressive.sample(uint32_t(s)); });
+        traceIntoStates(lanes, nl, s, [&](int k) { return lanes[k]->progressive.sample(uint32_t(s)); });
     }
     size_t kept = 0;
     for (uint32_t i : a.live)

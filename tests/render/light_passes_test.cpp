@@ -56,8 +56,14 @@ TEST(LightPasses, SumToTheBeautyOnEveryShippedSceneAndLeaveItUnchanged) {
       const RenderResult plain = renderScene(s, 2);
       const RenderResult r = renderScene(s, 2, passesOnly());
       double passTotal = 0;
+      // The plain render takes the beauty-only path (colour and alpha sums per lane), the
+      // passes render the full pixel state: the same arithmetic, so the same bits.
+      EXPECT_EQ(r.rays.pixels, plain.rays.pixels);
+      EXPECT_EQ(r.rays.pixelSamples, plain.rays.pixelSamples);
+      EXPECT_EQ(r.rays.maxPixelSamples, plain.rays.maxPixelSamples);
       for (size_t i = 0; i < r.film.color.size(); ++i) {
         // Passes are accumulated beside the beauty, never instead of it.
+        ASSERT_EQ(r.film.alpha[i], plain.film.alpha[i]);
         ASSERT_EQ(r.film.color[i].x, plain.film.color[i].x);
         ASSERT_EQ(r.film.color[i].y, plain.film.color[i].y);
         ASSERT_EQ(r.film.color[i].z, plain.film.color[i].z);
