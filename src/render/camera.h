@@ -55,28 +55,35 @@ class PinholeCamera {
   // rounded in SIMD as in scalar, so each ray is exactly the one generate(px[i], py[i])
   // gives.
   void generate(const float* px, const float* py, int n, RayPacket& out) const {
-    float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing to keep it scalar
-    for (int i = 0; i < kPacketLanes; ++i) {                     // all 16 lanes: a fixed count vectorizes cleanly
-      const float sx = 2.f * px[std::min(i, n - 1)] / float(width_) - 1.f;
-      const float sy = 1.f - 2.f * py[std::min(i, n - 1)] / float(height_);
-      const float x = forward_.x + right_.x * sx + up_.x * sy;
-      const float y = forward_.y + right_.y * sx + up_.y * sy;
-      const float z = forward_.z + right_.z * sx + up_.z * sy;
-      const float len = std::sqrt(x * x + y * y + z * z);
-      dx[i] = x / len;
-      dy[i] = y / len;
-      dz[i] = z / len;
-    }
+    prime(out);
+    generatePrimed(px, py, n, out);
+  }
+  // What every camera ray shares (origin, tnear, kind), written once for a packet that
+  // then carries camera rays only: generatePrimed writes the rest. Intersectors leave
+  // these fields alone.
+  void prime(RayPacket& out) const {
     for (int i = 0; i < kPacketLanes; ++i) {
-      out.dirX[i] = dx[i];
-      out.dirY[i] = dy[i];
-      out.dirZ[i] = dz[i];
       out.orgX[i] = origin_.x;
       out.orgY[i] = origin_.y;
       out.orgZ[i] = origin_.z;
       out.tnear[i] = 0.f;
-      out.tfar[i] = INFINITY;
       out.kind[i] = RayKind::Primary;
+    }
+  }
+  // generate() into a packet prime() has written: directions and tfar only.
+  void generatePrimed(const float* px, const float* py, int n, RayPacket& out) const {
+    float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing to keep it scalar
+    if (n == kPacketLanes)  // nearly every packet: straight loads, no lane clamp to gather through
+      directions(
+          px, py, [](int i) { return i; }, dx, dy, dz);
+    else
+      directions(
+          px, py, [n](int i) { return std::min(i, n - 1); }, dx, dy, dz);
+    for (int i = 0; i < kPacketLanes; ++i) {
+      out.dirX[i] = dx[i];
+      out.dirY[i] = dy[i];
+      out.dirZ[i] = dz[i];
+      out.tfar[i] = INFINITY;
     }
   }
 
@@ -94,6 +101,23 @@ class PinholeCamera {
   }
 
  private:
+  // generate's unit directions for all 16 lanes, lane i through pixel position lane(i).
+  template <class Lane>
+  [[gnu::always_inline]] void directions(const float* px, const float* py, Lane lane, float* dx, float* dy,
+                                         float* dz) const {
+    for (int i = 0; i < kPacketLanes; ++i) {  // all 16 lanes: a fixed count vectorizes cleanly
+      const float sx = 2.f * px[lane(i)] / float(width_) - 1.f;
+      const float sy = 1.f - 2.f * py[lane(i)] / float(height_);
+      const float x = forward_.x + right_.x * sx + up_.x * sy;
+      const float y = forward_.y + right_.y * sx + up_.y * sy;
+      const float z = forward_.z + right_.z * sx + up_.z * sy;
+      const float len = std::sqrt(x * x + y * y + z * z);
+      dx[i] = x / len;
+      dy[i] = y / len;
+      dz[i] = z / len;
+    }
+  }
+
   Vec3f origin_, forward_, right_, up_;
   int width_, height_;
 };

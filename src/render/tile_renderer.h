@@ -398,6 +398,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   };
   Scratch t;  // ~40 KB of stack, no allocation (TBB's workers have megabytes of stack)
   Packet& p = t.primary;
+  camera.prime(p.rays);  // it carries camera rays only
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   const bool passes = film.aovs().passes;
   const int ranks = crypto ? film.aovs().cryptoRanks : 0;
@@ -414,7 +415,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       t.px[k] = float(xs[k]) + t.ps[k].dx;
       t.py[k] = float(ys[k]) + t.ps[k].dy;
     }
-    camera.generate(t.px, t.py, nl, p.rays);
+    camera.generatePrimed(t.px, t.py, nl, p.rays);
     if (seeded)
       for (int k = 0; k < nl; ++k) p.frames[k].seed = pixelSeed(xs[k], ys[k], s, scene.render.sampleSeed);
     if (differentials) std::fill(p.hasDiff, p.hasDiff + nl, false);  // the camera gives them
@@ -521,6 +522,19 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
           xs, ys, n, s, firstHits, [&](int k) { return samplers[k]->sample(s); }, accumulate);
   };
 
+  // Asks for the film lines block (bx, by) stores to, for writing, before its samples are
+  // traced: the film is larger than the caches, and its stores, which missed at the end of
+  // every block, filled the store buffer and stalled the next block's first stores.
+  const auto prefetchBlock = [&](int bx, int by) __attribute__((always_inline)) {
+    const int xLast = std::min(bx + kBlock, tile.x1) - 1;
+    for (int y = by; y < std::min(by + kBlock, tile.y1); ++y) {
+      const size_t first = film.index(bx, y), last = film.index(xLast, y);
+      __builtin_prefetch(&film.color[first], 1);
+      __builtin_prefetch(&film.color[last], 1);
+      __builtin_prefetch(&film.alpha[first], 1);
+    }
+  };
+
   if (!scene.render.adaptive() || !adaptive) {
     // A film of colour and alpha alone needs only their sums: kept per lane, with
     // PixelAccumulator's arithmetic (so the same bits), instead of a whole pixel state
@@ -537,21 +551,22 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
             ys[n] = y;
           }
         if (beautyOnly) {
-          Color sum[kLanes];
-          float cover[kLanes];
-          for (int k = 0; k < n; ++k) {
-            sum[k] = Color(0.f);
-            cover[k] = 0.f;
-          }
-          sampleBlock(
-              xs, ys, n, false, [&](int k) __attribute__((always_inline)) {
-                sum[k] += t.colour[k];
-                if (p.hits[k].geomId != UINT32_MAX) cover[k] += 1.f;
-              });
+          // Plain arrays, cleared in a loop that vectorizes (an array of Color was
+          // cleared by rep stos, whose start-up stalled the block).
+          float r[kLanes], g[kLanes], b[kLanes], cover[kLanes];
+          for (int k = 0; k < kLanes; ++k) r[k] = g[k] = b[k] = cover[k] = 0.f;
+          const auto add = [&](int k) __attribute__((always_inline)) {
+            r[k] += t.colour[k].x;
+            g[k] += t.colour[k].y;
+            b[k] += t.colour[k].z;
+            if (p.hits[k].geomId != UINT32_MAX) cover[k] += 1.f;
+          };
+          prefetchBlock(bx, by);
+          sampleBlock(xs, ys, n, false, add);
           const float inv = 1.f / float(spp);
           for (int k = 0; k < n; ++k) {
             const size_t at = film.index(xs[k], ys[k]);
-            film.color[at] = sum[k] * inv;
+            film.color[at] = Color(r[k] * inv, g[k] * inv, b[k] * inv);
             film.alpha[at] = cover[k] * inv;
           }
           counts.addPixels(uint32_t(n), uint32_t(spp));

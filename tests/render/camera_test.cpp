@@ -1,5 +1,6 @@
 // The camera: its 16-lane generator must give the very rays the scalar one does, since
-// the tile loop uses one and the checks and stability suite the other.
+// the tile loop uses one and the checks and stability suite the other; also into a
+// packet primed once and reused (the tile loop's), after hits were written into it.
 #include "render/camera.h"
 
 #include <gtest/gtest.h>
@@ -18,6 +19,9 @@ TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
   c.height = 768;
   const PinholeCamera camera(c);
   long differ = 0, lanes = 0;
+  // The tile loop's packet: primed once, then given directions packet after packet.
+  RayPacket reused;
+  camera.prime(reused);
   // Full blocks and partial ones (n < 16 repeats the last lane), over the whole frame with
   // jittered positions, so that every rounding of the divide and the sqrt is compared.
   for (int n : {16, 7, 1}) {
@@ -29,12 +33,19 @@ TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
       }
       RayPacket packet;
       camera.generate(px, py, n, packet);
+      camera.generatePrimed(px, py, n, reused);
       for (int i = 0; i < n; ++i, ++lanes) {
         const Ray one = camera.generate(px[i], py[i]);
-        const Ray lane = packet.ray(i);
-        differ += std::memcmp(&one.org, &lane.org, sizeof one.org) != 0 ||
-                  std::memcmp(&one.dir, &lane.dir, sizeof one.dir) != 0 || one.tnear != lane.tnear ||
-                  one.tfar != lane.tfar || one.kind != lane.kind;
+        for (const RayPacket* p : {&packet, &reused}) {
+          const Ray lane = p->ray(i);
+          differ += std::memcmp(&one.org, &lane.org, sizeof one.org) != 0 ||
+                    std::memcmp(&one.dir, &lane.dir, sizeof one.dir) != 0 || one.tnear != lane.tnear ||
+                    one.tfar != lane.tfar || one.kind != lane.kind;
+        }
+      }
+      for (int i = 0; i < kPacketLanes; ++i) {  // what an intersect writes back, as a hit
+        reused.tfar[i] = 0.25f * float(i);
+        reused.geomId[i] = reused.primId[i] = uint32_t(i);
       }
     }
   }
