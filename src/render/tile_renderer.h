@@ -304,45 +304,66 @@ struct SecondaryWave {
   }
 };
 
+constexpr int kWavePackets = SecondaryWave::kCapacity / kLanes;
+
 // Traces waves[0] and the waves it spawns until none is left, adding to each pixel's
-// colour (and, with `passes`, to the pixel's light passes); waves[1], p and sh are
+// colour (and, with `passes`, to the pixel's light passes); waves[1], ps and sh are
 // scratch. (All live as long as the tile.)
+// A wave's reflection rays go to the intersector apart from its refraction rays, in
+// packets of their own: a glass pixel spawns one of each, and packets that mixed the two
+// (most of them, on the showcase) sent half their lanes one way through the BVH and half
+// the other. Only the tracing is reordered: each packet keeps its own hits and frames, and
+// the rays' light is added and their branches spawned in the wave's order afterwards, so
+// every pixel sums the same terms in the same order as before.
 template <class Accel>
-void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Packet& p, ShadowPacket& sh,
-                Color* colour, RayCounts& counts, LanePasses* passes) {
+void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Packet (&ps)[kWavePackets],
+                ShadowPacket& sh, Color* colour, RayCounts& counts, LanePasses* passes) {
   const Scene& scene = integrator.scene();
+  const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   SecondaryWave* wave = &waves[0];
   SecondaryWave* next = &waves[1];
+  int order[SecondaryWave::kCapacity];     // tracing order: reflections, then the rest, each in wave order
+  uint8_t slot[SecondaryWave::kCapacity];  // item i's place in that order
   while (wave->count > 0) {
     next->clear();
-    for (int base = 0; base < wave->count; base += kLanes) {
-      const int n = std::min(kLanes, wave->count - base);
-      const SecondaryWave::Item* item = wave->items + base;
-      const bool differentials = integrator.differentials(), seeded = integrator.seeded();
+    const int count = wave->count;
+    int m = 0;
+    for (int i = 0; i < count; ++i)
+      if (wave->items[i].ray.kind == RayKind::Reflection) order[m++] = i;
+    for (int i = 0; i < count; ++i)
+      if (wave->items[i].ray.kind != RayKind::Reflection) order[m++] = i;
+    for (int j = 0; j < m; ++j) slot[order[j]] = uint8_t(j);
+    for (int base = 0; base < count; base += kLanes) {
+      Packet& p = ps[base / kLanes];
+      const int n = std::min(kLanes, count - base);
       for (int k = 0; k < n; ++k) {
-        p.rays.setRay(k, item[k].ray);
-        if (seeded) p.frames[k].seed = item[k].seed;  // frame() keeps it: the shadow tests read it
-        counts.add(item[k].ray.kind);
+        const int i = order[base + k];
+        const SecondaryWave::Item& item = wave->items[i];
+        p.rays.setRay(k, item.ray);
+        if (seeded) p.frames[k].seed = item.seed;  // frame() keeps it: the shadow tests read it
+        counts.add(item.ray.kind);
         if (differentials) {
-          p.hasDiff[k] = wave->hasDiff[base + k];
-          p.diffs[k] = wave->diffs[base + k];
+          p.hasDiff[k] = wave->hasDiff[i];
+          p.diffs[k] = wave->diffs[i];
         }
       }
       LaneMask valid;
       firstLanes(n, valid);
       intersectPacket(integrator.accel(), p.rays, valid);
       directLight(integrator, p, n, sh, counts);
-      for (int k = 0; k < n; ++k) {
-        const SecondaryWave::Item& it = item[k];
-        const bool miss = p.hits[k].geomId == UINT32_MAX;
-        const Color c = miss ? scene.render.background * it.scale
-                             : integrator.local(p.frames[k], p.hits[k], nullptr, p.direct[k]) * it.scale;
-        colour[it.lane] += c;
-        if (passes) passes[it.lane][size_t(it.pass)] += c;
-        if (miss) continue;
-        next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts,
-                    differentials ? &p.surface[k] : nullptr, it.pass, passes);
-      }
+    }
+    for (int i = 0; i < count; ++i) {
+      Packet& p = ps[slot[i] / kLanes];
+      const int k = slot[i] % kLanes;
+      const SecondaryWave::Item& it = wave->items[i];
+      const bool miss = p.hits[k].geomId == UINT32_MAX;
+      const Color c = miss ? scene.render.background * it.scale
+                           : integrator.local(p.frames[k], p.hits[k], nullptr, p.direct[k]) * it.scale;
+      colour[it.lane] += c;
+      if (passes) passes[it.lane][size_t(it.pass)] += c;
+      if (miss) continue;
+      next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts,
+                  differentials ? &p.surface[k] : nullptr, it.pass, passes);
     }
     std::swap(wave, next);
   }
@@ -384,7 +405,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   const int spp = sppOverride > 0 ? sppOverride : scene.render.spp;
   // Everything a sample needs, made once per tile (see Packet).
   struct Scratch {
-    Packet primary, secondary;
+    Packet primary, secondary[kWavePackets];
     ShadowPacket shadow;
     SecondaryWave waves[2];
     PixelSample ps[kLanes];
