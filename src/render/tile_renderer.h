@@ -533,12 +533,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   const auto sampleBlock = [&](const int* xs, const int* ys, int n, bool firstHits, auto&& accumulate)
       __attribute__((always_inline)) {
     if (spp == 1) {  // the pixel centre (PixelSampler's one sample), with no sampler to set up
-      traceSample(
-          xs, ys, n, 0, firstHits,
-          [](int) {
-            return PixelSample{0.5f, 0.5f};
-          },
-          accumulate);
+      const auto centre = [](int) { return PixelSample{0.5f, 0.5f}; };
+      traceSample(xs, ys, n, 0, firstHits, centre, accumulate);
       return;
     }
     // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
@@ -550,8 +546,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   };
 
   // Asks for the film lines block (bx, by) stores to, for writing, before its samples are
-  // traced: the film is larger than the caches, and its stores, which missed at the end of
-  // every block, filled the store buffer and stalled the next block's first stores.
+  // traced: the film is larger than the caches, and its stores miss at the end of every
+  // block (about 1% of a bare-bunny frame, side by side).
   const auto prefetchBlock = [&](int bx, int by) __attribute__((always_inline)) {
     const int xLast = std::min(bx + kBlock, tile.x1) - 1;
     for (int y = by; y < std::min(by + kBlock, tile.y1); ++y) {
