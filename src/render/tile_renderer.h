@@ -388,42 +388,36 @@ struct AdaptiveScratch {
   std::vector<uint32_t> live;
 };
 
-// Everything a tile's samples need, one per thread for the whole render: about 70 KB
-// that, made for every tile, was cleared for every tile (1-2% of a showcase frame). Every
-// field is written before a tile reads it (packets' inactive lanes keep earlier finite
-// rays, which intersectors read masked), so what a tile leaves behind never reaches
-// another tile's pixels.
-struct TileScratch {
-  Packet primary, secondary[kWavePackets];
-  ShadowPacket shadow;
-  SecondaryWave waves[2];
-  PixelSample ps[kLanes];
-  float px[kLanes], py[kLanes];
-  Color colour[kLanes];
-  FirstHit first[kLanes];
-  LanePasses passes[kLanes];  // this sample's light passes (light passes only)
-  PixelState block[kLanes];   // a 4x4 block's pixels (uniform sampling)
-  LanePasses passSum[kLanes];
-  CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];
-};
-
 // Returns false if `cancel` was set part-way (checked between 4x4 blocks, so that a
 // signal stops even a render of very slow tiles within a fraction of a second).
-// `scratch`: the calling thread's. `crypto`: the Cryptomatte ids, when the film has
-// Cryptomatte planes. `adaptive`: the calling thread's scratch, for scenes with adaptive
-// sampling.
+// `crypto`: the Cryptomatte ids, when the film has Cryptomatte planes. `adaptive`: the
+// calling thread's scratch, for scenes with adaptive sampling.
 template <class Accel>
 bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera& camera,
                 const WhittedIntegrator<Accel>& integrator, Film& film, RayCounts& counts,
-                const std::atomic<bool>* cancel, TileScratch& scratch, const CryptoIds* crypto = nullptr,
-                AdaptiveScratch* adaptive = nullptr, int sppOverride = 0) {
+                const std::atomic<bool>* cancel, const CryptoIds* crypto = nullptr, AdaptiveScratch* adaptive = nullptr,
+                int sppOverride = 0) {
   // Camera rays go to the intersector 16 pixels at a time (one sample index across them):
   // 4x4 blocks, coherent packets that Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
   constexpr int kBlock = 4;
   static_assert(kBlock * kBlock == kLanes);
   const int spp = sppOverride > 0 ? sppOverride : scene.render.spp;
-  TileScratch& t = scratch;
+  // Everything a sample needs, made once per tile (see Packet).
+  struct Scratch {
+    Packet primary, secondary[kWavePackets];
+    ShadowPacket shadow;
+    SecondaryWave waves[2];
+    PixelSample ps[kLanes];
+    float px[kLanes], py[kLanes];
+    Color colour[kLanes];
+    FirstHit first[kLanes];
+    LanePasses passes[kLanes];  // this sample's light passes (light passes only)
+    PixelState block[kLanes];   // a 4x4 block's pixels (uniform sampling)
+    LanePasses passSum[kLanes];
+    CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];
+  };
+  Scratch t;  // ~40 KB of stack, no allocation (TBB's workers have megabytes of stack)
   Packet& p = t.primary;
   camera.prime(p.rays);  // it carries camera rays only
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
@@ -659,14 +653,13 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;
-  tbb::enumerable_thread_specific<TileScratch> scratch;
   const TileGrid grid(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
   result.tiles = grid.count();
   result.grid = grid;
   result.ledger = std::make_shared<TileLedger>(grid.count());
   const TileFunction renderOne = [&](const PixelBounds& tile, Film& film, RayCounts& counts) {
-    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel, scratch.local(),
-                      crypto ? &cryptoIds : nullptr, scene.render.adaptive() ? &adaptive.local() : nullptr, spp);
+    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel, crypto ? &cryptoIds : nullptr,
+                      scene.render.adaptive() ? &adaptive.local() : nullptr, spp);
   };
   Stopwatch clock;
   const Checkpointer checkpointer(options, result);
