@@ -407,16 +407,28 @@ int main(int argc, char** argv) {
   head["raw_fraction"] = figs[0].rawFraction;
   head["thread_efficiency_2"] =
       figs[0].scaling.size() > 1 ? figs[0].scaling[1].second / (2 * figs[0].scaling[0].second) : 1.0;
-  // Embree's viewer on the bare bunny, same camera and size.
-  double viewer = 0;
-  if (args.viewer) {
+  // Embree's viewer on the bare bunny, same camera and size, side by side with Lumina's
+  // frames of it: rounds alternate the two, so that the machine's load (which moved the
+  // two apart by a third when they were measured minutes apart) hits both alike.
+  double viewer = 0, viewerLumina = 0;
+  if (args.viewer && !sh("command -v viewer").empty()) {
     Warnings w;
     Scene bunny = loadScene("scenes/models/bunny.obj", w);
     resizeFrame(bunny, 1024, 768, "bunny.obj");
-    viewer = viewerMrays(bunny, "scenes/models/bunny.obj", 1024, 768);
+    const EmbreeAccel accel(bunny);
+    std::vector<double> v, l;
+    for (int k = 0; k < (args.quick ? 1 : 5); ++k) {
+      v.push_back(viewerMrays(bunny, "scenes/models/bunny.obj", 1024, 768));
+      RayCounts rays;
+      const double sec = renderSeconds(bunny, accel, args.quick ? 2 : 7, &rays);
+      l.push_back(double(rays.total()) / sec / 1e6);
+    }
+    viewer = median(v);
+    viewerLumina = median(l);
   }
   head["viewer_mrays"] = viewer;
-  head["viewer_ratio"] = viewer > 0 ? figs[1].mrays / viewer : 0.0;
+  head["viewer_lumina_mrays"] = viewerLumina;
+  head["viewer_ratio"] = viewer > 0 ? viewerLumina / viewer : 0.0;
   // The large OBJ, whole process at 640x360, against the viewer doing the same.
   double largeLumina = 0, largeViewer = 0, largeBytes = 0;
   uint64_t largeViewerRss = 0;
@@ -499,6 +511,7 @@ int main(int argc, char** argv) {
   row("raw_fraction", 3, ">= 0.8");
   row("viewer_ratio", 3, ">= 1.2");
   row("viewer_mrays", 1, "");
+  row("viewer_lumina_mrays", 1, "");
   row("thread_efficiency_2", 3, ">= 0.9");
   row("large_seconds", 2, "");
   row("large_viewer_seconds", 2, "");
@@ -555,7 +568,9 @@ int main(int argc, char** argv) {
         "the others were not set up at all.\n\n"
         "The viewer figures are Embree's `viewer` (embree-tools) on the same OBJ, camera and size, "
         "`--benchmark 5 20`, which traces primary rays only with its default eyelight shading; Lumina's "
-        "Mrays/s counts all its rays (primary and shadow rays for the two lights of a bare OBJ). The large "
+        "Mrays/s counts all its rays (primary and shadow rays for the two lights of a bare OBJ). *viewer_ratio* is "
+        "*viewer_lumina_mrays* over *viewer_mrays*: medians of 5 rounds that alternate a viewer run with 7 Lumina "
+        "frames of the bunny (in this process), so both see the same load. The large "
         "scene is `tools/make-large-scene` (about 10M triangles); *large_seconds* is the whole lumina "
         "process at 640x360 and *large_viewer_seconds* the viewer rendering the same file to an image with `-o`.\n\n"
         "*startup_seconds* is a whole `lumina render scenes/fig2-triangle.json --width 16 --height 16` process, "
