@@ -263,8 +263,8 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
 }
 
 // Embree's viewer on the same OBJ, camera and resolution, when it is installed.
+// The caller checks that the viewer is installed.
 double viewerMrays(const Scene& s, const std::string& obj, int width, int height) {
-  if (sh("command -v viewer").empty()) return 0;
   const Vec3d p = Vec3d(s.camera.position) + s.origin, l = Vec3d(s.camera.lookAt) + s.origin;
   auto v3 = [](const Vec3d& v) {
     return std::vector<std::string>{formatted("%.9g", v.x), formatted("%.9g", v.y), formatted("%.9g", v.z)};

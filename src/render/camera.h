@@ -73,12 +73,12 @@ class PinholeCamera {
   // generate() into a packet prime() has written: directions and tfar only.
   void generatePrimed(const float* px, const float* py, int n, RayPacket& out) const {
     float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing to keep it scalar
+    const auto same = [](int i) { return i; };
+    const auto clamped = [n](int i) { return std::min(i, n - 1); };
     if (n == kPacketLanes)  // nearly every packet: straight loads, no lane clamp to gather through
-      directions(
-          px, py, [](int i) { return i; }, dx, dy, dz);
+      directions(px, py, same, dx, dy, dz);
     else
-      directions(
-          px, py, [n](int i) { return std::min(i, n - 1); }, dx, dy, dz);
+      directions(px, py, clamped, dx, dy, dz);
     for (int i = 0; i < kPacketLanes; ++i) {
       out.dirX[i] = dx[i];
       out.dirY[i] = dy[i];

@@ -13,11 +13,7 @@ struct RayCounts {
   // (adaptive sampling makes them differ).
   uint64_t pixels = 0, pixelSamples = 0;
   uint32_t maxPixelSamples = 0;
-  void addPixel(uint32_t samples) {
-    ++pixels;
-    pixelSamples += samples;
-    if (samples > maxPixelSamples) maxPixelSamples = samples;
-  }
+  void addPixel(uint32_t samples) { addPixels(1, samples); }
   // n pixels of `samples` each.
   void addPixels(uint32_t n, uint32_t samples) {
     if (n == 0) return;
