@@ -32,6 +32,10 @@ include(LuminaTools)
 # libm call for negative input, which keeps the compiler from vectorizing the loops that
 # normalize 16 rays at a time. Results are unchanged (sqrt stays correctly rounded).
 add_compile_options(-fno-math-errno)
+# No product is fused into an addition: the AVX-512 kernels (util/cpu.h) must give the
+# SSE2 code's bits, and FMA is in every AVX-512 CPU. The baseline x86-64 build has no FMA,
+# so this changes nothing there.
+add_compile_options(-ffp-contract=off)
 
 add_library(lumina_core STATIC
   src/util/error.cpp
@@ -40,6 +44,7 @@ add_library(lumina_core STATIC
   src/util/interrupt.cpp
   src/util/memory.cpp
   src/util/format.cpp
+  src/util/cpu.cpp
   src/math/transform.cpp
   src/scene/scene.cpp
   src/scene/scene_json.cpp
@@ -56,6 +61,7 @@ add_library(lumina_core STATIC
   src/accel/reference_accel.cpp
   src/render/features.cpp
   src/render/renderer.cpp
+  src/render/light_lanes_avx512.cpp
   src/render/texture.cpp
   src/render/emitters.cpp
   src/render/face_normals.cpp

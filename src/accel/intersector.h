@@ -63,6 +63,10 @@ struct AccelOptions {
   bool compact = false;
   static constexpr size_t kCompactTriangles = 2000000;
   bool progress = false;  // Embree only: a progress bar on stderr while the BVH builds
+  // The AVX-512 forms of the 16-lane kernels (sphere tests, shadow tests) where the CPU
+  // has AVX-512 (util/cpu.h). The same bits as the SSE2 forms; false runs those, for
+  // the tests that compare the two and for side-by-side timings (--no-avx512).
+  bool avx512 = true;
   CutoutTest cutout;
 };
 

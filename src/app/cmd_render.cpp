@@ -134,6 +134,7 @@ RenderOptions renderOptionsFor(const RenderArgs& a, const Prepared& p, const Tex
                           : a.quality == "high" ? AccelOptions::Quality::High
                                                 : AccelOptions::Quality::Medium;
   options.accel.robust = !a.fast;
+  options.accel.avx512 = !a.noAvx512;
   options.accel.bruteForce = a.bruteForce;
   options.progress = talk && ProgressBar::stderrIsTerminal();
   options.accel.progress = options.progress;

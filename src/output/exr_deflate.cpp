@@ -1,6 +1,5 @@
 #include "output/exr_deflate.h"
 
-#include <cpuid.h>
 #include <half.h>
 #include <immintrin.h>
 #include <libdeflate.h>
@@ -14,6 +13,7 @@
 #include <memory>
 #include <thread>
 
+#include "util/cpu.h"
 #include "util/error.h"
 #include "util/memory.h"
 
@@ -71,18 +71,6 @@ struct Compressor {
   ~Compressor() { libdeflate_free_compressor(c); }
 };
 
-// F16C, and the AVX register state its VEX encoding needs, enabled by the OS (CPUID
-// leaf 1, XGETBV): clang 14's __builtin_cpu_supports does not know "f16c".
-bool hasF16c() {
-  unsigned a = 0, b = 0, c = 0, d = 0;
-  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
-  const bool osxsave = c & (1u << 27), avx = c & (1u << 28), f16c = c & (1u << 29);
-  if (!osxsave || !avx || !f16c) return false;
-  unsigned lo = 0, hi = 0;
-  __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
-  return (lo & 6u) == 6u;  // XMM and YMM state saved by the OS
-}
-
 // F16C's conversion, 8 lanes at a time where the floats are contiguous.
 [[gnu::target("f16c")]] void halvesF16c(const float* src, size_t stride, size_t n, unsigned char* out) {
   size_t x = 0;
@@ -106,8 +94,7 @@ bool hasF16c() {
 }  // namespace
 
 void floatsToHalves(const float* src, size_t stride, size_t n, unsigned char* out) {
-  static const bool f16c = hasF16c();
-  if (f16c) return halvesF16c(src, stride, n, out);
+  if (cpuHasF16c()) return halvesF16c(src, stride, n, out);
   for (size_t x = 0; x < n; ++x) {
     const uint16_t bits = half(src[x * stride]).bits();
     std::memcpy(out + 2 * x, &bits, 2);

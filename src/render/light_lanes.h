@@ -57,6 +57,33 @@ struct alignas(16) FrameLanes {
   void clear(int k) { lit[k] = 0; }
 };
 
+// What the SIMD part of a shadow test leaves per lane, for writeLiveLanes.
+struct alignas(64) LaneTerms {
+  static constexpr int N = kPacketLanes;
+  float nl[N], power[N];  // n.l and the specular power
+  float rR[N], rG[N], rB[N];  // the light's radiance at the point
+  float cR[N], cG[N], cB[N];  // the contribution
+};
+
+// The live lanes' outputs that stay per lane: the contribution, the ray's kind and, with
+// `terms`, the contribution's two parts. Returns the live count.
+inline int writeLiveLanes(const FrameLanes& __restrict f, const LaneTerms& __restrict v, const int* __restrict live,
+                          RayPacket& __restrict rays, Color* __restrict contribution, LightTerms* __restrict terms) {
+  int count = 0;
+  for (int k = 0; k < FrameLanes::N; ++k) {
+    if (!live[k]) continue;
+    ++count;
+    contribution[k] = {v.cR[k], v.cG[k], v.cB[k]};
+    rays.kind[k] = RayKind::Shadow;
+    if (terms) {
+      const Color radiance(v.rR[k], v.rG[k], v.rB[k]);
+      terms[k].diffuse = Color(f.kdR[k], f.kdG[k], f.kdB[k]) * v.nl[k] * radiance;
+      terms[k].specular = Color(f.ksR[k], f.ksG[k], f.ksB[k]) * v.power[k] * radiance;
+    }
+  }
+  return count;
+}
+
 // Light `light`'s term at every lit lane of `f` (contribution, and with `terms` its
 // diffuse and specular parts) and the shadow ray that decides it, written into `rays`;
 // live[k] is -1 where lane k has a shadow ray to trace, 0 where the light cannot
@@ -75,7 +102,10 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
   const auto dot3 = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
     return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));  // dot()'s order
   };
-  alignas(16) float nl[N], nh[N], power[N], rR[N], rG[N], rB[N], cR[N], cG[N], cB[N];
+  LaneTerms v;
+  float* const nl = v.nl;
+  float* const power = v.power;
+  alignas(16) float nh[N];
   alignas(16) int ok[N];
   for (int g = 0; g < N; g += 4) {
     const __m128 lit = _mm_load_ps(reinterpret_cast<const float*>(f.lit + g));
@@ -116,9 +146,9 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
     valid = _mm_and_ps(valid, _mm_and_ps(_mm_cmpnle_ps(facing, zero), _mm_cmpnle_ps(cosine, zero)));
     _mm_store_ps(nl + g, cosine);
     _mm_store_ps(nh + g, _mm_and_ps(_mm_cmplt_ps(zero, c), c));  // std::max(0.f, c)
-    _mm_store_ps(rR + g, r);
-    _mm_store_ps(rG + g, gG);
-    _mm_store_ps(rB + g, gB);
+    _mm_store_ps(v.rR + g, r);
+    _mm_store_ps(v.rG + g, gG);
+    _mm_store_ps(v.rB + g, gB);
     _mm_store_si128(reinterpret_cast<__m128i*>(ok + g), _mm_castps_si128(valid));
     // The shadow ray, as spawnRayInto: offset along sp.ng toward the light's side.
     const __m128 ox = _mm_load_ps(f.ox + g), oy = _mm_load_ps(f.oy + g), oz = _mm_load_ps(f.oz + g);
@@ -135,7 +165,6 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
     _mm_store_ps(rays.tfar + g, d);
   }
   for (int g = 0; g < N; g += 4) specularPower4(nh + g, f.shininess + g, ok + g, power + g);
-  int count = 0;
   for (int g = 0; g < N; g += 4) {
     const __m128 valid = _mm_load_ps(reinterpret_cast<const float*>(ok + g));
     if (_mm_movemask_ps(valid) == 0) {
@@ -144,27 +173,23 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
     }
     const __m128 n = _mm_load_ps(nl + g), s = _mm_load_ps(power + g);
     const auto term = [&](const float* kd, const float* ks, const float* rad, float* out) {
-      const __m128 v = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(kd + g), n), _mm_mul_ps(_mm_load_ps(ks + g), s)),
+      const __m128 c = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(kd + g), n), _mm_mul_ps(_mm_load_ps(ks + g), s)),
                                   _mm_load_ps(rad + g));
-      _mm_store_ps(out + g, v);
-      return _mm_cmpnle_ps(v, zero);
+      _mm_store_ps(out + g, c);
+      return _mm_cmpnle_ps(c, zero);
     };
-    const __m128 on = _mm_and_ps(valid, _mm_or_ps(_mm_or_ps(term(f.kdR, f.ksR, rR, cR), term(f.kdG, f.ksG, rG, cG)),
-                                                  term(f.kdB, f.ksB, rB, cB)));
+    const __m128 on = _mm_and_ps(valid, _mm_or_ps(_mm_or_ps(term(f.kdR, f.ksR, v.rR, v.cR), term(f.kdG, f.ksG, v.rG, v.cG)),
+                                                  term(f.kdB, f.ksB, v.rB, v.cB)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(live + g), _mm_castps_si128(on));
   }
-  for (int k = 0; k < N; ++k) {
-    if (!live[k]) continue;
-    ++count;
-    contribution[k] = {cR[k], cG[k], cB[k]};
-    rays.kind[k] = RayKind::Shadow;
-    if (terms) {
-      const Color radiance(rR[k], rG[k], rB[k]);
-      terms[k].diffuse = Color(f.kdR[k], f.kdG[k], f.kdB[k]) * nl[k] * radiance;
-      terms[k].specular = Color(f.ksR[k], f.ksG[k], f.ksB[k]) * power[k] * radiance;
-    }
-  }
-  return count;
+  return writeLiveLanes(f, v, live, rays, contribution, terms);
 }
+
+// shadowTestLanes in AVX-512 (light_lanes_avx512.cpp): all 16 lanes in one register,
+// every operation of the SSE2 form in its order (no fused multiply-adds), so the same
+// bits in every live lane (tests/render/light_lanes_test.cpp). Only where
+// cpuHasAvx512f() (util/cpu.h).
+int shadowTestLanes512(const FrameLanes& f, const Light& light, RayPacket& rays, Color* contribution,
+                       LightTerms* terms, int* live);
 
 }  // namespace lumina

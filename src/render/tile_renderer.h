@@ -19,6 +19,7 @@
 #include "render/light_lanes.h"
 #include "render/renderer.h"
 #include "render/sampler.h"
+#include "util/cpu.h"
 #include "util/progress.h"
 #include "util/stats.h"
 #include "util/ticker.h"
@@ -199,7 +200,9 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     int ns = 0;
     if (l < scene.lights.size()) {  // point and directional lights: all lanes at once
       if (!integrator.lightActive(l)) continue;
-      ns = shadowTestLanes(sh.frames, scene.lights[l], sh.rays, sh.contribution, split ? sh.terms : nullptr, sh.live);
+      LightTerms* terms = split ? sh.terms : nullptr;
+      ns = integrator.avx512() ? shadowTestLanes512(sh.frames, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
+                               : shadowTestLanes(sh.frames, scene.lights[l], sh.rays, sh.contribution, terms, sh.live);
     } else {  // emitter samples, lane by lane
       std::fill(std::begin(sh.live), std::end(sh.live), 0);
       for (int k = 0; k < nh; ++k) {
@@ -653,7 +656,8 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const PixelSteps steps = camera.pixelSteps(scene.render.adaptive() ? scene.render.minSpp : spp);
   const Emitters emitters(scene);
   const FaceNormals faces(scene, result.film.window().area() * size_t(spp));
-  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters, &faces);
+  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters, &faces,
+                                            options.accel.avx512 && cpuHasAvx512f());
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;

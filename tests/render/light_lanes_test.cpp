@@ -11,6 +11,7 @@
 #include "render/features.h"
 #include "render/sampler.h"
 #include "support/test_scenes.h"
+#include "util/cpu.h"
 
 namespace lumina {
 namespace {
@@ -32,7 +33,12 @@ Vec3f unitVector(Pcg32& rng) {
   }
 }
 
-TEST(LightLanes, SixteenLanesDecideAsTheScalarShadowTestBitForBit) {
+using ShadowKernel = int (*)(const FrameLanes&, const Light&, RayPacket&, Color*, LightTerms*, int*);
+
+// Runs `kernel` on 3000 packets of random shading points against three lights and holds
+// every lane to shadowTest. A third of the packets give all their lanes one material:
+// the kernels square a shared whole exponent in SIMD, and mixed packets take another path.
+void expectScalarDecisions(ShadowKernel kernel) {
   Scene s = emptyScene();
   addSphere(s, {0, 0, 0}, 1.f);
   // Whole, large, fractional and no specular exponents; no specular at all; unlit.
@@ -78,7 +84,8 @@ TEST(LightLanes, SixteenLanesDecideAsTheScalarShadowTestBitForBit) {
       if (dot(fr.sp.n, fr.sp.ng) < 0.f) fr.sp.n = -fr.sp.n;
       if (packet % 89 == 0 && k == 5) fr.sp.n = Vec3f(NAN, 0.f, 1.f);  // NaN lanes must go the same way
       fr.sp.errorScale = std::max(maxComponent(vabs(fr.sp.p)), 5.f * rng.uniform());
-      const Material& m = s.materials[materials[size_t(rng.next() % materials.size())]];
+      const uint32_t pick = packet % 3 == 0 ? uint32_t(packet / 3) : rng.next();
+      const Material& m = s.materials[materials[size_t(pick % materials.size())]];
       fr.sp.material = &m;
       fr.sp.shading = &m;
       fr.d = unitVector(rng);
@@ -93,7 +100,7 @@ TEST(LightLanes, SixteenLanesDecideAsTheScalarShadowTestBitForBit) {
       Color contribution[16];
       LightTerms terms[16];
       int mask[16];
-      const int count = shadowTestLanes(f, s.lights[l], rays, contribution, terms, mask);
+      const int count = kernel(f, s.lights[l], rays, contribution, terms, mask);
       int counted = 0;
       for (int k = 0; k < 16; ++k) {
         counted += mask[k] != 0;
@@ -128,6 +135,13 @@ TEST(LightLanes, SixteenLanesDecideAsTheScalarShadowTestBitForBit) {
   // Both outcomes are common, so both paths were compared.
   EXPECT_GT(live, lanes / 5);
   EXPECT_GT(rejected, lanes / 5);
+}
+
+TEST(LightLanes, SixteenLanesDecideAsTheScalarShadowTestBitForBit) { expectScalarDecisions(shadowTestLanes); }
+
+TEST(LightLanes, AndSoDoesTheAvx512Form) {
+  if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
+  expectScalarDecisions(shadowTestLanes512);
 }
 
 }  // namespace

@@ -1,0 +1,163 @@
+// shadowTestLanes (light_lanes.h) in AVX-512: one register holds all 16 lanes. Each
+// step is the SSE2 form's, in its order: IEEE additions, products, quotients and square
+// roots give the same bits at any width, and CMake builds Lumina with
+// -ffp-contract=off, so no product is fused into an addition here either. Only the
+// functions marked for AVX-512 use it; everything they call is built for the baseline,
+// so no AVX-512 code reaches a CPU without it (the caller checks cpuHasAvx512f()).
+#include "render/light_lanes.h"
+
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_ps(), which its
+// -Wmaybe-uninitialized reports at every use (GCC bug 105593, fixed in GCC 13).
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ < 13
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <immintrin.h>
+
+namespace lumina {
+
+namespace {
+
+using V = __m512;
+using M = __mmask16;
+
+[[gnu::target("avx512f"), gnu::always_inline]] inline V add(V a, V b) {
+  return _mm512_add_ps(a, b);
+}
+[[gnu::target("avx512f"), gnu::always_inline]] inline V sub(V a, V b) {
+  return _mm512_sub_ps(a, b);
+}
+[[gnu::target("avx512f"), gnu::always_inline]] inline V mul(V a, V b) {
+  return _mm512_mul_ps(a, b);
+}
+[[gnu::target("avx512f"), gnu::always_inline]] inline V div(V a, V b) {
+  return _mm512_div_ps(a, b);
+}
+[[gnu::target("avx512f"), gnu::always_inline]] inline V load(const float* p) {
+  return _mm512_loadu_ps(p);
+}
+[[gnu::target("avx512f"), gnu::always_inline]] inline V splat(float x) {
+  return _mm512_set1_ps(x);
+}
+// dot()'s order: (ax bx + ay by) + az bz.
+[[gnu::target("avx512f"), gnu::always_inline]] inline V dot3(V ax, V ay, V az, V bx, V by, V bz) {
+  return add(add(mul(ax, bx), mul(ay, by)), mul(az, bz));
+}
+
+// specularPower4's rule over 16 lanes: where every asked lane shares one whole exponent,
+// the squaring in double, 8 lanes to a register, wholePower's products in its order;
+// otherwise specularPower4 four lanes at a time (lane for lane the same bits either way).
+[[gnu::target("avx512f")]] void specularPower16(const float* nh, const float* shininess, M ask, float* power) {
+  if (!ask) {
+    _mm512_storeu_ps(power, _mm512_setzero_ps());
+    return;
+  }
+  const float s = shininess[__builtin_ctz(unsigned(ask))];
+  const M same = _mm512_cmp_ps_mask(load(shininess), splat(s), _CMP_EQ_OQ);
+  if ((same & ask) != ask || !(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+    alignas(64) int ok[kPacketLanes];
+    _mm512_store_si512(ok, _mm512_maskz_mov_epi32(ask, _mm512_set1_epi32(-1)));
+    for (int g = 0; g < kPacketLanes; g += 4) specularPower4(nh + g, shininess + g, ok + g, power + g);
+    return;
+  }
+  const V x = load(nh);
+  __m512d base[2] = {_mm512_cvtps_pd(_mm512_castps512_ps256(x)),
+                     _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(x), 1)))};
+  __m512d result[2] = {_mm512_set1_pd(1.0), _mm512_set1_pd(1.0)};
+  for (uint32_t n = uint32_t(s);;) {
+    if (n & 1) {
+      result[0] = _mm512_mul_pd(result[0], base[0]);
+      result[1] = _mm512_mul_pd(result[1], base[1]);
+    }
+    n >>= 1;
+    if (n == 0) break;
+    base[0] = _mm512_mul_pd(base[0], base[0]);
+    base[1] = _mm512_mul_pd(base[1], base[1]);
+  }
+  const __m256 lo = _mm512_cvtpd_ps(result[0]), hi = _mm512_cvtpd_ps(result[1]);
+  const V p =
+      _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
+  const M cut = _mm512_cmp_ps_mask(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
+  _mm512_storeu_ps(power, _mm512_maskz_mov_ps(M(ask & ~cut), p));
+}
+
+}  // namespace
+
+[[gnu::target("avx512f")]] int shadowTestLanes512(const FrameLanes& __restrict f, const Light& light,
+                                                  RayPacket& __restrict rays, Color* __restrict contribution,
+                                                  LightTerms* __restrict terms, int* __restrict live) {
+  const __m512i litBits = _mm512_loadu_si512(f.lit);
+  const M lit = _mm512_test_epi32_mask(litBits, litBits);
+  if (!lit) {
+    _mm512_storeu_si512(live, _mm512_setzero_si512());
+    return 0;
+  }
+  const V zero = _mm512_setzero_ps();
+  const Color base = light.radiance();
+  const V px = load(f.px), py = load(f.py), pz = load(f.pz);
+  V x, y, z, d, r = splat(base.x), gG = splat(base.y), gB = splat(base.z);
+  M valid = lit;
+  if (light.type != LightType::Directional) {
+    x = sub(splat(light.position.x), px);
+    y = sub(splat(light.position.y), py);
+    z = sub(splat(light.position.z), pz);
+    d = _mm512_sqrt_ps(dot3(x, y, z, x, y, z));
+    x = div(x, d);
+    y = div(y, d);
+    z = div(z, d);
+    const V att = div(splat(1.f), add(add(splat(light.falloff.x), mul(splat(light.falloff.y), d)),
+                                      mul(mul(splat(light.falloff.z), d), d)));
+    r = mul(r, att);
+    gG = mul(gG, att);
+    gB = mul(gB, att);
+    valid &= _mm512_cmp_ps_mask(d, zero, _CMP_GT_OS);
+  } else {
+    x = splat(-light.direction.x);
+    y = splat(-light.direction.y);
+    z = splat(-light.direction.z);
+    d = splat(INFINITY);
+  }
+  const V nx = load(f.nx), ny = load(f.ny), nz = load(f.nz);
+  const V facing = dot3(load(f.gx), load(f.gy), load(f.gz), x, y, z);
+  const V cosine = dot3(nx, ny, nz, x, y, z);
+  const V hx = add(x, load(f.vx)), hy = add(y, load(f.vy)), hz = add(z, load(f.vz));
+  const V hl = _mm512_sqrt_ps(dot3(hx, hy, hz, hx, hy, hz));
+  const V c = dot3(nx, ny, nz, div(hx, hl), div(hy, hl), div(hz, hl));
+  // shadowTest's rejections, negated (not-less-or-equal), so that NaN lanes go the same way.
+  valid &= _mm512_cmp_ps_mask(facing, zero, _CMP_NLE_US) & _mm512_cmp_ps_mask(cosine, zero, _CMP_NLE_US);
+  LaneTerms v;
+  _mm512_store_ps(v.nl, cosine);
+  _mm512_store_ps(v.rR, r);
+  _mm512_store_ps(v.rG, gG);
+  _mm512_store_ps(v.rB, gB);
+  alignas(64) float nh[kPacketLanes];
+  _mm512_store_ps(nh, _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(zero, c, _CMP_LT_OS), c));  // std::max(0.f, c)
+  // The shadow ray, as spawnRayInto: offset along sp.ng toward the light's side.
+  const V ox = load(f.ox), oy = load(f.oy), oz = load(f.oz), eps = load(f.eps);
+  const M up = _mm512_cmp_ps_mask(dot3(x, y, z, ox, oy, oz), zero, _CMP_GE_OS);
+  const V minusEps = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(eps), _mm512_set1_epi32(INT32_MIN)));
+  const V e = _mm512_mask_mov_ps(minusEps, up, eps);
+  _mm512_store_ps(rays.orgX, add(px, mul(ox, e)));
+  _mm512_store_ps(rays.orgY, add(py, mul(oy, e)));
+  _mm512_store_ps(rays.orgZ, add(pz, mul(oz, e)));
+  _mm512_store_ps(rays.dirX, x);
+  _mm512_store_ps(rays.dirY, y);
+  _mm512_store_ps(rays.dirZ, z);
+  _mm512_store_ps(rays.tnear, zero);
+  _mm512_store_ps(rays.tfar, d);
+  specularPower16(nh, f.shininess, valid, v.power);
+  // The term per channel, (kd n.l + ks power) radiance; a lane is live where some
+  // channel is above zero (or NaN, as in shadowTest).
+  const V n = load(v.nl), s = load(v.power);
+  const V tR = mul(add(mul(load(f.kdR), n), mul(load(f.ksR), s)), r);
+  const V tG = mul(add(mul(load(f.kdG), n), mul(load(f.ksG), s)), gG);
+  const V tB = mul(add(mul(load(f.kdB), n), mul(load(f.ksB), s)), gB);
+  _mm512_store_ps(v.cR, tR);
+  _mm512_store_ps(v.cG, tG);
+  _mm512_store_ps(v.cB, tB);
+  const M on = valid & (_mm512_cmp_ps_mask(tR, zero, _CMP_NLE_US) | _mm512_cmp_ps_mask(tG, zero, _CMP_NLE_US) |
+                        _mm512_cmp_ps_mask(tB, zero, _CMP_NLE_US));
+  _mm512_storeu_si512(live, _mm512_maskz_mov_epi32(on, _mm512_set1_epi32(-1)));
+  return writeLiveLanes(f, v, live, rays, contribution, terms);
+}
+
+}  // namespace lumina

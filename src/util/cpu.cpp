@@ -1,0 +1,48 @@
+#include "util/cpu.h"
+
+#include <cpuid.h>
+
+namespace lumina {
+
+namespace {
+
+// XCR0: which register states the OS saves on a context switch.
+unsigned long long xcr0() {
+  unsigned lo = 0, hi = 0;
+  __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+  return (static_cast<unsigned long long>(hi) << 32) | lo;
+}
+
+// CPUID leaf 1 ECX: OSXSAVE (bit 27) and AVX (bit 28), both needed before XGETBV and VEX.
+bool osSavesAvx(unsigned ecx) {
+  if (!(ecx & (1u << 27)) || !(ecx & (1u << 28))) return false;
+  return (xcr0() & 6u) == 6u;  // XMM and YMM
+}
+
+// Read from CPUID directly: clang 14's __builtin_cpu_supports does not know "f16c".
+bool detectF16c() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+  return (c & (1u << 29)) && osSavesAvx(c);
+}
+
+bool detectAvx512f() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d) || !osSavesAvx(c)) return false;
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d) || !(b & (1u << 16))) return false;  // AVX512F
+  return (xcr0() & 0xe6u) == 0xe6u;  // XMM, YMM, opmask, ZMM0-15 upper halves, ZMM16-31
+}
+
+}  // namespace
+
+bool cpuHasF16c() {
+  static const bool yes = detectF16c();
+  return yes;
+}
+
+bool cpuHasAvx512f() {
+  static const bool yes = detectAvx512f();
+  return yes;
+}
+
+}  // namespace lumina
