@@ -58,6 +58,7 @@ add_library(lumina_core STATIC
   src/scene/sandbox.cpp
   src/accel/intersector.cpp
   src/accel/embree_accel.cpp
+  src/accel/sphere_avx512.cpp
   src/accel/reference_accel.cpp
   src/render/features.cpp
   src/render/renderer.cpp

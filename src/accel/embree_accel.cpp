@@ -6,6 +6,7 @@
 #include <cstddef>
 
 #include "accel/sphere_math.h"
+#include "util/cpu.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -76,30 +77,32 @@ int sphereHitsN(const Sphere& s, RTCRayN* ray, unsigned N, const int* valid, uns
   return int(n);
 }
 
+// Lane i of the callback's packet hits sphere s at t.
+void reportSphereHit(const RTCIntersectFunctionNArguments* args, const Sphere& s, unsigned i, double t) {
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+  const Vec3d ng = rayOrigin(ray, args->N, i) + rayDirection(ray, args->N, i) * t - Vec3d(s.center);
+  RTCRayN_tfar(ray, args->N, i) = float(t);
+  RTCHitN_Ng_x(hit, args->N, i) = float(ng.x);
+  RTCHitN_Ng_y(hit, args->N, i) = float(ng.y);
+  RTCHitN_Ng_z(hit, args->N, i) = float(ng.z);
+  RTCHitN_u(hit, args->N, i) = 0.f;
+  RTCHitN_v(hit, args->N, i) = 0.f;
+  RTCHitN_primID(hit, args->N, i) = args->primID;
+  RTCHitN_geomID(hit, args->N, i) = args->geomID;
+  RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
+}
+
 void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
   const Sphere& s = scene->spheres[args->primID];
-  RTCRayHitN* rayhit = args->rayhit;
-  RTCRayN* ray = RTCRayHitN_RayN(rayhit, args->N);
-  RTCHitN* hit = RTCRayHitN_HitN(rayhit, args->N);
-  const auto report = [&](unsigned i, double t) {
-    const Vec3d ng = rayOrigin(ray, args->N, i) + rayDirection(ray, args->N, i) * t - Vec3d(s.center);
-    RTCRayN_tfar(ray, args->N, i) = float(t);
-    RTCHitN_Ng_x(hit, args->N, i) = float(ng.x);
-    RTCHitN_Ng_y(hit, args->N, i) = float(ng.y);
-    RTCHitN_Ng_z(hit, args->N, i) = float(ng.z);
-    RTCHitN_u(hit, args->N, i) = 0.f;
-    RTCHitN_v(hit, args->N, i) = 0.f;
-    RTCHitN_primID(hit, args->N, i) = args->primID;
-    RTCHitN_geomID(hit, args->N, i) = args->geomID;
-    RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
-  };
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   if (args->N == 1 || args->N > kMaxPairedLanes) {  // single rays: no partner for a pair
     for (unsigned i = 0; i < args->N; ++i) {
       if (args->valid[i] != -1) continue;
       const double t = sphereHitT(s, rayOrigin(ray, args->N, i), rayDirection(ray, args->N, i),
                                   RTCRayN_tnear(ray, args->N, i), RTCRayN_tfar(ray, args->N, i));
-      if (!std::isnan(t)) report(i, t);
+      if (!std::isnan(t)) reportSphereHit(args, s, i, t);
     }
     return;
   }
@@ -107,7 +110,7 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
   double t[17];
   const int n = sphereHitsN(s, ray, args->N, args->valid, lane, t);
   for (int k = 0; k < n; ++k)
-    if (!std::isnan(t[k])) report(lane[k], t[k]);
+    if (!std::isnan(t[k])) reportSphereHit(args, s, lane[k], t[k]);
 }
 
 void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
@@ -127,6 +130,34 @@ void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   const int n = sphereHitsN(s, ray, args->N, args->valid, lane, t);
   for (int k = 0; k < n; ++k)
     if (!std::isnan(t[k])) RTCRayN_tfar(ray, args->N, lane[k]) = -INFINITY;
+}
+
+// The roots of all 16 lanes of a packet in AVX-512 (sphereHitT16: the same bits).
+void sphereHits16(const Sphere& s, RTCRayN* ray, double* t) {
+  constexpr unsigned N = 16;
+  sphereHitT16(Vec3d(s.center), double(s.radius), &RTCRayN_org_x(ray, N, 0), &RTCRayN_org_y(ray, N, 0),
+               &RTCRayN_org_z(ray, N, 0), &RTCRayN_dir_x(ray, N, 0), &RTCRayN_dir_y(ray, N, 0),
+               &RTCRayN_dir_z(ray, N, 0), &RTCRayN_tnear(ray, N, 0), &RTCRayN_tfar(ray, N, 0), t);
+}
+
+// The callbacks where the CPU has AVX-512: packets of 16 (all Lumina traces but single
+// rays) at once, other widths as above.
+void sphereIntersect512(const RTCIntersectFunctionNArguments* args) {
+  if (args->N != 16) return sphereIntersect(args);
+  const Sphere& s = static_cast<const Scene*>(args->geometryUserPtr)->spheres[args->primID];
+  double t[16];
+  sphereHits16(s, RTCRayHitN_RayN(args->rayhit, 16), t);
+  for (unsigned i = 0; i < 16; ++i)
+    if (args->valid[i] == -1 && !std::isnan(t[i])) reportSphereHit(args, s, i, t[i]);
+}
+
+void sphereOccluded512(const RTCOccludedFunctionNArguments* args) {
+  if (args->N != 16) return sphereOccluded(args);
+  const Sphere& s = static_cast<const Scene*>(args->geometryUserPtr)->spheres[args->primID];
+  double t[16];
+  sphereHits16(s, args->ray, t);
+  for (unsigned i = 0; i < 16; ++i)
+    if (args->valid[i] == -1 && !std::isnan(t[i])) RTCRayN_tfar(args->ray, 16, i) = -INFINITY;
 }
 
 // The context carries the output list to the filter, which records each hit and
@@ -223,8 +254,9 @@ EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scen
     rtcSetGeometryUserPrimitiveCount(geom, unsigned(scene.spheres.size()));
     rtcSetGeometryUserData(geom, const_cast<Scene*>(&scene));
     rtcSetGeometryBoundsFunction(geom, sphereBounds, nullptr);
-    rtcSetGeometryIntersectFunction(geom, sphereIntersect);
-    rtcSetGeometryOccludedFunction(geom, sphereOccluded);
+    const bool wide = options.avx512 && cpuHasAvx512f();
+    rtcSetGeometryIntersectFunction(geom, wide ? sphereIntersect512 : sphereIntersect);
+    rtcSetGeometryOccludedFunction(geom, wide ? sphereOccluded512 : sphereOccluded);
     rtcCommitGeometry(geom);
     rtcAttachGeometryByID(rtcScene_, geom, sphereGeomId_);
     rtcReleaseGeometry(geom);

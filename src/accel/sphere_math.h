@@ -72,4 +72,11 @@ inline void sphereHitTPair(const Vec3d& center, double radius, const double* ox,
   _mm_storeu_pd(t, select(miss, nan, select(in0, t0, select(in1, t1, nan))));
 }
 
+// sphereHitT<double> for 16 rays given in float (lane k: ox[k], ...), as Embree's packet
+// callbacks hold them, in AVX-512 (sphere_avx512.cpp), 8 lanes to a register: the pair
+// form's operations in its order, so each lane is sphereHitT<double>'s bits (tested).
+// Every lane is computed; t[k] is NaN for a miss. Only where cpuHasAvx512f() (util/cpu.h).
+void sphereHitT16(const Vec3d& center, double radius, const float* ox, const float* oy, const float* oz,
+                  const float* dx, const float* dy, const float* dz, const float* tnear, const float* tfar, double* t);
+
 }  // namespace lumina

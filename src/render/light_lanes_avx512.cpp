@@ -4,14 +4,10 @@
 // -ffp-contract=off, so no product is fused into an addition here either. Only the
 // functions marked for AVX-512 use it; everything they call is built for the baseline,
 // so no AVX-512 code reaches a CPU without it (the caller checks cpuHasAvx512f()).
-#include "render/light_lanes.h"
+#include <cstdint>
 
-// GCC 12's AVX-512 intrinsics start from _mm512_undefined_ps(), which its
-// -Wmaybe-uninitialized reports at every use (GCC bug 105593, fixed in GCC 13).
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ < 13
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include <immintrin.h>
+#include "render/light_lanes.h"
+#include "util/avx512.h"
 
 namespace lumina {
 

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "render/sampler.h"
+#include "util/cpu.h"
 
 namespace lumina {
 namespace {
@@ -40,6 +41,45 @@ TEST(SphereMath, PairedRootsAreTheScalarRootsBitForBit) {
   EXPECT_EQ(differ, 0) << "of " << 2 * pairs << " rays";
   EXPECT_GT(hits, pairs / 4);  // both outcomes common
   EXPECT_GT(misses, pairs / 4);
+}
+
+// The AVX-512 form takes Embree's float lanes, 16 at a time, and must give
+// sphereHitT<double>'s root of each: the same cases, from a centre and radius that are
+// not exact in float's neighbourhood of the origins (the products round).
+TEST(SphereMath, SixteenLanesInAvx512AreTheScalarRootsBitForBit) {
+  if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
+  const Vec3d centre(Vec3f(0.3f, -1.7f, 3.1f));  // a scene's sphere: float data
+  const double radius = double(1.73f);
+  Pcg32 rng(5, 9);
+  const auto u = [&] { return 2.0 * double(rng.uniform()) - 1.0; };
+  long lanes = 0, differ = 0, hits = 0, misses = 0;
+  for (int n = 0; n < 20000; ++n) {
+    float ox[16], oy[16], oz[16], dx[16], dy[16], dz[16], tn[16], tf[16];
+    double t[16];
+    for (int k = 0; k < 16; ++k) {
+      const int c = n * 16 + k;
+      const double scale = (c % 3 == 0) ? 1.0 : (c % 3 == 1) ? 4.0 : 40.0;
+      ox[k] = float(centre.x + scale * u()), oy[k] = float(centre.y + scale * u()),
+      oz[k] = float(centre.z + scale * u());
+      const Vec3d aim = centre + Vec3d(u(), u(), u()) * (radius * 1.3) - Vec3d(ox[k], oy[k], oz[k]);
+      dx[k] = float(aim.x), dy[k] = float(aim.y), dz[k] = float(aim.z);
+      tn[k] = (c % 5 == 0) ? 0.6f : 0.f;
+      tf[k] = (c % 7 == 0) ? 0.9f : INFINITY;
+      if (c % 1009 == 0) dx[k] = NAN;
+      if (c % 1013 == 0) dy[k] = INFINITY;
+    }
+    sphereHitT16(centre, radius, ox, oy, oz, dx, dy, dz, tn, tf, t);
+    for (int k = 0; k < 16; ++k) {
+      const double s = sphereHitT(centre, radius, Vec3d(ox[k], oy[k], oz[k]), Vec3d(dx[k], dy[k], dz[k]), double(tn[k]),
+                                  double(tf[k]));
+      differ += std::isnan(s) ? !std::isnan(t[k]) : std::memcmp(&s, &t[k], sizeof s) != 0;
+      (std::isnan(s) ? misses : hits) += 1;
+      ++lanes;
+    }
+  }
+  EXPECT_EQ(differ, 0) << "of " << lanes << " rays";
+  EXPECT_GT(hits, lanes / 4);  // both outcomes common
+  EXPECT_GT(misses, lanes / 4);
 }
 
 }  // namespace

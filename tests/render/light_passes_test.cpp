@@ -9,6 +9,7 @@
 #include "render/camera.h"
 #include "scene/bare_obj.h"
 #include "scene/load_scene.h"
+#include "support/shipped_scenes.h"
 #include "support/test_scenes.h"
 
 namespace lumina {
@@ -20,30 +21,6 @@ AovSet passesOnly() {
   AovSet a;
   a.passes = true;
   return a;
-}
-
-// Every shipped scene (JSON and the Cornell OBJs) at a small size.
-std::vector<std::string> shippedScenes() {
-  std::vector<std::string> out;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(sourcePath("scenes")))
-    if (e.path().extension() == ".json" ||
-        (e.path().extension() == ".obj" && e.path().parent_path().filename() == "cornell"))
-      out.push_back(e.path().string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-Scene loadSmall(const std::string& path, int spp) {
-  Warnings w;
-  Scene s = loadScene(path, w);
-  s.camera.width = 64;
-  s.camera.height = 48;
-  if (s.autoFramed) {  // as lumina render --width does
-    frameBounds(s.bounds(), s.camera);
-    s.lights = defaultLightRig(s.camera);
-  }
-  s.render.spp = spp;
-  return s;
 }
 
 TEST(LightPasses, SumToTheBeautyOnEveryShippedSceneAndLeaveItUnchanged) {

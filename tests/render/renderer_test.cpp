@@ -9,7 +9,9 @@
 #include "render/tile_renderer.h"
 #include "scene/load_scene.h"
 #include "scene/scene_json.h"
+#include "support/shipped_scenes.h"
 #include "support/test_scenes.h"
+#include "util/cpu.h"
 
 namespace lumina {
 namespace {
@@ -44,6 +46,32 @@ TEST(Renderer, ImageIsBitIdenticalForAnyThreadCountAndTileSize) {
   EXPECT_TRUE(sameBits(one.film, two.film));
   EXPECT_TRUE(sameBits(one.film, oddTiles.film));
   EXPECT_EQ(one.rays.total(), two.rays.total());
+}
+
+// The AVX-512 kernels (shadow tests, the sphere callbacks) give the SSE2 kernels' image
+// bit for bit: every shipped scene at 1 and 4 spp, and with the light passes (the shadow
+// tests' split terms). Spheres, glass and mirrors are in several of them.
+TEST(Renderer, Avx512KernelsGiveTheSse2ImageBitForBit) {
+  if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
+  int compared = 0;
+  for (const std::string& path : shippedScenes())
+    for (int spp : {1, 4}) {
+      SCOPED_TRACE(path + " at " + std::to_string(spp) + " spp");
+      const Scene s = loadSmall(path, spp);
+      RenderOptions o;
+      o.threads = 2;
+      o.aovs.passes = spp == 1;
+      const RenderResult wide = render(s, o);
+      o.accel.avx512 = false;
+      const RenderResult sse2 = render(s, o);
+      ASSERT_TRUE(sameBits(wide.film, sse2.film));
+      for (size_t p = 0; p < kPasses; ++p)
+        ASSERT_EQ(0, std::memcmp(wide.film.passes[p].data(), sse2.film.passes[p].data(),
+                                 wide.film.passes[p].size() * sizeof(Color)));
+      EXPECT_EQ(wide.rays.total(), sse2.rays.total());
+      ++compared;
+    }
+  EXPECT_GE(compared, 20);
 }
 
 Scene nestedGlass() {
