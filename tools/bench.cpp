@@ -223,18 +223,26 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   f.stages = std::string("primary") + (feats.shadows() ? ", shadow" : "") + (feats.reflection ? ", reflection" : "") +
              (feats.refraction ? ", refraction" : "");
 
-  // Thread scaling, 1 .. all cores; the all-core figure is the headline.
-  for (int t = 1; t <= maxThreads; t = (t == maxThreads ? t + 1 : std::min(maxThreads, t * 2))) {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(t));
-    RayCounts rays;
-    const double sec = renderSeconds(s, accel, frames, &rays);
-    f.scaling.emplace_back(t, double(rays.total()) / sec / 1e6);
-    if (t == maxThreads) {
-      f.renderSeconds = sec;
-      f.rays = rays;
-      f.mrays = double(rays.total()) / sec / 1e6;
+  // Thread scaling, 1 .. all cores; the all-core figure is the headline. The thread counts
+  // take turns frame by frame (the first round warms caches and threads), so that the
+  // machine's drift hits them alike: measured a minute apart, one- and two-thread figures
+  // of the same binary were up to a third apart.
+  std::vector<int> counts;
+  for (int t = 1; t <= maxThreads; t = (t == maxThreads ? t + 1 : std::min(maxThreads, t * 2))) counts.push_back(t);
+  std::vector<std::vector<double>> times(counts.size());
+  RayCounts rays;
+  for (int frame = 0; frame < frames + 1; ++frame)
+    for (size_t i = 0; i < counts.size(); ++i) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(counts[i]));
+      const RenderResult r = renderFrame(s, accel, RenderOptions{});
+      if (frame > 0) times[i].push_back(r.renderSeconds);
+      rays = r.rays;
     }
-  }
+  for (size_t i = 0; i < counts.size(); ++i)
+    f.scaling.emplace_back(counts[i], double(rays.total()) / median(times[i]) / 1e6);
+  f.renderSeconds = median(times.back());
+  f.rays = rays;
+  f.mrays = f.scaling.back().second;
   const double one = f.scaling.front().second;
   f.efficiencyN = f.mrays / (one * maxThreads);
 

@@ -20,7 +20,7 @@ uint32_t hitGeomId(unsigned geomID, unsigned instID) {
   return instID != RTC_INVALID_GEOMETRY_ID ? instID : geomID;
 }
 
-void recordDeviceError(void* userPtr, RTCError code, const char* message) {
+void recordDeviceError(void* userPtr, RTCError /*code*/, const char* message) {
   auto* error = static_cast<std::string*>(userPtr);
   if (error->empty()) error->assign(message ? message : "unknown Embree error");
 }

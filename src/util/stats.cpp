@@ -6,6 +6,8 @@
 #include <fstream>
 #include <thread>
 
+#include "util/cpu.h"
+
 namespace lumina {
 
 std::string machineDescription() {
@@ -17,7 +19,8 @@ std::string machineDescription() {
       cpu = line.substr(line.find(':') + 2);
       break;
     }
-  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " +
+         (cpuHasAvx512f() ? "AVX-512 kernels" : "SSE2 kernels (no AVX-512)");
 }
 
 namespace {

@@ -5,7 +5,7 @@
 
 namespace lumina {
 
-// "<CPU model>, <N> hardware threads", for reports.
+// "<CPU model>, <N> hardware threads, <which kernels run>", for reports.
 std::string machineDescription();
 
 // Peak resident set size of this process so far, in bytes.
