@@ -57,42 +57,57 @@ struct alignas(16) FrameLanes {
   void clear(int k) { lit[k] = 0; }
 };
 
-// What the SIMD part of a shadow test leaves per lane, for writeLiveLanes.
-struct alignas(64) LaneTerms {
+// Sixteen lanes' colours in structure-of-arrays form: the shadow tests' contributions
+// and a packet's direct light, which are added lane by lane without a branch per lane
+// (whether a lane is lit and unblocked is data, and as branches it mispredicted).
+struct alignas(64) ColorLanes {
   static constexpr int N = kPacketLanes;
-  float nl[N], power[N];  // n.l and the specular power
-  float rR[N], rG[N], rB[N];  // the light's radiance at the point
-  float cR[N], cG[N], cB[N];  // the contribution
-};
+  float r[N], g[N], b[N];
 
-// The live lanes' outputs that stay per lane: the contribution, the ray's kind and, with
-// `terms`, the contribution's two parts. Returns the live count.
-inline int writeLiveLanes(const FrameLanes& __restrict f, const LaneTerms& __restrict v, const int* __restrict live,
-                          RayPacket& __restrict rays, Color* __restrict contribution, LightTerms* __restrict terms) {
-  int count = 0;
-  for (int k = 0; k < FrameLanes::N; ++k) {
-    if (!live[k]) continue;
-    ++count;
-    contribution[k] = {v.cR[k], v.cG[k], v.cB[k]};
-    rays.kind[k] = RayKind::Shadow;
-    if (terms) {
-      const Color radiance(v.rR[k], v.rG[k], v.rB[k]);
-      terms[k].diffuse = Color(f.kdR[k], f.kdG[k], f.kdB[k]) * v.nl[k] * radiance;
-      terms[k].specular = Color(f.ksR[k], f.ksG[k], f.ksB[k]) * v.power[k] * radiance;
+  Color at(int k) const { return {r[k], g[k], b[k]}; }
+  void set(int k, const Color& c) { r[k] = c.x, g[k] = c.y, b[k] = c.z; }
+  void clear() {
+    for (int k = 0; k < N; ++k) r[k] = g[k] = b[k] = 0.f;
+  }
+  // Lane k += add's lane k where on[k] is non-zero; the other lanes keep their bits.
+  void addWhere(const int* on, const ColorLanes& add) {
+    for (int k = 0; k < N; ++k) {  // a select, not a branch: it vectorizes
+      r[k] = on[k] ? r[k] + add.r[k] : r[k];
+      g[k] = on[k] ? g[k] + add.g[k] : g[k];
+      b[k] = on[k] ? b[k] + add.b[k] : b[k];
     }
   }
-  return count;
+};
+
+// What the SIMD part of a shadow test leaves per lane besides the contribution, for
+// the light passes' split (splitTerms).
+struct alignas(64) LaneTerms {
+  static constexpr int N = kPacketLanes;
+  float nl[N], power[N];      // n.l and the specular power
+  float rR[N], rG[N], rB[N];  // the light's radiance at the point
+};
+
+// The live lanes' contributions split into their diffuse and specular parts.
+inline void splitTerms(const FrameLanes& __restrict f, const LaneTerms& __restrict v, const int* __restrict live,
+                       LightTerms* __restrict terms) {
+  for (int k = 0; k < FrameLanes::N; ++k) {
+    if (!live[k]) continue;
+    const Color radiance(v.rR[k], v.rG[k], v.rB[k]);
+    terms[k].diffuse = Color(f.kdR[k], f.kdG[k], f.kdB[k]) * v.nl[k] * radiance;
+    terms[k].specular = Color(f.ksR[k], f.ksG[k], f.ksB[k]) * v.power[k] * radiance;
+  }
 }
 
 // Light `light`'s term at every lit lane of `f` (contribution, and with `terms` its
 // diffuse and specular parts) and the shadow ray that decides it, written into `rays`;
 // live[k] is -1 where lane k has a shadow ray to trace, 0 where the light cannot
 // contribute (below the geometric surface, a zero term, an unlit material), as
-// shadowTest decides. Only live lanes' outputs are written. Returns the live count.
+// shadowTest decides. Only live lanes' outputs are written; the rays' kind is not (the
+// caller's packet carries shadow rays only). Returns the live count.
 // SSE2 four lanes at a time, written out: with the light type and NaN-exact rejections
 // in it, GCC 12 left the loop scalar.
 inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, RayPacket& __restrict rays,
-                           Color* __restrict contribution, LightTerms* __restrict terms, int* __restrict live) {
+                           ColorLanes& __restrict contribution, LightTerms* __restrict terms, int* __restrict live) {
   constexpr int N = FrameLanes::N;
   const bool point = light.type != LightType::Directional;
   const Color base = light.radiance();
@@ -178,18 +193,21 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
       _mm_store_ps(out + g, c);
       return _mm_cmpnle_ps(c, zero);
     };
-    const __m128 on = _mm_and_ps(valid, _mm_or_ps(_mm_or_ps(term(f.kdR, f.ksR, v.rR, v.cR), term(f.kdG, f.ksG, v.rG, v.cG)),
-                                                  term(f.kdB, f.ksB, v.rB, v.cB)));
+    const __m128 on = _mm_and_ps(valid, _mm_or_ps(_mm_or_ps(term(f.kdR, f.ksR, v.rR, contribution.r), term(f.kdG, f.ksG, v.rG, contribution.g)),
+                                                  term(f.kdB, f.ksB, v.rB, contribution.b)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(live + g), _mm_castps_si128(on));
   }
-  return writeLiveLanes(f, v, live, rays, contribution, terms);
+  if (terms) splitTerms(f, v, live, terms);
+  int count = 0;
+  for (int k = 0; k < N; ++k) count += live[k] != 0;
+  return count;
 }
 
 // shadowTestLanes in AVX-512 (light_lanes_avx512.cpp): all 16 lanes in one register,
 // every operation of the SSE2 form in its order (no fused multiply-adds), so the same
 // bits in every live lane (tests/render/light_lanes_test.cpp). Only where
 // cpuHasAvx512f() (util/cpu.h).
-int shadowTestLanes512(const FrameLanes& f, const Light& light, RayPacket& rays, Color* contribution,
+int shadowTestLanes512(const FrameLanes& f, const Light& light, RayPacket& rays, ColorLanes& contribution,
                        LightTerms* terms, int* live);
 
 }  // namespace lumina

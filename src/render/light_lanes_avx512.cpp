@@ -79,7 +79,7 @@ using M = __mmask16;
 }  // namespace
 
 [[gnu::target("avx512f")]] int shadowTestLanes512(const FrameLanes& __restrict f, const Light& light,
-                                                  RayPacket& __restrict rays, Color* __restrict contribution,
+                                                  RayPacket& __restrict rays, ColorLanes& __restrict contribution,
                                                   LightTerms* __restrict terms, int* __restrict live) {
   const __m512i litBits = _mm512_loadu_si512(f.lit);
   const M lit = _mm512_test_epi32_mask(litBits, litBits);
@@ -147,13 +147,14 @@ using M = __mmask16;
   const V tR = mul(add(mul(load(f.kdR), n), mul(load(f.ksR), s)), r);
   const V tG = mul(add(mul(load(f.kdG), n), mul(load(f.ksG), s)), gG);
   const V tB = mul(add(mul(load(f.kdB), n), mul(load(f.ksB), s)), gB);
-  _mm512_store_ps(v.cR, tR);
-  _mm512_store_ps(v.cG, tG);
-  _mm512_store_ps(v.cB, tB);
+  _mm512_store_ps(contribution.r, tR);
+  _mm512_store_ps(contribution.g, tG);
+  _mm512_store_ps(contribution.b, tB);
   const M on = valid & (_mm512_cmp_ps_mask(tR, zero, _CMP_NLE_US) | _mm512_cmp_ps_mask(tG, zero, _CMP_NLE_US) |
                         _mm512_cmp_ps_mask(tB, zero, _CMP_NLE_US));
   _mm512_storeu_si512(live, _mm512_maskz_mov_epi32(on, _mm512_set1_epi32(-1)));
-  return writeLiveLanes(f, v, live, rays, contribution, terms);
+  if (terms) splitTerms(f, v, live, terms);
+  return __builtin_popcount(unsigned(on));
 }
 
 }  // namespace lumina

@@ -143,7 +143,7 @@ struct Packet {
   RayPacket rays;    // the rays, in Embree's layout; after the intersect, their hits
   Hit hits[kLanes];  // the hits unpacked for shading (directLight)
   LocalFrame frames[kLanes];
-  Color direct[kLanes];
+  ColorLanes direct;  // the hits' traced direct light
   // Scenes with filtered maps only (WhittedIntegrator::differentials): the rays'
   // differentials (camera rays have none here: the camera gives them) and the hits'.
   bool hasDiff[kLanes];
@@ -156,10 +156,12 @@ struct Packet {
 // The shadow rays of a packet toward one light, each in its pixel's lane.
 struct ShadowPacket {
   FrameLanes frames;  // what the tests read of the packet's frames
-  RayPacket rays;
-  LaneMask live;  // the lanes whose point has a shadow ray toward the light
-  Color contribution[kLanes];
+  RayPacket rays;     // shadow rays only: their kind is set once, here
+  LaneMask live;      // the lanes whose point has a shadow ray toward the light
+  ColorLanes contribution;
   LightTerms terms[kLanes];  // with directLight's split only
+
+  ShadowPacket() { std::fill(std::begin(rays.kind), std::end(rays.kind), RayKind::Shadow); }
 };
 
 // Lanes 0..n-1 of a packet.
@@ -190,10 +192,10 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     else
       integrator.frame(ray, p.hits[i], p.frames[i]);
     sh.frames.set(i, p.frames[i]);
-    p.direct[i] = Color(0.f);
     if (split) p.terms[i] = {Color(0.f), Color(0.f)};
     hitLanes[nh++] = i;
   }
+  p.direct.clear();
   const Scene& scene = integrator.scene();
   const size_t lights = integrator.lightSlots();
   for (size_t l = 0; l < lights && nh > 0; ++l) {
@@ -208,8 +210,10 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
       for (int k = 0; k < nh; ++k) {
         const int i = hitLanes[k];
         Ray ray;
-        if (!integrator.shadowTest(p.frames[i], l, ray, sh.contribution[i], split ? &sh.terms[i] : nullptr)) continue;
+        Color c;
+        if (!integrator.shadowTest(p.frames[i], l, ray, c, split ? &sh.terms[i] : nullptr)) continue;
         sh.rays.setRay(i, ray);
+        sh.contribution.set(i, c);
         sh.live[i] = -1;
         ++ns;
       }
@@ -217,15 +221,16 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     if (ns == 0) continue;
     occludedPacket(integrator.accel(), sh.rays, sh.live);
     counts.add(RayKind::Shadow, uint64_t(ns));
-    for (int k = 0; k < nh; ++k) {
-      const int i = hitLanes[k];
-      if (!sh.live[i] || sh.rays.blocked(i)) continue;
-      p.direct[i] += sh.contribution[i];
-      if (split) {
+    LaneMask lit;  // live and not blocked
+    for (int k = 0; k < kLanes; ++k) lit[k] = sh.live[k] != 0 && !sh.rays.blocked(k) ? -1 : 0;
+    p.direct.addWhere(lit, sh.contribution);
+    if (split)
+      for (int k = 0; k < nh; ++k) {
+        const int i = hitLanes[k];
+        if (!lit[i]) continue;
         p.terms[i].diffuse += sh.terms[i].diffuse;
         p.terms[i].specular += sh.terms[i].specular;
       }
-    }
   }
 }
 
@@ -361,7 +366,7 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       const SecondaryWave::Item& it = wave->items[i];
       const bool miss = p.hits[k].geomId == UINT32_MAX;
       const Color c = miss ? scene.render.background * it.scale
-                           : integrator.local(p.frames[k], p.hits[k], nullptr, p.direct[k]) * it.scale;
+                           : integrator.local(p.frames[k], p.hits[k], nullptr, p.direct.at(k)) * it.scale;
       colour[it.lane] += c;
       if (passes) passes[it.lane][size_t(it.pass)] += c;
       if (miss) continue;
@@ -462,7 +467,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         if (passes) t.passes[k][size_t(Pass::Background)] = scene.render.background;
         continue;
       }
-      t.colour[k] = integrator.local(p.frames[k], p.hits[k], firstHits ? &t.first[k] : nullptr, p.direct[k]);
+      t.colour[k] = integrator.local(p.frames[k], p.hits[k], firstHits ? &t.first[k] : nullptr, p.direct.at(k));
       if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
       wave.spawn(integrator, p.frames[k], 0, 1.f, Color(1.f), k, t.colour, counts,
                  differentials ? &p.surface[k] : nullptr, Pass::Count, lanePasses);

@@ -33,7 +33,7 @@ Vec3f unitVector(Pcg32& rng) {
   }
 }
 
-using ShadowKernel = int (*)(const FrameLanes&, const Light&, RayPacket&, Color*, LightTerms*, int*);
+using ShadowKernel = int (*)(const FrameLanes&, const Light&, RayPacket&, ColorLanes&, LightTerms*, int*);
 
 // Runs `kernel` on 3000 packets of random shading points against three lights and holds
 // every lane to shadowTest. A third of the packets give all their lanes one material:
@@ -97,7 +97,7 @@ void expectScalarDecisions(ShadowKernel kernel) {
     for (size_t l = 0; l < s.lights.size(); ++l) {
       ASSERT_TRUE(integrator.lightActive(l));
       RayPacket rays;
-      Color contribution[16];
+      ColorLanes contribution;
       LightTerms terms[16];
       int mask[16];
       const int count = kernel(f, s.lights[l], rays, contribution, terms, mask);
@@ -123,10 +123,9 @@ void expectScalarDecisions(ShadowKernel kernel) {
         }
         ++live;
         const Ray lane = rays.ray(k);
-        differ += !sameBits(c, contribution[k]) || !sameBits(t.diffuse, terms[k].diffuse) ||
+        differ += !sameBits(c, contribution.at(k)) || !sameBits(t.diffuse, terms[k].diffuse) ||
                   !sameBits(t.specular, terms[k].specular) || !sameBits(ray.org, lane.org) ||
-                  !sameBits(ray.dir, lane.dir) || !sameBits(ray.tfar, lane.tfar) || ray.tnear != lane.tnear ||
-                  lane.kind != RayKind::Shadow;
+                  !sameBits(ray.dir, lane.dir) || !sameBits(ray.tfar, lane.tfar) || ray.tnear != lane.tnear;
       }
       EXPECT_EQ(count, counted);
     }
