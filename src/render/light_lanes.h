@@ -193,8 +193,9 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
       _mm_store_ps(out + g, c);
       return _mm_cmpnle_ps(c, zero);
     };
-    const __m128 on = _mm_and_ps(valid, _mm_or_ps(_mm_or_ps(term(f.kdR, f.ksR, v.rR, contribution.r), term(f.kdG, f.ksG, v.rG, contribution.g)),
-                                                  term(f.kdB, f.ksB, v.rB, contribution.b)));
+    const __m128 on = _mm_and_ps(
+        valid, _mm_or_ps(_mm_or_ps(term(f.kdR, f.ksR, v.rR, contribution.r), term(f.kdG, f.ksG, v.rG, contribution.g)),
+                         term(f.kdB, f.ksB, v.rB, contribution.b)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(live + g), _mm_castps_si128(on));
   }
   if (terms) splitTerms(f, v, live, terms);
