@@ -65,9 +65,11 @@ TEST(Renderer, Avx512KernelsGiveTheSse2ImageBitForBit) {
       o.accel.avx512 = false;
       const RenderResult sse2 = render(s, o);
       ASSERT_TRUE(sameBits(wide.film, sse2.film));
-      for (size_t p = 0; p < kPasses; ++p)
+      for (size_t p = 0; p < kPasses && o.aovs.passes; ++p) {
+        ASSERT_EQ(wide.film.passes[p].size(), sse2.film.passes[p].size());
         ASSERT_EQ(0, std::memcmp(wide.film.passes[p].data(), sse2.film.passes[p].data(),
                                  wide.film.passes[p].size() * sizeof(Color)));
+      }
       EXPECT_EQ(wide.rays.total(), sse2.rays.total());
       ++compared;
     }
