@@ -12,25 +12,10 @@ namespace lumina {
 
 namespace {
 
+using namespace avx512;
 using D = __m512d;
 using M = __mmask8;
 
-[[gnu::target("avx512f"), gnu::always_inline]] inline D add(D a, D b) {
-  return _mm512_add_pd(a, b);
-}
-[[gnu::target("avx512f"), gnu::always_inline]] inline D sub(D a, D b) {
-  return _mm512_sub_pd(a, b);
-}
-[[gnu::target("avx512f"), gnu::always_inline]] inline D mul(D a, D b) {
-  return _mm512_mul_pd(a, b);
-}
-[[gnu::target("avx512f"), gnu::always_inline]] inline D div(D a, D b) {
-  return _mm512_div_pd(a, b);
-}
-// dot()'s order: (ax bx + ay by) + az bz.
-[[gnu::target("avx512f"), gnu::always_inline]] inline D dot3(D ax, D ay, D az, D bx, D by, D bz) {
-  return add(add(mul(ax, bx), mul(ay, by)), mul(az, bz));
-}
 // 8 floats from p, in double (exactly).
 [[gnu::target("avx512f"), gnu::always_inline]] inline D widen(const float* p) {
   return _mm512_cvtps_pd(_mm256_loadu_ps(p));

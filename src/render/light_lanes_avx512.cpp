@@ -13,30 +13,15 @@ namespace lumina {
 
 namespace {
 
+using namespace avx512;
 using V = __m512;
 using M = __mmask16;
 
-[[gnu::target("avx512f"), gnu::always_inline]] inline V add(V a, V b) {
-  return _mm512_add_ps(a, b);
-}
-[[gnu::target("avx512f"), gnu::always_inline]] inline V sub(V a, V b) {
-  return _mm512_sub_ps(a, b);
-}
-[[gnu::target("avx512f"), gnu::always_inline]] inline V mul(V a, V b) {
-  return _mm512_mul_ps(a, b);
-}
-[[gnu::target("avx512f"), gnu::always_inline]] inline V div(V a, V b) {
-  return _mm512_div_ps(a, b);
-}
 [[gnu::target("avx512f"), gnu::always_inline]] inline V load(const float* p) {
   return _mm512_loadu_ps(p);
 }
 [[gnu::target("avx512f"), gnu::always_inline]] inline V splat(float x) {
   return _mm512_set1_ps(x);
-}
-// dot()'s order: (ax bx + ay by) + az bz.
-[[gnu::target("avx512f"), gnu::always_inline]] inline V dot3(V ax, V ay, V az, V bx, V by, V bz) {
-  return add(add(mul(ax, bx), mul(ay, by)), mul(az, bz));
 }
 
 // specularPower4's rule over 16 lanes: where every asked lane shares one whole exponent,
