@@ -8,6 +8,7 @@
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "accel/ray_packet.h"
@@ -136,21 +137,36 @@ struct PixelAccumulator {
 constexpr int kLanes = 16;  // a 4x4 block of pixels, one packet
 static_assert(kLanes == kPacketLanes);
 
+// N objects of T left unconstructed: the tile scratch's arrays, each element written
+// before it is read. Constructed, their members' default values (16 to 64 frames, hits,
+// rays, differentials and textured values per packet or wave) were stored anew for every
+// tile: 1.8% of a bare-bunny frame.
+template <class T, size_t N>
+struct ScratchArray {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+  union {
+    T items[N];
+  };
+  ScratchArray() {}
+  T& operator[](size_t i) { return items[i]; }
+  const T& operator[](size_t i) const { return items[i]; }
+};
+
 // One packet's rays, what they hit, and the shading frames and direct light of the hits.
 // Kept for the life of a tile: as locals, these arrays of 16 were constructed (zeroed)
 // for every sample, which cost as much as tracing the camera rays of a mostly empty frame.
 struct Packet {
   RayPacket rays;    // the rays, in Embree's layout; after the intersect, their hits
-  Hit hits[kLanes];  // the hits unpacked for shading (directLight)
-  LocalFrame frames[kLanes];
+  ScratchArray<Hit, kLanes> hits;  // the hits unpacked for shading (directLight)
+  ScratchArray<LocalFrame, kLanes> frames;
   ColorLanes direct;  // the hits' traced direct light
   // Scenes with filtered maps only (WhittedIntegrator::differentials): the rays'
   // differentials (camera rays have none here: the camera gives them) and the hits'.
   bool hasDiff[kLanes];
-  RayDifferential diffs[kLanes];
-  SurfaceDifferentials surface[kLanes];
-  ShadingValues textured[kLanes];  // scenes with maps: the frames' textured values
-  LightTerms terms[kLanes];        // light passes only: `direct` split (directLight's split)
+  ScratchArray<RayDifferential, kLanes> diffs;
+  ScratchArray<SurfaceDifferentials, kLanes> surface;
+  ScratchArray<ShadingValues, kLanes> textured;  // scenes with maps: the frames' textured values
+  ScratchArray<LightTerms, kLanes> terms;        // light passes only: `direct` split (directLight's split)
 };
 
 // The shadow rays of a packet toward one light, each in its pixel's lane.
@@ -159,7 +175,7 @@ struct ShadowPacket {
   RayPacket rays;     // shadow rays only: their kind is set once, here
   LaneMask live;      // the lanes whose point has a shadow ray toward the light
   ColorLanes contribution;
-  LightTerms terms[kLanes];  // with directLight's split only
+  ScratchArray<LightTerms, kLanes> terms;  // with directLight's split only
 
   ShadowPacket() { std::fill(std::begin(rays.kind), std::end(rays.kind), RayKind::Shadow); }
 };
@@ -202,7 +218,7 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     int ns = 0;
     if (l < scene.lights.size()) {  // point and directional lights: all lanes at once
       if (!integrator.lightActive(l)) continue;
-      LightTerms* terms = split ? sh.terms : nullptr;
+      LightTerms* terms = split ? &sh.terms[0] : nullptr;
       ns = integrator.avx512() ? shadowTestLanes512(sh.frames, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
                                : shadowTestLanes(sh.frames, scene.lights[l], sh.rays, sh.contribution, terms, sh.live);
     } else {  // emitter samples, lane by lane
@@ -255,9 +271,9 @@ struct SecondaryWave {
     uint32_t seed;    // the hit's emitter-sample seed (LocalFrame::seed)
     Pass pass;        // the light pass its light adds to
   };
-  Item items[kCapacity];
+  ScratchArray<Item, kCapacity> items;
   bool hasDiff[kCapacity];  // scenes with filtered maps only: the items' differentials
-  RayDifferential diffs[kCapacity];
+  ScratchArray<RayDifferential, kCapacity> diffs;
   int count = 0;
   int perLane[kLanes] = {};
 
