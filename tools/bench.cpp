@@ -270,8 +270,8 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   return f;
 }
 
-// Embree's viewer on the same OBJ, camera and resolution, when it is installed.
-// The caller checks that the viewer is installed.
+// Embree's viewer on the same OBJ, camera and resolution (the caller checks that it is
+// installed).
 double viewerMrays(const Scene& s, const std::string& obj, int width, int height) {
   const Vec3d p = Vec3d(s.camera.position) + s.origin, l = Vec3d(s.camera.lookAt) + s.origin;
   auto v3 = [](const Vec3d& v) {

@@ -118,8 +118,6 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
     return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));  // dot()'s order
   };
   LaneTerms v;
-  float* const nl = v.nl;
-  float* const power = v.power;
   alignas(16) float nh[N];
   alignas(16) int ok[N];
   for (int g = 0; g < N; g += 4) {
@@ -159,7 +157,7 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
     const __m128 c = dot3(nx, ny, nz, _mm_div_ps(hx, hl), _mm_div_ps(hy, hl), _mm_div_ps(hz, hl));
     // shadowTest's rejections, negated (cmpnle), so that NaN lanes go the same way.
     valid = _mm_and_ps(valid, _mm_and_ps(_mm_cmpnle_ps(facing, zero), _mm_cmpnle_ps(cosine, zero)));
-    _mm_store_ps(nl + g, cosine);
+    _mm_store_ps(v.nl + g, cosine);
     _mm_store_ps(nh + g, _mm_and_ps(_mm_cmplt_ps(zero, c), c));  // std::max(0.f, c)
     _mm_store_ps(v.rR + g, r);
     _mm_store_ps(v.rG + g, gG);
@@ -179,14 +177,14 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
     _mm_store_ps(rays.tnear + g, zero);
     _mm_store_ps(rays.tfar + g, d);
   }
-  for (int g = 0; g < N; g += 4) specularPower4(nh + g, f.shininess + g, ok + g, power + g);
+  for (int g = 0; g < N; g += 4) specularPower4(nh + g, f.shininess + g, ok + g, v.power + g);
   for (int g = 0; g < N; g += 4) {
     const __m128 valid = _mm_load_ps(reinterpret_cast<const float*>(ok + g));
     if (_mm_movemask_ps(valid) == 0) {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(live + g), _mm_setzero_si128());
       continue;
     }
-    const __m128 n = _mm_load_ps(nl + g), s = _mm_load_ps(power + g);
+    const __m128 n = _mm_load_ps(v.nl + g), s = _mm_load_ps(v.power + g);
     const auto term = [&](const float* kd, const float* ks, const float* rad, float* out) {
       const __m128 c = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(kd + g), n), _mm_mul_ps(_mm_load_ps(ks + g), s)),
                                   _mm_load_ps(rad + g));

@@ -441,10 +441,10 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     LanePasses passSum[kLanes];
     CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];
   };
-  // ~70 KB of stack, no allocation (TBB's workers have megabytes of stack). One per thread
-  // on the heap (enumerable_thread_specific) saved clearing it per tile, 1-2% of a frame,
-  // but made a long-running process's memory creep (tools/soak: up to 3.6 MB over 850
-  // renders, against 0.2 MB).
+  // ~70 KB of stack, no allocation (TBB's workers have megabytes of stack); its large
+  // arrays are ScratchArrays, left unconstructed. (One per thread on the heap,
+  // enumerable_thread_specific, made a long-running process's memory creep: tools/soak
+  // grew by up to 3.6 MB over 850 renders, against 0.2 MB.)
   Scratch t;
   Packet& p = t.primary;
   camera.prime(p.rays);  // it carries camera rays only
