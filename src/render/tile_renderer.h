@@ -426,6 +426,10 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // only its own samples, so the image does not depend on how pixels are grouped.
   constexpr int kBlock = 4;
   static_assert(kBlock * kBlock == kLanes);
+  // A beauty-only film's pixels are kept here for a tile of up to kBufferedPixels (the
+  // default 32x32) and copied to the film a line at a time once it is done: stored per
+  // 4x4 block, four pixels to each of four film lines, they cost a bare-bunny frame 10%.
+  constexpr size_t kBufferedPixels = 32 * 32;
   const int spp = sppOverride > 0 ? sppOverride : scene.render.spp;
   // Everything a sample needs, made once per tile (see Packet).
   struct Scratch {
@@ -440,8 +444,10 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     PixelState block[kLanes];   // a 4x4 block's pixels (uniform sampling)
     LanePasses passSum[kLanes];
     CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];
+    ScratchArray<Color, kBufferedPixels> tileColor;  // beauty-only films
+    ScratchArray<float, kBufferedPixels> tileAlpha;
   };
-  // ~70 KB of stack, no allocation (TBB's workers have megabytes of stack); its large
+  // ~86 KB of stack, no allocation (TBB's workers have megabytes of stack); its large
   // arrays are ScratchArrays, left unconstructed. (One per thread on the heap,
   // enumerable_thread_specific, made a long-running process's memory creep: tools/soak
   // grew by up to 3.6 MB over 850 renders, against 0.2 MB.)
@@ -585,6 +591,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     // PixelAccumulator's arithmetic (so the same bits), instead of a whole pixel state
     // reset, added to and stored per pixel, which cost a bare-bunny frame 15%.
     const bool beautyOnly = !trackError && !film.aovs().any();
+    const bool buffered = beautyOnly && tile.area() <= kBufferedPixels;
     // Every pixel takes spp samples, a 4x4 block at a time.
     for (int by = tile.y0; by < tile.y1; by += kBlock) {
       for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
@@ -606,13 +613,21 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
             b[k] += t.colour[k].z;
             if (p.hits[k].geomId != UINT32_MAX) cover[k] += 1.f;
           };
-          prefetchBlock(bx, by);
+          if (!buffered) prefetchBlock(bx, by);
           sampleBlock(xs, ys, n, false, add);
           const float inv = 1.f / float(spp);
-          for (int k = 0; k < n; ++k) {
-            const size_t at = film.index(xs[k], ys[k]);
-            film.color[at] = Color(r[k] * inv, g[k] * inv, b[k] * inv);
-            film.alpha[at] = cover[k] * inv;
+          if (buffered) {
+            for (int k = 0; k < n; ++k) {
+              const size_t at = size_t(ys[k] - tile.y0) * size_t(tile.width()) + size_t(xs[k] - tile.x0);
+              t.tileColor[at] = Color(r[k] * inv, g[k] * inv, b[k] * inv);
+              t.tileAlpha[at] = cover[k] * inv;
+            }
+          } else {
+            for (int k = 0; k < n; ++k) {
+              const size_t at = film.index(xs[k], ys[k]);
+              film.color[at] = Color(r[k] * inv, g[k] * inv, b[k] * inv);
+              film.alpha[at] = cover[k] * inv;
+            }
           }
           counts.addPixels(uint32_t(n), uint32_t(spp));
           continue;
@@ -626,6 +641,12 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         for (int i = 0; i < n; ++i) store(t.block[i]);
       }
     }
+    if (buffered)
+      for (int y = tile.y0; y < tile.y1; ++y) {
+        const size_t row = size_t(y - tile.y0) * size_t(tile.width());
+        std::copy_n(&t.tileColor[row], tile.width(), &film.color[film.index(tile.x0, y)]);
+        std::copy_n(&t.tileAlpha[row], tile.width(), &film.alpha[film.index(tile.x0, y)]);
+      }
     return true;
   }
 
