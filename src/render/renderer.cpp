@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "accel/build_intersector.h"
+#include "render/face_normals.h"
 #include "render/memory_estimate.h"
 #include "render/texture.h"
 #include "render/tile_renderer.h"
@@ -202,6 +203,8 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   const auto body = [&] {
     Stopwatch build;
     withIntersector(opts.intersector, scene, opts.accel, [&](const auto& accel) {
+      const FaceNormals faces(scene, window.area() * size_t(opts.spp > 0 ? opts.spp : scene.render.spp));
+      opts.faces = &faces;
       result.buildSeconds = build.seconds();
       run(accel);
     });

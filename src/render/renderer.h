@@ -18,6 +18,7 @@ namespace lumina {
 struct RenderResult;
 class ProgressBar;
 class Textures;
+class FaceNormals;
 
 // The tiles covering a window of the frame, numbered row by row.
 struct TileGrid {
@@ -75,6 +76,10 @@ struct RenderOptions {
   // warnings. Null: render() opens them itself when the scene has maps (and drops the
   // warnings); renderTiles then renders the plain colours.
   const Textures* textures = nullptr;
+  // The scene's cached triangle normals (render/face_normals.h). render() makes them once
+  // per render, after the BVH, and counts them in buildSeconds (progressive passes share
+  // them); null: renderTiles makes its own.
+  const FaceNormals* faces = nullptr;
   // Memory the render may use in all (bytes). 0: what the machine has available now,
   // checked against the BVH and film still to be allocated. UINT64_MAX: no check.
   uint64_t memoryLimit = 0;
