@@ -14,8 +14,15 @@ void populateForWrite(void* p, size_t bytes) {
   const uintptr_t page = uintptr_t(sysconf(_SC_PAGESIZE));
   const uintptr_t begin = (uintptr_t(p) + page - 1) & ~(page - 1);
   const uintptr_t end = (uintptr_t(p) + bytes) & ~(page - 1);
+  if (end <= begin) return;
+  // Transparent huge pages where the range holds whole ones: the hypervisor backs a
+  // populated 4 KB page only on its first write, one fault each, and a 2 MB page at once.
+  // (Where THP is off, or the kernel has no 2 MB page free, this changes nothing.)
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t hugeBegin = (begin + kHuge - 1) & ~(kHuge - 1), hugeEnd = end & ~(kHuge - 1);
+  if (hugeEnd > hugeBegin) madvise(reinterpret_cast<void*>(hugeBegin), hugeEnd - hugeBegin, MADV_HUGEPAGE);
   // A failure (an older kernel: EINVAL) only means the pages fault in on first touch.
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+  madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
 #else
   (void)p;
   (void)bytes;

@@ -3,7 +3,9 @@
 // 4 KB page costs 10-20 us (the fault goes through the hypervisor), while asking the
 // kernel to populate a whole range costs under 1 us a page: a 10M-triangle OBJ took
 // 300,000 faults, seconds of its load. Buffers whose final size is known are reserved
-// and populated before they are filled.
+// and populated before they are filled, in transparent huge pages where the kernel
+// has them: populated in 4 KB pages, the hypervisor still faulted each one in on its
+// first write (a 1024x768 film with four AOVs took 60 ms to fill, 10 ms in 2 MB pages).
 #include <algorithm>
 #include <cstddef>
 #include <vector>
@@ -11,7 +13,8 @@
 namespace lumina {
 
 // Populates the whole pages inside [p, p + bytes) for writing (MADV_POPULATE_WRITE,
-// Linux 5.14 and later); does nothing where the kernel cannot, or for small ranges.
+// Linux 5.14 and later), as transparent huge pages where it may (MADV_HUGEPAGE); does
+// nothing where the kernel cannot, or for small ranges.
 void populateForWrite(void* p, size_t bytes);
 
 // v.reserve(n), with the new storage populated; v's contents are unchanged.
