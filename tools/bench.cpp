@@ -359,18 +359,20 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
   writePovScene(s, pov);
   const std::string lumPng = "docs/images/povray-match-lumina.png", povPng = "docs/images/povray-match-povray.png";
   std::vector<double> pt, pw, lr, lw;
-  for (int k = 0; k < rounds; ++k) {
+  // Round 0 warms both (file cache, the first run's page faults) and is not counted.
+  for (int k = 0; k <= rounds; ++k) {
     const ProcessResult r = runProcess({"povray", "+I" + pov, "+O" + povPng, "+W1024", "+H768", "-D", "-V", "+FN8",
                                         "-A", "+WT" + std::to_string(threads), "File_Gamma=sRGB"});
     const double trace = povTraceSeconds(r.output);
     if (r.status != 0 || trace < 0) return p.why = "povray failed: " + r.output.substr(0, 400), p;
-    pt.push_back(trace);
-    pw.push_back(r.seconds);
     double wall = 0;
     const json j = runLuminaStats(
         {args.lumina, "render", sceneJson, "--width", "1024", "--height", "768", "--spp", "1", "--max-depth", "5",
          "--threads", std::to_string(threads), "-o", tempFile("lumina-bench-match.exr"), "--preview", lumPng},
         &wall);
+    if (k == 0) continue;
+    pt.push_back(trace);
+    pw.push_back(r.seconds);
     lr.push_back(j["render_seconds"].get<double>());
     lw.push_back(wall);
   }
@@ -469,7 +471,7 @@ int main(int argc, char** argv) {
   head["write_fraction_all"] = writes.fractionAll;
   head["write_fraction_all_zip"] = writes.fractionAllZip;
   head["write_fraction_all60"] = writes.fractionEverything;
-  const PovFigures pov = measurePovray(args, threads, args.quick ? 1 : 3);
+  const PovFigures pov = measurePovray(args, threads, args.quick ? 1 : 7);
   head["povray_render_ratio"] = pov.ran ? pov.povTrace / pov.luminaRender : 0.0;
   head["povray_wall_ratio"] = pov.ran ? pov.povWall / pov.luminaWall : 0.0;
   head["povray_trace_seconds"] = pov.povTrace;
@@ -592,7 +594,8 @@ int main(int argc, char** argv) {
         "on "
         "the showcase at 1024x768, 1 spp, depth 5, written by tools/bench for both (tools/bench_povray.h maps the "
         "models), with the same thread count: *povray_render_ratio* is POV-Ray's own Trace Time over Lumina's "
-        "render_seconds, *povray_wall_ratio* the whole processes' wall times.\n";
+        "render_seconds, *povray_wall_ratio* the whole processes' wall times; medians of 7 rounds that alternate "
+        "the two, after a warm-up round of each that is not counted.\n";
   if (pov.ran)
     md << "\n| Lumina | POV-Ray 3.7 |\n|---|---|\n| ![Lumina](images/povray-match-lumina.png) | "
           "![POV-Ray](images/povray-match-povray.png) |\n";
