@@ -1,6 +1,7 @@
 #include "output/film.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <string>
@@ -17,29 +18,35 @@ Film::Film(int width, int height, const AovSet& aovs) : Film(width, height, {0, 
 
 Film::Film(int frameWidth, int frameHeight, const PixelBounds& window, const AovSet& aovs)
     : frameWidth_(frameWidth), frameHeight_(frameHeight), window_(window), aovs_(aovs) {
-  const size_t n = window.area();
-  const auto fill = [n](auto& plane, const auto& value) {
-    reservePopulated(plane, n);
-    plane.assign(n, value);
+  clearPlanes();
+}
+
+void Film::reset(const PixelBounds& window) {
+  window_ = window;
+  clearPlanes();
+}
+
+void Film::clearPlanes() {
+  const size_t n = window_.area();
+  const auto fill = [](auto& plane, size_t count, const auto& value) {
+    reservePopulated(plane, count);
+    plane.assign(count, value);
   };
-  fill(color, Color(0.f));
-  fill(alpha, 0.f);
-  if (aovs.depth) fill(depth, kBackgroundDepth);
-  if (aovs.normal) fill(normal, Vec3f(0.f));
-  if (aovs.albedo) fill(albedo, Color(0.f));
-  if (aovs.object) fill(objectId, 0.f);
-  if (aovs.position) fill(position, Vec3f(0.f));
-  if (aovs.passes)
-    for (auto& pass : passes) fill(pass, Color(0.f));
-  if (aovs.cryptoRanks > 0) {
-    const auto fillRanks = [&](std::vector<float>& plane) {
-      reservePopulated(plane, n * size_t(2 * aovs.cryptoRanks));
-      plane.assign(n * size_t(2 * aovs.cryptoRanks), 0.f);
-    };
-    fillRanks(cryptoObject);
-    fillRanks(cryptoMaterial);
+  const AovSet& a = aovs_;
+  fill(color, n, Color(0.f));
+  fill(alpha, n, 0.f);
+  if (a.depth) fill(depth, n, kBackgroundDepth);
+  if (a.normal) fill(normal, n, Vec3f(0.f));
+  if (a.albedo) fill(albedo, n, Color(0.f));
+  if (a.object) fill(objectId, n, 0.f);
+  if (a.position) fill(position, n, Vec3f(0.f));
+  if (a.passes)
+    for (auto& pass : passes) fill(pass, n, Color(0.f));
+  if (a.cryptoRanks > 0) {
+    fill(cryptoObject, n * size_t(2 * a.cryptoRanks), 0.f);
+    fill(cryptoMaterial, n * size_t(2 * a.cryptoRanks), 0.f);
   }
-  if (aovs.samples) fill(samples, 0.f);
+  if (a.samples) fill(samples, n, 0.f);
 }
 
 const char* passName(Pass p) {
@@ -76,8 +83,9 @@ size_t Film::floatsPerPixelFor(const AovSet& a) {
 namespace {
 // Copies window `w` (inside both films' windows) from `src` to `dst`, plane by plane.
 void copyPixels(const Film& src, Film& dst, const PixelBounds& w) {
-  std::vector<const float*> from;
-  src.forEachPlane([&](const float* p, size_t) { from.push_back(p); });
+  std::array<const float*, Film::kMaxPlanes> from;  // no allocation: it runs once per tile
+  size_t planes = 0;
+  src.forEachPlane([&](const float* p, size_t) { from[planes++] = p; });
   size_t plane = 0;
   dst.forEachPlane([&](float* to, size_t k) {
     const float* p = from[plane++];

@@ -91,9 +91,16 @@ class Film {
   void forEachPlane(F&& f) const {
     planesOf(*this, f);
   }
+  // The most planes forEachPlane visits: colour, alpha, 5 AOVs, the passes, 2 Cryptomatte
+  // layers and the sample counts.
+  static constexpr size_t kMaxPlanes = 2 + 5 + kPasses + 2 + 1;
   // Floats per pixel over all planes.
   size_t floatsPerPixel() const { return floatsPerPixelFor(aovs_); }
   static size_t floatsPerPixelFor(const AovSet& aovs);
+
+  // Moves the film to `window` of the same frame, every pixel as a new film's: a scratch
+  // film reused tile after tile keeps its storage.
+  void reset(const PixelBounds& window);
 
   // A copy of `part` of this film's window.
   Film extract(const PixelBounds& part) const;
@@ -132,6 +139,8 @@ class Film {
     }
     if (film.aovs_.samples) f(film.samples.data(), size_t(1));
   }
+
+  void clearPlanes();  // every plane sized to the window and set to its empty value
 
   int frameWidth_, frameHeight_;
   PixelBounds window_;

@@ -426,10 +426,6 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // only its own samples, so the image does not depend on how pixels are grouped.
   constexpr int kBlock = 4;
   static_assert(kBlock * kBlock == kLanes);
-  // A beauty-only film's pixels are kept here for a tile of up to kBufferedPixels (the
-  // default 32x32) and copied to the film a line at a time once it is done: stored per
-  // 4x4 block, four pixels to each of four film lines, they cost a bare-bunny frame 10%.
-  constexpr size_t kBufferedPixels = 32 * 32;
   const int spp = sppOverride > 0 ? sppOverride : scene.render.spp;
   // Everything a sample needs, made once per tile (see Packet).
   struct Scratch {
@@ -444,10 +440,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     PixelState block[kLanes];   // a 4x4 block's pixels (uniform sampling)
     LanePasses passSum[kLanes];
     CryptoTally cryptoObject[kLanes], cryptoMaterial[kLanes];
-    ScratchArray<Color, kBufferedPixels> tileColor;  // beauty-only films
-    ScratchArray<float, kBufferedPixels> tileAlpha;
   };
-  // ~86 KB of stack, no allocation (TBB's workers have megabytes of stack); its large
+  // ~70 KB of stack, no allocation (TBB's workers have megabytes of stack); its large
   // arrays are ScratchArrays, left unconstructed. (One per thread on the heap,
   // enumerable_thread_specific, made a long-running process's memory creep: tools/soak
   // grew by up to 3.6 MB over 850 renders, against 0.2 MB.)
@@ -573,25 +567,11 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
           xs, ys, n, s, firstHits, [&](int k) { return samplers[k]->sample(s); }, accumulate);
   };
 
-  // Asks for the film lines block (bx, by) stores to, for writing, before its samples are
-  // traced: the film is larger than the caches, and its stores miss at the end of every
-  // block (about 1% of a bare-bunny frame, side by side).
-  const auto prefetchBlock = [&](int bx, int by) __attribute__((always_inline)) {
-    const int xLast = std::min(bx + kBlock, tile.x1) - 1;
-    for (int y = by; y < std::min(by + kBlock, tile.y1); ++y) {
-      const size_t first = film.index(bx, y), last = film.index(xLast, y);
-      __builtin_prefetch(&film.color[first], 1);
-      __builtin_prefetch(&film.color[last], 1);
-      __builtin_prefetch(&film.alpha[first], 1);
-    }
-  };
-
   if (!scene.render.adaptive() || !adaptive) {
     // A film of colour and alpha alone needs only their sums: kept per lane, with
     // PixelAccumulator's arithmetic (so the same bits), instead of a whole pixel state
     // reset, added to and stored per pixel, which cost a bare-bunny frame 15%.
     const bool beautyOnly = !trackError && !film.aovs().any();
-    const bool buffered = beautyOnly && tile.area() <= kBufferedPixels;
     // Every pixel takes spp samples, a 4x4 block at a time.
     for (int by = tile.y0; by < tile.y1; by += kBlock) {
       for (int bx = tile.x0; bx < tile.x1; bx += kBlock) {
@@ -613,21 +593,12 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
             b[k] += t.colour[k].z;
             if (p.hits[k].geomId != UINT32_MAX) cover[k] += 1.f;
           };
-          if (!buffered) prefetchBlock(bx, by);
           sampleBlock(xs, ys, n, false, add);
           const float inv = 1.f / float(spp);
-          if (buffered) {
-            for (int k = 0; k < n; ++k) {
-              const size_t at = size_t(ys[k] - tile.y0) * size_t(tile.width()) + size_t(xs[k] - tile.x0);
-              t.tileColor[at] = Color(r[k] * inv, g[k] * inv, b[k] * inv);
-              t.tileAlpha[at] = cover[k] * inv;
-            }
-          } else {
-            for (int k = 0; k < n; ++k) {
-              const size_t at = film.index(xs[k], ys[k]);
-              film.color[at] = Color(r[k] * inv, g[k] * inv, b[k] * inv);
-              film.alpha[at] = cover[k] * inv;
-            }
+          for (int k = 0; k < n; ++k) {
+            const size_t at = film.index(xs[k], ys[k]);
+            film.color[at] = Color(r[k] * inv, g[k] * inv, b[k] * inv);
+            film.alpha[at] = cover[k] * inv;
           }
           counts.addPixels(uint32_t(n), uint32_t(spp));
           continue;
@@ -641,12 +612,6 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
         for (int i = 0; i < n; ++i) store(t.block[i]);
       }
     }
-    if (buffered)
-      for (int y = tile.y0; y < tile.y1; ++y) {
-        const size_t row = size_t(y - tile.y0) * size_t(tile.width());
-        std::copy_n(&t.tileColor[row], tile.width(), &film.color[film.index(tile.x0, y)]);
-        std::copy_n(&t.tileAlpha[row], tile.width(), &film.alpha[film.index(tile.x0, y)]);
-      }
     return true;
   }
 
@@ -709,9 +674,20 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   result.tiles = grid.count();
   result.grid = grid;
   result.ledger = std::make_shared<TileLedger>(grid.count());
+  // Each tile renders into a film of its own window, one per thread, reused, and is
+  // pasted into `film` a line at a time when done: stored straight into the frame's
+  // film, four pixels to each of four lines per 4x4 block (and more planes with AOVs),
+  // its pixels cost a bare-bunny frame 9% and the POV-Ray frame 5% (side by side).
+  tbb::enumerable_thread_specific<Film> tileFilms(
+      [&] { return Film(result.film.frameWidth(), result.film.frameHeight(), PixelBounds{}, result.film.aovs()); });
   const TileFunction renderOne = [&](const PixelBounds& tile, Film& film, RayCounts& counts) {
-    return renderTile(tile, scene, camera, integrator, film, counts, options.cancel, crypto ? &cryptoIds : nullptr,
-                      scene.render.adaptive() ? &adaptive.local() : nullptr, spp);
+    Film& own = tileFilms.local();
+    own.reset(tile);
+    if (!renderTile(tile, scene, camera, integrator, own, counts, options.cancel, crypto ? &cryptoIds : nullptr,
+                    scene.render.adaptive() ? &adaptive.local() : nullptr, spp))
+      return false;
+    film.paste(own);
+    return true;
   };
   Stopwatch clock;
   const Checkpointer checkpointer(options, result);
