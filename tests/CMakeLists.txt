@@ -29,6 +29,7 @@ add_executable(lumina_tests
   output/cryptomatte_test.cpp
   output/compositing_exr_test.cpp
   output/preview_test.cpp
+  output/film_test.cpp
   distributed/mpi_test.cpp
   app/cli_test.cpp
   app/faults_test.cpp
