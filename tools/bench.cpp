@@ -594,8 +594,8 @@ int main(int argc, char** argv) {
         "on "
         "the showcase at 1024x768, 1 spp, depth 5, written by tools/bench for both (tools/bench_povray.h maps the "
         "models), with the same thread count: *povray_render_ratio* is POV-Ray's own Trace Time over Lumina's "
-        "render_seconds, *povray_wall_ratio* the whole processes' wall times; medians of 7 rounds that alternate "
-        "the two, after a warm-up round of each that is not counted.\n";
+        "render_seconds, *povray_wall_ratio* the whole processes' wall times; medians of 7 rounds (1 with --quick) "
+        "that alternate the two, after a warm-up round of each that is not counted.\n";
   if (pov.ran)
     md << "\n| Lumina | POV-Ray 3.7 |\n|---|---|\n| ![Lumina](images/povray-match-lumina.png) | "
           "![POV-Ray](images/povray-match-povray.png) |\n";

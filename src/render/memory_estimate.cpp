@@ -1,5 +1,6 @@
 #include "render/memory_estimate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -49,7 +50,7 @@ std::string MemoryEstimate::describe() const {
 }
 
 MemoryEstimate estimateMemory(const Scene& scene, const AovSet& aovs, const PixelBounds& window,
-                              const AccelOptions& accel) {
+                              const AccelOptions& accel, uint64_t tilePixels) {
   MemoryEstimate e;
   size_t triangles = 0;
   for (const Mesh& m : scene.meshes) {
@@ -65,8 +66,9 @@ MemoryEstimate estimateMemory(const Scene& scene, const AovSet& aovs, const Pixe
   e.bvh = uint64_t(triangles) * (compact ? kCompactBvhBytesPerTriangle : kBvhBytesPerTriangle) +
           uint64_t(scene.instances.size()) * 256 + uint64_t(scene.spheres.size()) * 64;
   const uint64_t perPixel = Film::floatsPerPixelFor(aovs) * sizeof(float);
-  // The film, and the interleaved scanline copy the EXR writer builds from it.
-  e.film = uint64_t(window.area()) * perPixel * 2;
+  // The film, and the interleaved scanline copy the EXR writer builds from it; each
+  // thread's tile film (render/tile_renderer.h) while tiles render.
+  e.film = uint64_t(window.area()) * perPixel * 2 + std::min<uint64_t>(tilePixels, window.area()) * perPixel;
   return e;
 }
 

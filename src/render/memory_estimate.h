@@ -15,7 +15,7 @@ namespace lumina {
 struct MemoryEstimate {
   uint64_t geometry = 0;  // meshes, prototypes, spheres (already loaded)
   uint64_t bvh = 0;       // the acceleration structure about to be built
-  uint64_t film = 0;      // film planes, plus the interleaved copy the EXR writer makes
+  uint64_t film = 0;      // film planes, the tile films, and the interleaved copy the EXR writer makes
   uint64_t total() const { return geometry + bvh + film; }
   std::string describe() const;  // "2.31 GB (geometry 102.0 MB, BVH 204.0 MB, film and AOVs 2.01 GB)"
 };
@@ -28,8 +28,9 @@ std::string formatBytes(uint64_t bytes);
 // reference BVH stores a little less; the same figure serves as its bound.
 constexpr uint64_t kBvhBytesPerTriangle = 100, kCompactBvhBytesPerTriangle = 40;
 
+// `tilePixels`: what the threads' tile films hold at once (threads x the tile's area).
 MemoryEstimate estimateMemory(const Scene& scene, const AovSet& aovs, const PixelBounds& window,
-                              const AccelOptions& accel);
+                              const AccelOptions& accel, uint64_t tilePixels = 0);
 
 // Memory this process may still take: the kernel's MemAvailable, or less where a cgroup
 // (a container, a batch job) sets a lower limit. 0 if unknown.

@@ -148,7 +148,9 @@ void renderProgressively(const Scene& scene, const Accel& accel, const RenderOpt
 // Refuses, before the BVH and the film are allocated, a render that cannot fit.
 void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBounds& window) {
   if (options.memoryLimit == UINT64_MAX) return;
-  const MemoryEstimate e = estimateMemory(scene, options.aovs, window, options.accel);
+  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  const uint64_t tile = uint64_t(options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
+  const MemoryEstimate e = estimateMemory(scene, options.aovs, window, options.accel, uint64_t(threads) * tile * tile);
   if (options.memoryLimit > 0) {
     if (e.total() > options.memoryLimit)
       throw MemoryLimitError("render needs an estimated " + e.describe() + ", more than --memory-limit " +

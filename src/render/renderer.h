@@ -53,7 +53,7 @@ class TileLedger {
 
 // Renders one tile into `film` (whose window holds the tile) and counts its rays. Safe to
 // call from many threads at once for different tiles. Returns false when the render was
-// cancelled part-way through the tile (its pixels are then incomplete).
+// cancelled part-way through the tile (`film` is then left as it was).
 using TileFunction = std::function<bool(const PixelBounds& tile, Film& film, RayCounts& counts)>;
 
 // Decides which tiles this process renders and where finished tiles go. It runs inside

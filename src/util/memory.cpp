@@ -17,12 +17,17 @@ void populateForWrite(void* p, size_t bytes) {
   if (end <= begin) return;
   // Transparent huge pages where the range holds whole ones: the hypervisor backs a
   // populated 4 KB page only on its first write, one fault each, and a 2 MB page at once.
-  // (Where THP is off, or the kernel has no 2 MB page free, this changes nothing.)
+  // The advice is withdrawn once the range is populated: the range can outlive the
+  // buffer (as free heap), and khugepaged would fill such ranges back into 2 MB pages.
+  // Where THP is off, or the kernel finds no 2 MB page (after compacting, which can stall
+  // the call), the pages come in 4 KB pages as before.
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;
   const uintptr_t hugeBegin = (begin + kHuge - 1) & ~(kHuge - 1), hugeEnd = end & ~(kHuge - 1);
-  if (hugeEnd > hugeBegin) madvise(reinterpret_cast<void*>(hugeBegin), hugeEnd - hugeBegin, MADV_HUGEPAGE);
+  const bool huge =
+      hugeEnd > hugeBegin && madvise(reinterpret_cast<void*>(hugeBegin), hugeEnd - hugeBegin, MADV_HUGEPAGE) == 0;
   // A failure (an older kernel: EINVAL) only means the pages fault in on first touch.
   madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+  if (huge) madvise(reinterpret_cast<void*>(hugeBegin), hugeEnd - hugeBegin, MADV_NOHUGEPAGE);
 #else
   (void)p;
   (void)bytes;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -50,18 +51,52 @@ TEST(Film, ResetGivesEveryPlaneOfTheNewWindowANewFilmsValues) {
   for (float c : reused.cryptoObject) ASSERT_EQ(c, 0.f);
 }
 
-TEST(Film, PasteOfAResetFilmPutsItsPixelsInPlace) {
+TEST(Film, ResetToALargerWindowAlsoGivesANewFilmsValues) {
+  const AovSet aovs = everyPlane();
+  Film reused(100, 80, PixelBounds{0, 4, 0, 4}, aovs);  // an edge tile first: 16 pixels
+  reused.forEachPlane([&](float* p, size_t k) { std::fill_n(p, k * reused.window().area(), 7.f); });
+  const PixelBounds next{32, 64, 32, 64};
+  reused.reset(next);
+  const Film fresh(100, 80, next, aovs);
+  const auto a = planes(reused), b = planes(fresh);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].second, b[i].second) << "plane " << i;
+    EXPECT_EQ(std::memcmp(a[i].first, b[i].first, a[i].second * sizeof(float)), 0) << "plane " << i;
+  }
+}
+
+// Every plane of a reset tile film, each float distinct, lands in its place in the frame's
+// film, and nothing outside the tile changes.
+TEST(Film, PasteOfAResetFilmPutsEveryPlaneInPlace) {
   const AovSet aovs = everyPlane();
   Film frame(64, 48, aovs);
+  const Film untouched(64, 48, aovs);
   Film tile(64, 48, PixelBounds{0, 16, 0, 16}, aovs);
-  tile.reset(PixelBounds{16, 32, 32, 48});
-  tile.color[tile.index(20, 40)] = Color(1.f, 2.f, 3.f);
-  tile.passes[4][tile.index(31, 47)] = Color(5.f);
+  const PixelBounds at{16, 35, 30, 48};  // 19x18, not where the tile film started
+  tile.reset(at);
+  size_t plane = 0;
+  tile.forEachPlane([&](float* p, size_t k) {
+    for (size_t i = 0; i < k * at.area(); ++i) p[i] = float(1000 * (plane + 1) + i);
+    ++plane;
+  });
   frame.paste(tile);
-  EXPECT_EQ(frame.color[frame.index(20, 40)].y, 2.f);
-  EXPECT_EQ(frame.passes[4][frame.index(31, 47)].z, 5.f);
-  EXPECT_EQ(frame.color[frame.index(19, 40)].y, 0.f);
-  EXPECT_EQ(frame.depth[frame.index(16, 32)], kBackgroundDepth);
+  std::vector<std::pair<const float*, size_t>> framePlanes, oldPlanes;
+  frame.forEachPlane([&](const float* p, size_t k) { framePlanes.emplace_back(p, k); });
+  untouched.forEachPlane([&](const float* p, size_t k) { oldPlanes.emplace_back(p, k); });
+  ASSERT_EQ(framePlanes.size(), Film::kMaxPlanes);
+  for (size_t q = 0; q < framePlanes.size(); ++q) {
+    const auto [p, k] = framePlanes[q];
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 64; ++x)
+        for (size_t c = 0; c < k; ++c) {
+          const float got = p[frame.index(x, y) * k + c];
+          const bool inside = x >= at.x0 && x < at.x1 && y >= at.y0 && y < at.y1;
+          const float want =
+              inside ? float(1000 * (q + 1) + tile.index(x, y) * k + c) : oldPlanes[q].first[frame.index(x, y) * k + c];
+          ASSERT_EQ(got, want) << "plane " << q << " pixel " << x << "," << y;
+        }
+  }
 }
 
 }  // namespace
