@@ -146,9 +146,9 @@ void renderProgressively(const Scene& scene, const Accel& accel, const RenderOpt
 }
 
 // Refuses, before the BVH and the film are allocated, a render that cannot fit.
-void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBounds& window) {
+// `threads`: the render's thread count (each holds a tile film while tiles render).
+void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBounds& window, int threads) {
   if (options.memoryLimit == UINT64_MAX) return;
-  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   const uint64_t tile = uint64_t(options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
   const MemoryEstimate e = estimateMemory(scene, options.aovs, window, options.accel, uint64_t(threads) * tile * tile);
   if (options.memoryLimit > 0) {
@@ -173,7 +173,9 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   if (!frame.contains(window))
     throw InputError("pixel bounds",
                      "lie outside the " + std::to_string(frame.x1) + "x" + std::to_string(frame.y1) + " frame");
-  checkMemory(scene, options, window);
+  const int all = tbb::this_task_arena::max_concurrency();
+  const int threads = options.threads > 0 ? options.threads : all;
+  checkMemory(scene, options, window, threads);
   if (scene.render.adaptive()) {
     if (!std::isfinite(scene.render.targetError))
       throw InputError("--target-error", "must be a positive finite number");
@@ -182,8 +184,6 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
                                         std::to_string(scene.render.spp) + "] (--spp is the cap)");
   }
   RenderResult result{Film(frame.x1, frame.y1, window, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
-  const int all = tbb::this_task_arena::max_concurrency();
-  const int threads = options.threads > 0 ? options.threads : all;
   // global_control caps TBB for Embree's build as well as for our tiles.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   // Maps: the caller's, or opened here when the scene has some (see RenderOptions).

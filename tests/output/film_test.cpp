@@ -19,10 +19,23 @@ AovSet everyPlane() {
   return a;
 }
 
+// Each plane's data and floats per pixel, in forEachPlane's order.
 std::vector<std::pair<const float*, size_t>> planes(const Film& f) {
   std::vector<std::pair<const float*, size_t>> out;
-  f.forEachPlane([&](const float* p, size_t k) { out.emplace_back(p, k * f.window().area()); });
+  f.forEachPlane([&](const float* p, size_t k) { out.emplace_back(p, k); });
   return out;
+}
+
+// Every plane of `a` holds the bits of `b`'s, over the same window.
+void expectSamePlanes(const Film& a, const Film& b) {
+  const auto pa = planes(a), pb = planes(b);
+  ASSERT_EQ(pa.size(), pb.size());
+  ASSERT_EQ(a.window().area(), b.window().area());
+  for (size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa[i].second, pb[i].second) << "plane " << i;
+    EXPECT_EQ(std::memcmp(pa[i].first, pb[i].first, pa[i].second * a.window().area() * sizeof(float)), 0)
+        << "plane " << i;
+  }
 }
 
 TEST(Film, ResetGivesEveryPlaneOfTheNewWindowANewFilmsValues) {
@@ -37,13 +50,8 @@ TEST(Film, ResetGivesEveryPlaneOfTheNewWindowANewFilmsValues) {
   EXPECT_EQ(reused.window().x0, 50);
   EXPECT_EQ(reused.window().y1, 57);
   EXPECT_EQ(reused.index(50, 41), size_t(33));
-  const auto a = planes(reused), b = planes(fresh);
-  ASSERT_EQ(a.size(), b.size());
-  ASSERT_EQ(a.size(), Film::kMaxPlanes);  // every plane there is, so kMaxPlanes is the bound
-  for (size_t i = 0; i < a.size(); ++i) {
-    ASSERT_EQ(a[i].second, b[i].second) << "plane " << i;
-    EXPECT_EQ(std::memcmp(a[i].first, b[i].first, a[i].second * sizeof(float)), 0) << "plane " << i;
-  }
+  ASSERT_EQ(planes(reused).size(), Film::kMaxPlanes);  // every plane there is, so kMaxPlanes is the bound
+  expectSamePlanes(reused, fresh);
   // The values themselves, not only agreement: Z is the background depth, the rest zero.
   EXPECT_EQ(reused.depth.size(), next.area());
   for (float z : reused.depth) ASSERT_EQ(z, kBackgroundDepth);
@@ -58,12 +66,7 @@ TEST(Film, ResetToALargerWindowAlsoGivesANewFilmsValues) {
   const PixelBounds next{32, 64, 32, 64};
   reused.reset(next);
   const Film fresh(100, 80, next, aovs);
-  const auto a = planes(reused), b = planes(fresh);
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) {
-    ASSERT_EQ(a[i].second, b[i].second) << "plane " << i;
-    EXPECT_EQ(std::memcmp(a[i].first, b[i].first, a[i].second * sizeof(float)), 0) << "plane " << i;
-  }
+  expectSamePlanes(reused, fresh);
 }
 
 // Every plane of a reset tile film, each float distinct, lands in its place in the frame's
@@ -81,9 +84,7 @@ TEST(Film, PasteOfAResetFilmPutsEveryPlaneInPlace) {
     ++plane;
   });
   frame.paste(tile);
-  std::vector<std::pair<const float*, size_t>> framePlanes, oldPlanes;
-  frame.forEachPlane([&](const float* p, size_t k) { framePlanes.emplace_back(p, k); });
-  untouched.forEachPlane([&](const float* p, size_t k) { oldPlanes.emplace_back(p, k); });
+  const auto framePlanes = planes(frame), oldPlanes = planes(untouched);
   ASSERT_EQ(framePlanes.size(), Film::kMaxPlanes);
   for (size_t q = 0; q < framePlanes.size(); ++q) {
     const auto [p, k] = framePlanes[q];
