@@ -18,6 +18,7 @@ add_executable(lumina_tests
   render/emitters_test.cpp
   render/light_passes_test.cpp
   render/adaptive_test.cpp
+  scene/scene_test.cpp
   scene/scene_json_test.cpp
   scene/obj_mesh_test.cpp
   scene/mtl_test.cpp

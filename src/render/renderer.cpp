@@ -183,7 +183,9 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
       throw InputError("--min-spp", std::to_string(scene.render.minSpp) + " must lie in [1, --spp " +
                                         std::to_string(scene.render.spp) + "] (--spp is the cap)");
   }
-  RenderResult result{Film(frame.x1, frame.y1, window, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
+  // The film is allocated once the BVH is built: alive during the build, it would add
+  // to the build's peak (Embree's temporary arrays) rather than to the render's.
+  RenderResult result{Film(frame.x1, frame.y1, PixelBounds{}, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
   // global_control caps TBB for Embree's build as well as for our tiles.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   // Maps: the caller's, or opened here when the scene has some (see RenderOptions).
@@ -208,6 +210,7 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
       const FaceNormals faces(scene, window.area() * size_t(opts.spp > 0 ? opts.spp : scene.render.spp));
       opts.faces = &faces;
       result.buildSeconds = build.seconds();
+      result.film = Film(frame.x1, frame.y1, window, options.aovs);
       run(accel);
     });
   };

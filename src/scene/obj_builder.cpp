@@ -206,13 +206,23 @@ ObjData buildObjMesh(ObjCorners c, MtlLibrary materials, const std::string& path
     }
     return UINT32_MAX;
   });
+  // Part names stay runs (they name long stretches of triangles); UINT32_MAX: no part.
   std::map<std::string, uint32_t> partIds;
-  fillRuns(c.partRuns, triangles, mesh.triangleNames, [&](const std::string& name) {
-    if (name.empty()) return UINT32_MAX;
+  bool named = false;
+  for (size_t r = 0; r < c.partRuns.size(); ++r) {
+    const auto& [start, name] = c.partRuns[r];
+    const size_t end = r + 1 < c.partRuns.size() ? c.partRuns[r + 1].first : triangles;
+    if (name.empty() || end <= start) continue;
     const auto [it, inserted] = partIds.emplace(name, uint32_t(out.partNames.size()));
     if (inserted) out.partNames.push_back(name);
-    return it->second;
-  });
+    mesh.triangleNames.append(uint32_t(start), it->second);
+    if (end < triangles) mesh.triangleNames.append(uint32_t(end), UINT32_MAX);
+    named = true;
+  }
+  if (named && mesh.triangleNames.first.front() > 0) {  // the triangles before the first part
+    mesh.triangleNames.first.insert(mesh.triangleNames.first.begin(), 0u);
+    mesh.triangleNames.ids.insert(mesh.triangleNames.ids.begin(), UINT32_MAX);
+  }
   out.materials = std::move(materials.materials);
   return out;
 }

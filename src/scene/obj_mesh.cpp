@@ -35,7 +35,7 @@ size_t addObjToScene(ObjData data, const std::string& path, const std::string& o
     std::vector<std::string> named;
     for (const std::string& part : data.partNames) named.push_back(prefix + part);
     const std::vector<uint32_t> parts = scene.addObjectNames(named);
-    for (uint32_t& n : mesh.triangleNames) n = n == UINT32_MAX ? mesh.nameId : parts[n];
+    mesh.triangleNames.mapIds([&](uint32_t n) { return n == UINT32_MAX ? mesh.nameId : parts[n]; });
   }
   if (material) {
     mesh.material = *material;

@@ -108,10 +108,30 @@ std::vector<uint32_t> Scene::addObjectNames(const std::vector<std::string>& name
   return out;
 }
 
+void TriangleRuns::append(uint32_t start, uint32_t id) {
+  if (!first.empty() && first.back() == start) {  // the last run is empty: this one replaces it
+    first.pop_back();
+    ids.pop_back();
+  }
+  if (!ids.empty() && ids.back() == id) return;
+  first.push_back(start);
+  ids.push_back(id);
+}
+
+uint32_t TriangleRuns::at(size_t tri) const {
+  const auto after = std::upper_bound(first.begin(), first.end(), tri);
+  return ids[size_t(after - first.begin()) - 1];
+}
+
 size_t removeDegenerateTriangles(Mesh& mesh) {
   size_t kept = 0, removed = 0;
   const bool perTriangle = !mesh.triangleMaterials.empty(), named = !mesh.triangleNames.empty();
+  // The name runs start where as many triangles were kept as before their old start.
+  TriangleRuns names;
+  size_t run = 0;
   for (size_t t = 0; t < mesh.triangleCount(); ++t) {
+    for (; named && run < mesh.triangleNames.first.size() && mesh.triangleNames.first[run] == t; ++run)
+      names.append(uint32_t(kept), mesh.triangleNames.ids[run]);
     const Vec3d a(mesh.positions[mesh.indices[3 * t]]);
     const Vec3d b(mesh.positions[mesh.indices[3 * t + 1]]);
     const Vec3d c(mesh.positions[mesh.indices[3 * t + 2]]);
@@ -122,12 +142,15 @@ size_t removeDegenerateTriangles(Mesh& mesh) {
     }
     for (int k = 0; k < 3; ++k) mesh.indices[3 * kept + k] = mesh.indices[3 * t + k];
     if (perTriangle) mesh.triangleMaterials[kept] = mesh.triangleMaterials[t];
-    if (named) mesh.triangleNames[kept] = mesh.triangleNames[t];
     ++kept;
   }
   mesh.indices.resize(3 * kept);
   if (perTriangle) mesh.triangleMaterials.resize(kept);
-  if (named) mesh.triangleNames.resize(kept);
+  if (named && !names.empty() && names.first.back() == kept) {  // its triangles all went
+    names.first.pop_back();
+    names.ids.pop_back();
+  }
+  if (named) mesh.triangleNames = kept > 0 ? std::move(names) : TriangleRuns{};
   return removed;
 }
 

@@ -118,6 +118,25 @@ struct Vec2f {
   float u = 0.f, v = 0.f;
 };
 
+// One id per triangle, stored as runs: triangles [first[k], first[k + 1]) take ids[k].
+// OBJ parts come in long runs (an `o` line before thousands of triangles): a 10M-triangle
+// file of 391 parts holds 391 entries instead of 40 MB.
+struct TriangleRuns {
+  std::vector<uint32_t> first;  // ascending, first[0] == 0; no run is empty
+  std::vector<uint32_t> ids;
+
+  bool empty() const { return first.empty(); }
+  // Appends a run starting at triangle `start` (the previous run ends there); a run of
+  // the same id as the last one extends it, and an empty last run is replaced.
+  void append(uint32_t start, uint32_t id);
+  uint32_t at(size_t tri) const;  // tri must lie below the last run's end
+  // Applies f to every run's id, in place.
+  template <class F>
+  void mapIds(F&& f) {
+    for (uint32_t& id : ids) id = f(id);
+  }
+};
+
 // Triangles sharing one vertex buffer. normals and uvs are each empty or parallel to
 // positions.
 // materials is empty (every triangle uses `material`) or one index per triangle.
@@ -129,14 +148,14 @@ struct Mesh {
   std::vector<uint32_t> indices;  // 3 per triangle
   std::vector<uint32_t> triangleMaterials;
   // Scene::objectNames of each triangle (OBJ o/g parts), or empty: all are nameId.
-  std::vector<uint32_t> triangleNames;
+  TriangleRuns triangleNames;
   uint32_t material = 0;
   uint32_t objectId = 0;
   uint32_t nameId = 0;
 
   size_t triangleCount() const { return indices.size() / 3; }
   uint32_t materialOf(size_t tri) const { return triangleMaterials.empty() ? material : triangleMaterials[tri]; }
-  uint32_t nameOf(size_t tri) const { return triangleNames.empty() ? nameId : triangleNames[tri]; }
+  uint32_t nameOf(size_t tri) const { return triangleNames.empty() ? nameId : triangleNames.at(tri); }
 };
 
 // One placement of a prototype mesh (kept once, in object space) by a transform.

@@ -25,8 +25,8 @@ std::vector<std::string> repositoryObjs() {
 
 // The o/g name a triangle belongs to ("" before any).
 std::string partName(const ObjData& d, size_t t) {
-  if (d.mesh.triangleNames.empty() || d.mesh.triangleNames[t] == UINT32_MAX) return "";
-  return d.partNames.at(d.mesh.triangleNames[t]);
+  if (d.mesh.triangleNames.empty() || d.mesh.triangleNames.at(t) == UINT32_MAX) return "";
+  return d.partNames.at(d.mesh.triangleNames.at(t));
 }
 
 void expectSameMesh(const ObjData& a, const ObjData& b) {
