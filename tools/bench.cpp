@@ -78,7 +78,7 @@ struct SceneFigures {
   double bytesPerTriangle = 0, wholeSeconds = 0;
   std::vector<std::pair<int, double>> scaling;  // threads -> Mrays/s
   double efficiencyN = 0;
-  std::string stages;
+  std::string stages, bvhQuality;
   double aovCostSeconds = 0;
   double passesCostSeconds = 0, cryptoCostSeconds = 0;  // light passes; Cryptomatte (6 ranks)
 };
@@ -209,15 +209,21 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   const bool large = f.triangles > 1000000;
   const int frames = args.quick || large ? 2 : 7;
 
+  // The BVH the CLI would build for this frame (its default, --bvh-quality auto).
+  RenderOptions autoQuality;
+  autoQuality.accel.quality = AccelOptions::Quality::Auto;
+  AccelOptions accelOptions;
+  accelOptions.quality = resolveBuildQuality(s, autoQuality);
+  f.bvhQuality = accelOptions.quality == AccelOptions::Quality::Low ? "low" : "medium";
   std::vector<double> builds;
   for (int k = 0; k < (large ? 1 : 3); ++k) {
     const Stopwatch clock;
-    const EmbreeAccel probe(s);
+    const EmbreeAccel probe(s, accelOptions);
     builds.push_back(clock.seconds());
   }
   f.buildSeconds = median(builds);
   f.buildMtris = double(f.triangles) / 1e6 / f.buildSeconds;
-  const EmbreeAccel accel(s);
+  const EmbreeAccel accel(s, accelOptions);
 
   const Features feats = analyzeFeatures(s, {});
   f.stages = std::string("primary") + (feats.shadows() ? ", shadow" : "") + (feats.reflection ? ", reflection" : "") +
@@ -528,22 +534,24 @@ int main(int argc, char** argv) {
   row("large_viewer_ratio", 2, ">= 4");
   row("large_bytes_per_triangle", 1, "<= 80");
   row("large_viewer_bytes_per_triangle", 1, "");
-  md << "\n## Per scene\n\n| scene | triangles | spheres | image | parse s | parse MB/s | build s | build Mtri/s | "
+  md << "\n## Per scene\n\n| scene | triangles | spheres | image | parse s | parse MB/s | BVH | build s | build Mtri/s "
+        "| "
         "render s | primary | shadow | reflection | refraction | Mrays/s | raw Mrays/s | raw fraction | "
         "efficiency "
      << threads
      << " thr | whole s | peak MB | bytes/tri | stages | AOV cost s | passes cost s | "
         "Cryptomatte cost s |\n"
-     << "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|--"
+     << "|---|---:|---:|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---"
+        ":|--"
         "-:|---:|\n";
   json scenes = json::array();
   for (const SceneFigures& f : figs) {
     md << "| " << f.name << " | " << f.triangles << " | " << f.spheres << " | " << f.width << "x" << f.height << "x"
        << f.spp << " | " << formatted("%.3f", f.parseSeconds) << " | " << formatted("%.0f", f.parseMBps) << " | "
-       << formatted("%.3f", f.buildSeconds) << " | " << formatted("%.1f", f.buildMtris) << " | "
-       << formatted("%.3f", f.renderSeconds) << " | " << f.rays[RayKind::Primary] << " | " << f.rays[RayKind::Shadow]
-       << " | " << f.rays[RayKind::Reflection] << " | " << f.rays[RayKind::Refraction] << " | "
-       << formatted("%.1f", f.mrays) << " | " << formatted("%.1f", f.rawMrays) << " | "
+       << f.bvhQuality << " | " << formatted("%.3f", f.buildSeconds) << " | " << formatted("%.1f", f.buildMtris)
+       << " | " << formatted("%.3f", f.renderSeconds) << " | " << f.rays[RayKind::Primary] << " | "
+       << f.rays[RayKind::Shadow] << " | " << f.rays[RayKind::Reflection] << " | " << f.rays[RayKind::Refraction]
+       << " | " << formatted("%.1f", f.mrays) << " | " << formatted("%.1f", f.rawMrays) << " | "
        << formatted("%.3f", f.rawFraction) << " | " << formatted("%.3f", f.efficiencyN) << " | "
        << formatted("%.2f", f.wholeSeconds) << " | " << formatted("%.0f", double(f.peakRss) / 1e6) << " | "
        << (f.triangles >= 1000 ? formatted("%.0f", f.bytesPerTriangle) : "-") << " | " << f.stages << " | "
@@ -558,6 +566,7 @@ int main(int argc, char** argv) {
                {"render_seconds", f.renderSeconds},
                {"parse_seconds", f.parseSeconds},
                {"build_seconds", f.buildSeconds},
+               {"bvh_quality", f.bvhQuality},
                {"peak_rss_bytes", f.peakRss},
                {"whole_seconds", f.wholeSeconds}};
     json scaling = json::array();
@@ -569,7 +578,8 @@ int main(int argc, char** argv) {
         "in the order each thread traced them) straight through Embree with the same calls (rtcIntersect16 / "
         "rtcOccluded16 packets for camera and their shadow rays, rtcIntersect1 / rtcOccluded1 for the rest) in a "
         "parallel loop and nothing else: the limit of this machine for that work, and *raw fraction* is the "
-        "render's Mrays/s over it. "
+        "render's Mrays/s over it. *BVH* is the build quality `--bvh-quality auto` picks for the frame (low where "
+        "it traces under 16 rays per triangle), which every figure of the row uses. "
         "*efficiency* is Mrays/s at all threads over (threads x Mrays/s at one thread). *peak MB* and "
         "*bytes/tri* are the whole process's peak RSS. *AOV cost* is the extra render time with depth, "
         "normal, albedo and object on (the buffers exist only when asked for); *passes cost* the same for the "

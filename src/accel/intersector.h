@@ -49,7 +49,10 @@ IntersectorKind parseIntersectorKind(const std::string& name);
 const char* intersectorName(IntersectorKind kind);
 
 struct AccelOptions {
-  enum class Quality { Low, Medium, High };
+  // Embree's build quality. Low is its Morton build: a third to a fifth of Medium's
+  // time, for a BVH that traverses 5-15% slower and holds 40% more. Auto is for render()
+  // to resolve (resolveBuildQuality, render/renderer.h); built as it is, it is Medium.
+  enum class Quality { Low, Medium, High, Auto };
   Quality quality = Quality::Medium;
   // RTC_SCENE_FLAG_ROBUST: watertight traversal. On by default: without it Embree lets
   // 1-4% of rays aimed exactly at shared edges through meshes (docs/stability.md),

@@ -60,8 +60,10 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
                   "or reference-float")
       ->check(CLI::IsMember({"embree", "reference", "reference-double", "reference-float"}))
       ->capture_default_str();
-  cmd->add_option("--bvh-quality", a.quality, "Embree BVH build quality: low, medium, high")
-      ->check(CLI::IsMember({"low", "medium", "high"}))
+  cmd->add_option("--bvh-quality", a.quality,
+                  "Embree BVH build quality: low, medium, high, or auto (low where the frame traces under 16 rays "
+                  "per triangle, a build that costs more than the traversal it speeds up; medium otherwise)")
+      ->check(CLI::IsMember({"auto", "low", "medium", "high"}))
       ->capture_default_str();
   cmd->add_flag("--no-robust", a.fast,
                 "Embree without RTC_SCENE_FLAG_ROBUST: a few percent faster, but rays can slip through shared edges");

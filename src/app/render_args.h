@@ -23,7 +23,7 @@ struct RenderArgs {
   std::string compression = compressionName(kDefaultCompression);
   int zipLevel = kDefaultZipLevel;
   std::string intersector = "embree";
-  std::string quality = "medium";
+  std::string quality = "auto";
   bool fast = false, bruteForce = false, noAvx512 = false;
   std::string objParser = "fast";
   std::string referenceImage;

@@ -50,6 +50,9 @@ RenderSummary summarize(const Scene& scene, const RenderResult& r, const Texture
   s.stoppedByTime = r.stoppedByTime;
   s.tiles = r.tiles;
   s.buildSeconds = r.buildSeconds;
+  s.bvhQuality = r.bvhQuality == AccelOptions::Quality::Low    ? "low"
+                 : r.bvhQuality == AccelOptions::Quality::High ? "high"
+                                                               : "medium";
   s.renderSeconds = r.renderSeconds;
   s.run = std::move(run);
   s.textureMaps = textures.usableMaps();
@@ -90,6 +93,7 @@ nlohmann::json RenderSummary::toJson() const {
       {"tiles", tiles},
       {"load_seconds", run.loadSeconds},
       {"build_seconds", buildSeconds},
+      {"bvh_quality", bvhQuality},
       {"render_seconds", renderSeconds},
       {"write_seconds", run.writeSeconds},
       {"preview_write_seconds", run.previewSeconds},
@@ -122,7 +126,7 @@ void RenderSummary::print() const {
   if (instances > 0) std::printf(", %zu instances placing %zu triangles", instances, instancedTriangles);
   std::printf("\n");
   std::printf("load         %.3f s\n", run.loadSeconds);
-  std::printf("BVH build    %.3f s\n", buildSeconds);
+  std::printf("BVH build    %.3f s  (%s quality)\n", buildSeconds, bvhQuality.c_str());
   std::printf("render       %.3f s  (%dx%d, %d spp, %zu tiles, %d threads)\n", renderSeconds, width, height, spp, tiles,
               run.threads);
   if (adaptive)

@@ -47,6 +47,7 @@ struct RenderSummary {
   bool stoppedByTime = false;
   size_t tiles = 0;
   double buildSeconds = 0, renderSeconds = 0;
+  std::string bvhQuality;  // "low", "medium", "high": what the render's BVH was built at
   RunFigures run;
   size_t textureMaps = 0;
   Textures::Memory textureMemory;

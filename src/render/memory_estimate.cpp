@@ -63,8 +63,11 @@ MemoryEstimate estimateMemory(const Scene& scene, const AovSet& aovs, const Pixe
   }
   e.geometry += bytesOf(scene.spheres) + bytesOf(scene.instances);
   const bool compact = accel.compact || scene.triangleCount() >= AccelOptions::kCompactTriangles;
-  e.bvh = uint64_t(triangles) * (compact ? kCompactBvhBytesPerTriangle : kBvhBytesPerTriangle) +
-          uint64_t(scene.instances.size()) * 256 + uint64_t(scene.spheres.size()) * 64;
+  const bool low = accel.quality == AccelOptions::Quality::Low;
+  const uint64_t perTriangle = low ? (compact ? kCompactLowBvhBytesPerTriangle : kLowBvhBytesPerTriangle)
+                                   : (compact ? kCompactBvhBytesPerTriangle : kBvhBytesPerTriangle);
+  e.bvh =
+      uint64_t(triangles) * perTriangle + uint64_t(scene.instances.size()) * 256 + uint64_t(scene.spheres.size()) * 64;
   const uint64_t perPixel = Film::floatsPerPixelFor(aovs) * sizeof(float);
   // The film, and the interleaved scanline copy the EXR writer builds from it; each
   // thread's tile film (render/tile_renderer.h) while tiles render.

@@ -27,6 +27,9 @@ std::string formatBytes(uint64_t bytes);
 // medium quality): about 100 in the normal layout, 40 with RTC_SCENE_FLAG_COMPACT. The
 // reference BVH stores a little less; the same figure serves as its bound.
 constexpr uint64_t kBvhBytesPerTriangle = 100, kCompactBvhBytesPerTriangle = 40;
+// The same at low quality (Embree's Morton build), its temporary arrays included:
+// measured 96 and 48-50 (a 1M-triangle OBJ, and 3M and 10M with the compact layout).
+constexpr uint64_t kLowBvhBytesPerTriangle = 130, kCompactLowBvhBytesPerTriangle = 60;
 
 // `tilePixels`: what the threads' tile films hold at once (threads x the tile's area).
 MemoryEstimate estimateMemory(const Scene& scene, const AovSet& aovs, const PixelBounds& window,

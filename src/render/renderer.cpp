@@ -166,6 +166,16 @@ void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBo
 
 }  // namespace
 
+AccelOptions::Quality resolveBuildQuality(const Scene& scene, const RenderOptions& options) {
+  using Quality = AccelOptions::Quality;
+  if (options.accel.quality != Quality::Auto) return options.accel.quality;
+  const size_t triangles = scene.triangleCount();
+  if (options.timeLimit > 0 || triangles == 0) return Quality::Medium;
+  const double spp = options.spp > 0 ? options.spp : scene.render.spp;
+  const double rays = double(scene.camera.width) * double(scene.camera.height) * spp * double(1 + scene.lights.size());
+  return rays < kLowQualityRaysPerTriangle * double(triangles) ? Quality::Low : Quality::Medium;
+}
+
 RenderResult render(const Scene& scene, const RenderOptions& options) {
   validateResolution(scene.camera.width, scene.camera.height, "camera");
   const PixelBounds frame{0, scene.camera.width, 0, scene.camera.height};
@@ -175,7 +185,16 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
                      "lie outside the " + std::to_string(frame.x1) + "x" + std::to_string(frame.y1) + " frame");
   const int all = tbb::this_task_arena::max_concurrency();
   const int threads = options.threads > 0 ? options.threads : all;
-  checkMemory(scene, options, window, threads);
+  RenderOptions opts = options;
+  opts.accel.quality = resolveBuildQuality(scene, options);
+  if (options.accel.quality == AccelOptions::Quality::Auto && opts.accel.quality == AccelOptions::Quality::Low) {
+    try {
+      checkMemory(scene, opts, window, threads);
+    } catch (const MemoryLimitError&) {  // the larger, faster-built BVH does not fit
+      opts.accel.quality = AccelOptions::Quality::Medium;
+    }
+  }
+  checkMemory(scene, opts, window, threads);
   if (scene.render.adaptive()) {
     if (!std::isfinite(scene.render.targetError))
       throw InputError("--target-error", "must be a positive finite number");
@@ -186,11 +205,11 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   // The film is allocated once the BVH is built: alive during the build, it would add
   // to the build's peak (Embree's temporary arrays) rather than to the render's.
   RenderResult result{Film(frame.x1, frame.y1, PixelBounds{}, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
+  result.bvhQuality = opts.accel.quality;
   // global_control caps TBB for Embree's build as well as for our tiles.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   // Maps: the caller's, or opened here when the scene has some (see RenderOptions).
   std::unique_ptr<Textures> ownTextures;
-  RenderOptions opts = options;
   if (!opts.textures && scene.hasMaps()) {
     Warnings dropped;
     ownTextures = std::make_unique<Textures>(scene, TextureOptions{}, dropped);

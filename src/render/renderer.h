@@ -112,6 +112,7 @@ struct RenderResult {
   // samples per pixel of the last (the film's); renderSeconds counts every pass.
   int passes = 0, passSpp = 0;
   bool stoppedByTime = false;  // the time limit ended it before the scene's spp
+  AccelOptions::Quality bvhQuality = AccelOptions::Quality::Medium;  // what the BVH was built at
 };
 
 // The finished tiles of a render (done or in progress) as a film of the same window:
@@ -119,6 +120,20 @@ struct RenderResult {
 Film finishedTiles(const RenderResult& result, std::vector<float>& mask);
 
 RenderResult render(const Scene& scene, const RenderOptions& options);
+
+// A build quality of Auto picks Low where the frame traces fewer rays than this per
+// stored triangle, counting a lower bound: a camera ray per sample and a shadow ray per
+// light. Measured here (docs/benchmarks.md), the Morton build saves 100-130 ns per
+// triangle and its BVH costs 2-16 ns more per ray, more on larger scenes: it pays below
+// about 8 rays per triangle on 10M triangles and about 50 on 69k.
+constexpr double kLowQualityRaysPerTriangle = 16;
+
+// options.accel.quality with Auto resolved (other qualities as they are): Low below
+// kLowQualityRaysPerTriangle, Medium otherwise and for time-limited renders, whose rays
+// have no bound. From the whole frame, never the window, so that every crop of a frame
+// (and every MPI rank) builds the same BVH and so gives the same pixels. render() also
+// falls back to Medium when only Medium's BVH fits in the memory the render may use.
+AccelOptions::Quality resolveBuildQuality(const Scene& scene, const RenderOptions& options);
 
 // The default driver: every tile of `grid` not yet taken from `next` goes through TBB,
 // one tile per task, with a progress bar and the cancel flag checked between tiles.

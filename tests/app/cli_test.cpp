@@ -53,6 +53,19 @@ TEST_F(Cli, RendersAnExrWithPreviewAovsAndStats) {
     EXPECT_NE(r.out.find(word), std::string::npos) << word;
 }
 
+TEST_F(Cli, TheBvhQualityIsChosenByTheFrameAndReported) {
+  const auto quality = [&](const std::string& args) {
+    const auto r = runLumina("render scenes/models/bunny.obj -q -o " + file("q.exr") + " --stats-json " +
+                             file("q.json") + " " + args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return nlohmann::json::parse(test::slurp(file("q.json")))["bvh_quality"].get<std::string>();
+  };
+  EXPECT_EQ(quality("--width 32 --height 24"), "low");        // 2,304 rays for 69k triangles
+  EXPECT_EQ(quality("--width 1024 --height 768"), "medium");  // 2.4M rays
+  EXPECT_EQ(quality("--width 32 --height 24 --bvh-quality medium"), "medium");
+  EXPECT_EQ(quality("--width 1024 --height 768 --bvh-quality low"), "low");
+}
+
 TEST_F(Cli, BareObjRendersWithItsMtl) {
   const auto r = runLumina("render tests/data/obj-edge-cases/cube.obj --width 32 --height 24 -q -o " + file("c.exr"));
   ASSERT_EQ(r.exitCode, 0) << r.err;

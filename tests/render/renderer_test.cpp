@@ -6,6 +6,7 @@
 
 #include "accel/embree_accel.h"
 #include "render/camera.h"
+#include "render/memory_estimate.h"
 #include "render/tile_renderer.h"
 #include "scene/load_scene.h"
 #include "scene/scene_json.h"
@@ -196,6 +197,74 @@ TEST(Renderer, AWindowHoldsExactlyThoseSamePixelsOfTheFrame) {
   EXPECT_EQ(part.rays[RayKind::Primary], 64u * 72u * uint64_t(s.render.spp));
   o.window = {0, 161, 0, 10};
   EXPECT_THROW(render(s, o), InputError);
+}
+
+TEST(Renderer, AutoBuildQualityIsLowExactlyWhereTheFrameTracesUnder16RaysPerTriangle) {
+  using Quality = AccelOptions::Quality;
+  Scene s = showcase();
+  s.lights.clear();  // one ray per camera sample: the bound is width x height x spp
+  s.render.spp = 1;
+  const size_t n = s.triangleCount();
+  ASSERT_GT(n, 60000u);
+  RenderOptions o;
+  o.accel.quality = Quality::Auto;
+  s.camera.width = 16;
+  s.camera.height = int(n);  // 16 rays per triangle: not under
+  EXPECT_EQ(resolveBuildQuality(s, o), Quality::Medium);
+  s.camera.height = int(n) - 1;
+  EXPECT_EQ(resolveBuildQuality(s, o), Quality::Low);
+  o.spp = 2;  // the render's own spp counts, not the scene's
+  EXPECT_EQ(resolveBuildQuality(s, o), Quality::Medium);
+  o.spp = 0;
+  o.timeLimit = 1;  // progressive: no bound on the rays
+  EXPECT_EQ(resolveBuildQuality(s, o), Quality::Medium);
+  o.timeLimit = 0;
+  s.lights.resize(1);  // a shadow ray per light: twice the rays
+  s.camera.height = int(n / 2) + 1;
+  EXPECT_EQ(resolveBuildQuality(s, o), Quality::Medium);
+  s.camera.height = int(n / 2) - 1;
+  EXPECT_EQ(resolveBuildQuality(s, o), Quality::Low);
+  for (Quality q : {Quality::Low, Quality::Medium, Quality::High}) {
+    o.accel.quality = q;  // asked for: kept
+    EXPECT_EQ(resolveBuildQuality(s, o), q);
+  }
+}
+
+TEST(Renderer, AutoBuildQualityFollowsTheFrameNotTheWindow) {
+  // A crop must build what the whole frame builds, or crops of one frame would differ
+  // from it (and from each other) wherever the two BVHs round a hit differently.
+  Scene s = showcase();
+  s.camera.width = 1024;
+  s.camera.height = 768;  // 2.4M rays against 69k triangles: medium
+  s.render.spp = 1;
+  RenderOptions o;
+  o.accel.quality = AccelOptions::Quality::Auto;
+  o.window = {480, 544, 300, 364};
+  Scene windowSized = s;
+  windowSized.camera.width = windowSized.camera.height = 64;
+  ASSERT_EQ(resolveBuildQuality(windowSized, o), AccelOptions::Quality::Low);  // what the window alone would give
+  EXPECT_EQ(render(s, o).bvhQuality, AccelOptions::Quality::Medium);
+}
+
+TEST(Renderer, AutoBuildQualityFallsBackToMediumWhereOnlyItsBvhFits) {
+  Scene s = showcase();  // 160x120x4: low
+  RenderOptions o;
+  o.threads = 1;
+  o.accel.quality = AccelOptions::Quality::Auto;
+  ASSERT_EQ(resolveBuildQuality(s, o), AccelOptions::Quality::Low);
+  const PixelBounds frame{0, s.camera.width, 0, s.camera.height};
+  const uint64_t tile = uint64_t(s.render.tileSize) * uint64_t(s.render.tileSize);
+  AccelOptions low, medium;
+  low.quality = AccelOptions::Quality::Low;
+  const uint64_t lowBytes = estimateMemory(s, o.aovs, frame, low, tile).total();
+  const uint64_t mediumBytes = estimateMemory(s, o.aovs, frame, medium, tile).total();
+  ASSERT_GT(lowBytes, mediumBytes);
+  o.memoryLimit = lowBytes;
+  EXPECT_EQ(render(s, o).bvhQuality, AccelOptions::Quality::Low);
+  o.memoryLimit = lowBytes - 1;
+  EXPECT_EQ(render(s, o).bvhQuality, AccelOptions::Quality::Medium);
+  o.memoryLimit = mediumBytes - 1;  // neither fits: refused
+  EXPECT_THROW(render(s, o), MemoryLimitError);
 }
 
 TEST(Renderer, AlphaIsAntialiasedCoverage) {
