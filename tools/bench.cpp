@@ -579,7 +579,7 @@ int main(int argc, char** argv) {
         "rtcOccluded16 packets for camera and their shadow rays, rtcIntersect1 / rtcOccluded1 for the rest) in a "
         "parallel loop and nothing else: the limit of this machine for that work, and *raw fraction* is the "
         "render's Mrays/s over it. *BVH* is the build quality `--bvh-quality auto` picks for the frame (low where "
-        "it traces under 16 rays per triangle), which every figure of the row uses. "
+        "it would trace under 8 rays per triangle), which every figure of the row uses. "
         "*efficiency* is Mrays/s at all threads over (threads x Mrays/s at one thread). *peak MB* and "
         "*bytes/tri* are the whole process's peak RSS. *AOV cost* is the extra render time with depth, "
         "normal, albedo and object on (the buffers exist only when asked for); *passes cost* the same for the "

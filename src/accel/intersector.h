@@ -50,7 +50,7 @@ const char* intersectorName(IntersectorKind kind);
 
 struct AccelOptions {
   // Embree's build quality. Low is its Morton build: a third to a fifth of Medium's
-  // time, for a BVH that traverses 5-15% slower and holds 40% more. Auto is for render()
+  // time, for a BVH that traverses 5-20% slower and holds 40% more. Auto is for render()
   // to resolve (resolveBuildQuality, render/renderer.h); built as it is, it is Medium.
   enum class Quality { Low, Medium, High, Auto };
   Quality quality = Quality::Medium;

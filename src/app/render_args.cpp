@@ -61,7 +61,7 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
       ->check(CLI::IsMember({"embree", "reference", "reference-double", "reference-float"}))
       ->capture_default_str();
   cmd->add_option("--bvh-quality", a.quality,
-                  "Embree BVH build quality: low, medium, high, or auto (low where the frame traces under 16 rays "
+                  "Embree BVH build quality: low, medium, high, or auto (low where the frame traces under 8 rays "
                   "per triangle, a build that costs more than the traversal it speeds up; medium otherwise)")
       ->check(CLI::IsMember({"auto", "low", "medium", "high"}))
       ->capture_default_str();

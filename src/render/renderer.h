@@ -121,12 +121,13 @@ Film finishedTiles(const RenderResult& result, std::vector<float>& mask);
 
 RenderResult render(const Scene& scene, const RenderOptions& options);
 
-// A build quality of Auto picks Low where the frame traces fewer rays than this per
-// stored triangle, counting a lower bound: a camera ray per sample and a shadow ray per
-// light. Measured here (docs/benchmarks.md), the Morton build saves 100-130 ns per
-// triangle and its BVH costs 2-16 ns more per ray, more on larger scenes: it pays below
-// about 8 rays per triangle on 10M triangles and about 50 on 69k.
-constexpr double kLowQualityRaysPerTriangle = 16;
+// A build quality of Auto picks Low where the frame would trace fewer rays than this per
+// stored triangle, estimated as a camera ray per sample and a shadow ray per light (misses
+// trace fewer, reflections more). Measured here (docs/benchmarks.md), the Morton build
+// saves 100-130 ns per triangle, and its BVH costs 2 ns more per ray on 1M triangles,
+// 12-20 ns on 3M-10M: it pays below about 50 rays per triangle on the smaller scenes and
+// 6-8 on the larger, hence 8.
+constexpr double kLowQualityRaysPerTriangle = 8;
 
 // options.accel.quality with Auto resolved (other qualities as they are): Low below
 // kLowQualityRaysPerTriangle, Medium otherwise and for time-limited renders, whose rays

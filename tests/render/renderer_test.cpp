@@ -199,7 +199,7 @@ TEST(Renderer, AWindowHoldsExactlyThoseSamePixelsOfTheFrame) {
   EXPECT_THROW(render(s, o), InputError);
 }
 
-TEST(Renderer, AutoBuildQualityIsLowExactlyWhereTheFrameTracesUnder16RaysPerTriangle) {
+TEST(Renderer, AutoBuildQualityIsLowExactlyWhereTheFrameTracesUnderItsRaysPerTriangle) {
   using Quality = AccelOptions::Quality;
   Scene s = showcase();
   s.lights.clear();  // one ray per camera sample: the bound is width x height x spp
@@ -208,8 +208,9 @@ TEST(Renderer, AutoBuildQualityIsLowExactlyWhereTheFrameTracesUnder16RaysPerTria
   ASSERT_GT(n, 60000u);
   RenderOptions o;
   o.accel.quality = Quality::Auto;
-  s.camera.width = 16;
-  s.camera.height = int(n);  // 16 rays per triangle: not under
+  static_assert(kLowQualityRaysPerTriangle == double(int(kLowQualityRaysPerTriangle)));
+  s.camera.width = int(kLowQualityRaysPerTriangle);
+  s.camera.height = int(n);  // exactly kLowQualityRaysPerTriangle rays per triangle: not under
   EXPECT_EQ(resolveBuildQuality(s, o), Quality::Medium);
   s.camera.height = int(n) - 1;
   EXPECT_EQ(resolveBuildQuality(s, o), Quality::Low);
