@@ -3,6 +3,7 @@ add_executable(lumina_tests
   math/transform_test.cpp
   math/spawn_test.cpp
   util/cpu_test.cpp
+  util/decimal_test.cpp
   accel/embree_accel_test.cpp
   accel/sphere_math_test.cpp
   accel/reference_accel_test.cpp

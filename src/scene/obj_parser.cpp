@@ -10,8 +10,10 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <type_traits>
 
 #include "scene/obj_builder.h"
+#include "util/decimal.h"
 #include "util/memory.h"
 #include "util/progress.h"
 
@@ -36,9 +38,9 @@ struct Chunk {
   size_t lines = 0;
   std::vector<float> positions, normals;  // xyz triples
   std::vector<float> uvs;                 // uv pairs
-  std::vector<uint32_t> v, vn;            // per triangle corner; vn empty or parallel
-  std::vector<uint32_t> vt;               // empty until a corner names a vt, then parallel
-  bool anyCornerWithNormal = false;
+  std::vector<uint32_t> v;                // per triangle corner
+  std::vector<uint32_t> vn, vt;           // each empty until a corner names a vn (vt), then parallel to v
+  bool anyCornerWithNormal = false;       // vn is kept (parallel to v) from the first corner naming one
   bool anyVt = false;                                  // vt is kept (parallel to v) from the first corner naming one
   std::vector<std::pair<size_t, std::string>> usemtl;  // (first triangle in chunk, name)
   std::vector<std::pair<size_t, std::string>> groups;  // o and g lines, the same way
@@ -96,6 +98,12 @@ class ChunkParser {
       fail(std::string("'") + key + "' line has too few coordinates");
       return false;
     }
+    if constexpr (std::is_same_v<Real, double>) {
+      if (parseSimpleDecimal(p, te, out)) {  // finite: at most 15 digits
+        p = te;
+        return true;
+      }
+    }
     const auto r = std::from_chars(p, te, out);
     if (r.ec == std::errc::result_out_of_range) {
       fail(std::string("'") + key + "' coordinate \"" + std::string(p, te) + "\" is not a finite number");
@@ -147,6 +155,20 @@ class ChunkParser {
 
   // One index field of a corner; count is the number of elements seen so far in this chunk.
   bool index(const char*& p, const char* end, size_t count, uint32_t& out) {
+    // Up to 9 plain digits (nearly every index) in a loop of their own: what from_chars
+    // gives them, without its sign and overflow handling, which the rest go through.
+    const char* q = p;
+    uint32_t digits = 0;
+    while (q < end && q - p < 9 && unsigned(*q - '0') < 10u) digits = digits * 10u + uint32_t(*q++ - '0');
+    if (q > p && (q == end || unsigned(*q - '0') >= 10u)) {
+      p = q;
+      if (digits == 0) {
+        fail("face index 0 is not allowed (OBJ indices start at 1)");
+        return false;
+      }
+      out = digits - 1;
+      return true;
+    }
     long long v = 0;
     const auto r = std::from_chars(p, end, v);
     if (r.ec != std::errc()) {
@@ -213,27 +235,31 @@ class ChunkParser {
       c_.warnings.push_back({c_.lines, "face with " + std::to_string(n) + " vertices skipped"});
       return;
     }
-    bool withUv = false;
+    bool withUv = false, withNormal = false;
     for (int k = 0; k < n; ++k) {
-      c_.anyCornerWithNormal = c_.anyCornerWithNormal || cn[k] != kNone;
+      withNormal = withNormal || cn[k] != kNone;
       withUv = withUv || ct[k] != kNone;
     }
-    // Files without texture coordinates keep no per-corner array for them.
+    // "f 1 2 3\n" gives 3 corners in 8 bytes and each further " 4" 3 more in 2 bytes:
+    // at most 1.5 corners per byte (address space only, as in vec3).
+    const size_t maxCorners = bytes_ * 3 / 2 + 3;
+    if (c_.v.capacity() == 0) c_.v.reserve(maxCorners);
+    // Files without normals or texture coordinates keep no per-corner array for them
+    // (a 10M-triangle file without normals wrote, and held, 120 MB of "none").
+    if (withNormal && !c_.anyCornerWithNormal) {
+      c_.vn.reserve(maxCorners);
+      c_.vn.assign(c_.v.size(), kNone);
+      c_.anyCornerWithNormal = true;
+    }
     if (withUv && !c_.anyVt) {
       c_.vt.assign(c_.v.size(), kNone);
       c_.anyVt = true;
     }
-    if (c_.v.capacity() == 0) {
-      // "f 1 2 3\n" gives 3 corners in 8 bytes and each further " 4" 3 more in 2 bytes:
-      // at most 1.5 corners per byte (address space only, as in vec3).
-      c_.v.reserve(bytes_ * 3 / 2 + 3);
-      c_.vn.reserve(bytes_ * 3 / 2 + 3);
-    }
     fanTriangles(cv, size_t(n), c_.v);
-    fanTriangles(cn, size_t(n), c_.vn);
+    if (c_.anyCornerWithNormal) fanTriangles(cn, size_t(n), c_.vn);
     if (c_.anyVt) fanTriangles(ct, size_t(n), c_.vt);
     aheadV_(c_.v);
-    aheadVn_(c_.vn);
+    if (c_.anyCornerWithNormal) aheadVn_(c_.vn);
   }
 
   void line(const char* p, const char* end) {
@@ -436,19 +462,21 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
   }
   MtlLibrary materials = readObjMaterials(mtllibs, path, options.sandboxRoot, warnings);
 
-  // The attributes, whole; normals and uvs only when some corner names one.
+  // The attributes, whole, a chunk per task; normals and uvs only when some corner names one.
   reservePopulated(out.positions, vBase + 1);
-  if (anyNormal) out.normals.reserve(nBase);
-  if (anyUv) out.uvs.reserve(uvBase);
-  for (const Chunk& c : chunks) {
+  out.positions.resize(vBase);
+  if (anyNormal) out.normals.resize(nBase);
+  if (anyUv) out.uvs.resize(uvBase);
+  tbb::parallel_for(size_t(0), chunks.size(), [&](size_t i) {
+    const Chunk& c = chunks[i];
     for (size_t k = 0; k < c.positions.size(); k += 3)
-      out.positions.emplace_back(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
+      out.positions[vOffset[i] + k / 3] = Vec3f(c.positions[k], c.positions[k + 1], c.positions[k + 2]);
     if (anyNormal)
       for (size_t k = 0; k < c.normals.size(); k += 3)
-        out.normals.emplace_back(c.normals[k], c.normals[k + 1], c.normals[k + 2]);
+        out.normals[nOffset[i] + k / 3] = Vec3f(c.normals[k], c.normals[k + 1], c.normals[k + 2]);
     if (anyUv)
-      for (size_t k = 0; k < c.uvs.size(); k += 2) out.uvs.push_back({c.uvs[k], c.uvs[k + 1]});
-  }
+      for (size_t k = 0; k < c.uvs.size(); k += 2) out.uvs[uvOffset[i] + k / 2] = {c.uvs[k], c.uvs[k + 1]};
+  });
 
   // Relative indices against their chunk's start; buildObjMesh checks the ranges.
   reservePopulated(out.v, triangles * 3);
@@ -469,7 +497,8 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
     const size_t first = 3 * tOffset[i];
     for (size_t k = 0; k < c.v.size(); ++k) out.v[first + k] = resolve(c.v[k], vOffset[i]);
     if (anyNormal)
-      for (size_t k = 0; k < c.v.size(); ++k) out.vn[first + k] = resolve(c.vn[k], nOffset[i]);
+      for (size_t k = 0; k < c.v.size(); ++k)
+        out.vn[first + k] = c.vn.empty() ? ObjCorners::kNone : resolve(c.vn[k], nOffset[i]);
     if (anyUv)
       for (size_t k = 0; k < c.v.size(); ++k)
         out.vt[first + k] = c.vt.empty() ? ObjCorners::kNone : resolve(c.vt[k], uvOffset[i]);

@@ -1,0 +1,84 @@
+#include "util/decimal.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cstring>
+#include <random>
+#include <string>
+
+namespace lumina {
+namespace {
+
+// What from_chars reads from s (which it must read whole).
+double fromChars(const std::string& s) {
+  double v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  EXPECT_TRUE(r.ec == std::errc() && r.ptr == s.data() + s.size()) << s;
+  return v;
+}
+
+bool sameBits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+TEST(SimpleDecimal, GivesFromCharsBitsOnRandomNumbersOfUpTo15Digits) {
+  std::mt19937_64 rng(20261217);
+  size_t read = 0;
+  for (int i = 0; i < 400000; ++i) {
+    const int digits = 1 + int(rng() % 15), point = int(rng() % uint64_t(digits));  // digits before the point
+    std::string s = rng() % 2 ? "-" : "";
+    for (int d = 0; d < digits; ++d) {
+      if (d == point + 1) s += '.';
+      s += char('0' + rng() % 10);
+    }
+    if (point + 1 == digits && rng() % 2) s += ".0";  // an integer, or one with a zero fraction
+    double v = -1;
+    const bool fast = parseSimpleDecimal(s.data(), s.data() + s.size(), v);
+    if (!fast) {
+      ASSERT_GT(std::count_if(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }), 15) << s;
+      continue;
+    }
+    ++read;
+    ASSERT_TRUE(sameBits(v, fromChars(s))) << s;
+  }
+  EXPECT_GT(read, 390000u);  // only "x.0" forms past 15 digits fall back
+}
+
+TEST(SimpleDecimal, ReadsTheEdgesExactlyAndLeavesTheRestToFromChars) {
+  for (const char* s : {"0", "-0", "0.0", "-0.0", "123456789012345", "-12345678901234.5", "0.00000000000001", "0.1",
+                        "0.3", "999999999999999", "9.99999999999999", "-0.387792"}) {
+    double v = 7;
+    ASSERT_TRUE(parseSimpleDecimal(s, s + std::strlen(s), v)) << s;
+    EXPECT_TRUE(sameBits(v, fromChars(s))) << s;
+  }
+  for (const char* s : {"",
+                        "-",
+                        ".",
+                        "5.",
+                        ".5",
+                        "-.5",
+                        "+1",
+                        "1e5",
+                        "1E-3",
+                        "1.5e0",
+                        "1.2.3",
+                        "1,5",
+                        "inf",
+                        "nan",
+                        "-inf",
+                        "0x10",
+                        "1234567890123456",
+                        "0.000000000000001",
+                        "12 ",
+                        " 12",
+                        "--1"}) {
+    double v = 7;
+    EXPECT_FALSE(parseSimpleDecimal(s, s + std::strlen(s), v)) << s;
+    EXPECT_EQ(v, 7) << s;  // left alone
+  }
+}
+
+}  // namespace
+}  // namespace lumina
