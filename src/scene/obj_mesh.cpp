@@ -47,8 +47,8 @@ size_t addObjToScene(ObjData data, const std::string& path, const std::string& o
     scene.materials.insert(scene.materials.end(), data.materials.begin(), data.materials.end());
   }
   applyTransform(mesh, asPrototype ? xf : Transform::translate(-scene.origin) * xf * Transform::translate(data.anchor));
-  for (const Vec3f& p : mesh.positions)
-    if (!isFinite(p)) throw InputError(path, "a transformed vertex is not finite (scale or translate too large)");
+  if (!allFinite(mesh.positions))
+    throw InputError(path, "a transformed vertex is not finite (scale or translate too large)");
   const size_t removed = removeDegenerateTriangles(mesh);
   if (removed) warnings.add(path, std::to_string(removed) + " zero-area triangles skipped");
   scene.stats.skippedDegenerateTriangles += removed;

@@ -1,5 +1,9 @@
 #include "scene/scene.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
 #include <unordered_map>
 #include <utility>
@@ -73,17 +77,36 @@ void Scene::triangle(uint32_t geomId, uint32_t primId, Vec3f out[3]) const {
   }
 }
 
+namespace {
+
+// Meshes of millions of vertices are walked a block per task: on one thread such a pass
+// was tens of milliseconds of the load (and a bare OBJ's framing walks them twice).
+constexpr size_t kVertexBlock = 1 << 16;
+
+Bounds3f boundsOf(const std::vector<Vec3f>& points) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, points.size(), kVertexBlock), Bounds3f{},
+      [&](const tbb::blocked_range<size_t>& r, Bounds3f b) {
+        for (size_t i = r.begin(); i != r.end(); ++i) b.extend(points[i]);
+        return b;
+      },
+      [](Bounds3f a, const Bounds3f& b) {
+        a.extend(b);
+        return a;
+      });
+}
+
+}  // namespace
+
 Bounds3f Scene::bounds() const {
   Bounds3f b;
-  for (const Mesh& m : meshes)
-    for (const Vec3f& p : m.positions) b.extend(p);
+  for (const Mesh& m : meshes) b.extend(boundsOf(m.positions));
   for (const Sphere& s : spheres) {
     b.extend(s.center - Vec3f(s.radius));
     b.extend(s.center + Vec3f(s.radius));
   }
   for (const Instance& inst : instances) {
-    Bounds3f p;
-    for (const Vec3f& v : prototypes[inst.prototype].positions) p.extend(v);
+    const Bounds3f p = boundsOf(prototypes[inst.prototype].positions);
     for (int c = 0; c < 8; ++c)  // the prototype box's corners, placed
       b.extend(
           Vec3f(inst.toWorld.point(Vec3d(c & 1 ? p.hi.x : p.lo.x, c & 2 ? p.hi.y : p.lo.y, c & 4 ? p.hi.z : p.lo.z))));
@@ -123,7 +146,39 @@ uint32_t TriangleRuns::at(size_t tri) const {
   return ids[size_t(after - first.begin()) - 1];
 }
 
+namespace {
+
+bool degenerate(const Mesh& mesh, size_t t) {
+  const Vec3d a(mesh.positions[mesh.indices[3 * t]]);
+  const Vec3d b(mesh.positions[mesh.indices[3 * t + 1]]);
+  const Vec3d c(mesh.positions[mesh.indices[3 * t + 2]]);
+  const Vec3d n = cross(b - a, c - a);
+  return n.x == 0 && n.y == 0 && n.z == 0;
+}
+
+}  // namespace
+
+bool allFinite(const std::vector<Vec3f>& points) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, points.size(), kVertexBlock), true,
+      [&](const tbb::blocked_range<size_t>& r, bool ok) {
+        for (size_t i = r.begin(); ok && i != r.end(); ++i) ok = isFinite(points[i]);
+        return ok;
+      },
+      [](bool a, bool b) { return a && b; });
+}
+
 size_t removeDegenerateTriangles(Mesh& mesh) {
+  // Most meshes have none: found in parallel, the serial compaction starts at the first.
+  const size_t first = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, mesh.triangleCount(), kVertexBlock), mesh.triangleCount(),
+      [&](const tbb::blocked_range<size_t>& r, size_t found) {
+        for (size_t t = r.begin(); t != r.end() && t < found; ++t)
+          if (degenerate(mesh, t)) return t;
+        return found;
+      },
+      [](size_t a, size_t b) { return std::min(a, b); });
+  if (first == mesh.triangleCount()) return 0;
   size_t kept = 0, removed = 0;
   const bool perTriangle = !mesh.triangleMaterials.empty(), named = !mesh.triangleNames.empty();
   // The name runs start where as many triangles were kept as before their old start.
@@ -132,11 +187,7 @@ size_t removeDegenerateTriangles(Mesh& mesh) {
   for (size_t t = 0; t < mesh.triangleCount(); ++t) {
     for (; named && run < mesh.triangleNames.first.size() && mesh.triangleNames.first[run] == t; ++run)
       names.append(uint32_t(kept), mesh.triangleNames.ids[run]);
-    const Vec3d a(mesh.positions[mesh.indices[3 * t]]);
-    const Vec3d b(mesh.positions[mesh.indices[3 * t + 1]]);
-    const Vec3d c(mesh.positions[mesh.indices[3 * t + 2]]);
-    const Vec3d n = cross(b - a, c - a);
-    if (n.x == 0 && n.y == 0 && n.z == 0) {
+    if (t >= first && degenerate(mesh, t)) {
       ++removed;
       continue;
     }
@@ -155,7 +206,11 @@ size_t removeDegenerateTriangles(Mesh& mesh) {
 }
 
 void applyTransform(Mesh& mesh, const Transform& xf) {
-  for (Vec3f& p : mesh.positions) p = Vec3f(xf.point(Vec3d(p)));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.positions.size(), kVertexBlock),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t i = r.begin(); i != r.end(); ++i)
+                        mesh.positions[i] = Vec3f(xf.point(Vec3d(mesh.positions[i])));
+                    });
   for (Vec3f& nrm : mesh.normals) {
     const Vec3d v(nrm);
     if (dot(v, v) > 0) nrm = Vec3f(xf.normal(v));

@@ -228,6 +228,8 @@ namespace lumina {
 // Removes zero-area triangles (exactly zero cross product in double precision, which
 // covers collinear and duplicate-vertex triangles); returns how many were removed.
 size_t removeDegenerateTriangles(Mesh& mesh);
+// Whether every point is finite (checked in parallel: meshes hold millions).
+bool allFinite(const std::vector<Vec3f>& points);
 // Camera-relative coordinates (pbrt-v4's "camera-world" rendering space). Float
 // coordinates near 1e6 are 1/16 apart, so hit points, normals and ray offsets computed
 // there lose what a small scene needs; shifting everything by the camera position
