@@ -50,9 +50,10 @@ RenderSummary summarize(const Scene& scene, const RenderResult& r, const Texture
   s.stoppedByTime = r.stoppedByTime;
   s.tiles = r.tiles;
   s.buildSeconds = r.buildSeconds;
-  s.bvhQuality = r.bvhQuality == AccelOptions::Quality::Low    ? "low"
-                 : r.bvhQuality == AccelOptions::Quality::High ? "high"
-                                                               : "medium";
+  s.bvhQuality = r.bvhQuality == AccelOptions::Quality::Low      ? "low"
+                 : r.bvhQuality == AccelOptions::Quality::Medium ? "medium"
+                 : r.bvhQuality == AccelOptions::Quality::High   ? "high"
+                                                                 : "reference";  // no Embree BVH
   s.renderSeconds = r.renderSeconds;
   s.run = std::move(run);
   s.textureMaps = textures.usableMaps();
@@ -126,7 +127,8 @@ void RenderSummary::print() const {
   if (instances > 0) std::printf(", %zu instances placing %zu triangles", instances, instancedTriangles);
   std::printf("\n");
   std::printf("load         %.3f s\n", run.loadSeconds);
-  std::printf("BVH build    %.3f s  (%s quality)\n", buildSeconds, bvhQuality.c_str());
+  std::printf("BVH build    %.3f s  (%s)\n", buildSeconds,
+              bvhQuality == "reference" ? "the reference's BVH" : (bvhQuality + " quality").c_str());
   std::printf("render       %.3f s  (%dx%d, %d spp, %zu tiles, %d threads)\n", renderSeconds, width, height, spp, tiles,
               run.threads);
   if (adaptive)

@@ -47,7 +47,7 @@ struct RenderSummary {
   bool stoppedByTime = false;
   size_t tiles = 0;
   double buildSeconds = 0, renderSeconds = 0;
-  std::string bvhQuality;  // "low", "medium", "high": what the render's BVH was built at
+  std::string bvhQuality;  // "low", "medium", "high": the Embree BVH's build quality; "reference": none
   RunFigures run;
   size_t textureMaps = 0;
   Textures::Memory textureMemory;

@@ -168,12 +168,21 @@ void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBo
 
 AccelOptions::Quality resolveBuildQuality(const Scene& scene, const RenderOptions& options) {
   using Quality = AccelOptions::Quality;
+  if (options.intersector != IntersectorKind::Embree) return Quality::Auto;  // no Embree BVH at all
   if (options.accel.quality != Quality::Auto) return options.accel.quality;
   const size_t triangles = scene.triangleCount();
   if (options.timeLimit > 0 || triangles == 0) return Quality::Medium;
   const double spp = options.spp > 0 ? options.spp : scene.render.spp;
   const double rays = double(scene.camera.width) * double(scene.camera.height) * spp * double(1 + scene.lights.size());
-  return rays < kLowQualityRaysPerTriangle * double(triangles) ? Quality::Low : Quality::Medium;
+  if (!(rays < kLowQualityRaysPerTriangle * double(triangles))) return Quality::Medium;
+  // The whole frame's film and no tile films: the same for every crop and thread count.
+  if (options.memoryLimit > 0 && options.memoryLimit != UINT64_MAX) {
+    AccelOptions low = options.accel;
+    low.quality = Quality::Low;
+    const PixelBounds frame{0, scene.camera.width, 0, scene.camera.height};
+    if (estimateMemory(scene, options.aovs, frame, low).total() > options.memoryLimit) return Quality::Medium;
+  }
+  return Quality::Low;
 }
 
 RenderResult render(const Scene& scene, const RenderOptions& options) {
@@ -187,13 +196,6 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   const int threads = options.threads > 0 ? options.threads : all;
   RenderOptions opts = options;
   opts.accel.quality = resolveBuildQuality(scene, options);
-  if (options.accel.quality == AccelOptions::Quality::Auto && opts.accel.quality == AccelOptions::Quality::Low) {
-    try {
-      checkMemory(scene, opts, window, threads);
-    } catch (const MemoryLimitError&) {  // the larger, faster-built BVH does not fit
-      opts.accel.quality = AccelOptions::Quality::Medium;
-    }
-  }
   checkMemory(scene, opts, window, threads);
   if (scene.render.adaptive()) {
     if (!std::isfinite(scene.render.targetError))

@@ -130,10 +130,12 @@ RenderResult render(const Scene& scene, const RenderOptions& options);
 constexpr double kLowQualityRaysPerTriangle = 8;
 
 // options.accel.quality with Auto resolved (other qualities as they are): Low below
-// kLowQualityRaysPerTriangle, Medium otherwise and for time-limited renders, whose rays
-// have no bound. From the whole frame, never the window, so that every crop of a frame
-// (and every MPI rank) builds the same BVH and so gives the same pixels. render() also
-// falls back to Medium when only Medium's BVH fits in the memory the render may use.
+// kLowQualityRaysPerTriangle, Medium otherwise, for time-limited renders (whose rays have
+// no bound), and where an explicit memoryLimit holds Medium's estimate but not Low's.
+// A function of the scene and the options alone: the whole frame, never the window, and
+// never the memory free at the moment, so that every crop of a frame, every thread count
+// and every MPI rank builds the same BVH and so gives the same pixels. Auto for other
+// intersectors (they build no Embree BVH).
 AccelOptions::Quality resolveBuildQuality(const Scene& scene, const RenderOptions& options);
 
 // The default driver: every tile of `grid` not yet taken from `next` goes through TBB,

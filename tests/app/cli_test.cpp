@@ -64,6 +64,7 @@ TEST_F(Cli, TheBvhQualityIsChosenByTheFrameAndReported) {
   EXPECT_EQ(quality("--width 1024 --height 768"), "medium");  // 2.4M rays
   EXPECT_EQ(quality("--width 32 --height 24 --bvh-quality medium"), "medium");
   EXPECT_EQ(quality("--width 1024 --height 768 --bvh-quality low"), "low");
+  EXPECT_EQ(quality("--width 32 --height 24 --intersector reference"), "reference");  // no Embree BVH
 }
 
 TEST_F(Cli, BareObjRendersWithItsMtl) {

@@ -247,25 +247,35 @@ TEST(Renderer, AutoBuildQualityFollowsTheFrameNotTheWindow) {
   EXPECT_EQ(render(s, o).bvhQuality, AccelOptions::Quality::Medium);
 }
 
-TEST(Renderer, AutoBuildQualityFallsBackToMediumWhereOnlyItsBvhFits) {
+TEST(Renderer, AutoBuildQualityIsMediumWhereOnlyItsBvhFitsTheMemoryLimit) {
   Scene s = showcase();  // 160x120x4: low
   RenderOptions o;
   o.threads = 1;
   o.accel.quality = AccelOptions::Quality::Auto;
   ASSERT_EQ(resolveBuildQuality(s, o), AccelOptions::Quality::Low);
   const PixelBounds frame{0, s.camera.width, 0, s.camera.height};
-  const uint64_t tile = uint64_t(s.render.tileSize) * uint64_t(s.render.tileSize);
   AccelOptions low, medium;
   low.quality = AccelOptions::Quality::Low;
+  const uint64_t tile = uint64_t(s.render.tileSize) * uint64_t(s.render.tileSize);  // one thread's tile film
   const uint64_t lowBytes = estimateMemory(s, o.aovs, frame, low, tile).total();
   const uint64_t mediumBytes = estimateMemory(s, o.aovs, frame, medium, tile).total();
   ASSERT_GT(lowBytes, mediumBytes);
   o.memoryLimit = lowBytes;
   EXPECT_EQ(render(s, o).bvhQuality, AccelOptions::Quality::Low);
-  o.memoryLimit = lowBytes - 1;
+  o.memoryLimit = estimateMemory(s, o.aovs, frame, low).total() - 1;  // the frame's, without tile films
   EXPECT_EQ(render(s, o).bvhQuality, AccelOptions::Quality::Medium);
+  // A crop decides as its frame does, though its own film would let low fit.
+  o.window = {0, 16, 0, 16};
+  ASSERT_LE(estimateMemory(s, o.aovs, o.window, low, tile).total(), o.memoryLimit);
+  EXPECT_EQ(render(s, o).bvhQuality, AccelOptions::Quality::Medium);
+  o.window = {};
+  o.memoryLimit = 0;  // the memory free now never decides (it differs between runs and ranks)
+  EXPECT_EQ(resolveBuildQuality(s, o), AccelOptions::Quality::Low);
   o.memoryLimit = mediumBytes - 1;  // neither fits: refused
   EXPECT_THROW(render(s, o), MemoryLimitError);
+  o.memoryLimit = 0;
+  o.intersector = IntersectorKind::Reference;  // no Embree BVH, no quality
+  EXPECT_EQ(resolveBuildQuality(s, o), AccelOptions::Quality::Auto);
 }
 
 TEST(Renderer, AlphaIsAntialiasedCoverage) {

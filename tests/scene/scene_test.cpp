@@ -63,6 +63,21 @@ TEST(RemoveDegenerateTriangles, KeepsEachKeptTrianglesName) {
   EXPECT_EQ(m.triangleNames.first, (std::vector<uint32_t>{0, 2, 4}));
 }
 
+TEST(RemoveDegenerateTriangles, FindsThemInEveryBlockOfALargeMesh) {
+  // Blocks of 65,536 triangles are searched in parallel: zero-area ones in the second and
+  // fourth block, none in the first, a name run ending between them.
+  std::vector<bool> flat(200001, false);
+  flat[70000] = flat[131073] = flat[200000] = true;
+  Mesh m = meshOf(flat);
+  m.triangleNames.append(0, 1);
+  m.triangleNames.append(100000, 2);
+  EXPECT_EQ(removeDegenerateTriangles(m), 3u);
+  ASSERT_EQ(m.triangleCount(), 199998u);
+  EXPECT_EQ(m.triangleNames.first, (std::vector<uint32_t>{0, 99999}));
+  EXPECT_EQ(m.indices[3 * 70000], 3u * 70001u);  // triangle 70001 moved down one place
+  EXPECT_EQ(m.indices[3 * 131072], 3u * 131074u);
+}
+
 TEST(RemoveDegenerateTriangles, OfEveryTriangleLeavesNoNames) {
   Mesh m = meshOf({true, true});
   m.triangleNames.append(0, 5);
