@@ -214,7 +214,7 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   autoQuality.accel.quality = AccelOptions::Quality::Auto;
   AccelOptions accelOptions;
   accelOptions.quality = resolveBuildQuality(s, autoQuality);
-  f.bvhQuality = accelOptions.quality == AccelOptions::Quality::Low ? "low" : "medium";
+  f.bvhQuality = buildQualityName(accelOptions.quality);
   std::vector<double> builds;
   for (int k = 0; k < (large ? 1 : 3); ++k) {
     const Stopwatch clock;

@@ -23,4 +23,25 @@ const char* intersectorName(IntersectorKind kind) {
   return "?";
 }
 
+AccelOptions::Quality parseBuildQuality(const std::string& name) {
+  for (AccelOptions::Quality q : {AccelOptions::Quality::Low, AccelOptions::Quality::Medium,
+                                  AccelOptions::Quality::High, AccelOptions::Quality::Auto})
+    if (name == buildQualityName(q)) return q;
+  throw std::invalid_argument("unknown BVH quality \"" + name + "\" (auto, low, medium, high)");
+}
+
+const char* buildQualityName(AccelOptions::Quality quality) {
+  switch (quality) {
+    case AccelOptions::Quality::Low:
+      return "low";
+    case AccelOptions::Quality::Medium:
+      return "medium";
+    case AccelOptions::Quality::High:
+      return "high";
+    case AccelOptions::Quality::Auto:
+      return "auto";
+  }
+  return "?";
+}
+
 }  // namespace lumina

@@ -73,4 +73,8 @@ struct AccelOptions {
   CutoutTest cutout;
 };
 
+// "low", "medium", "high", "auto"; parseBuildQuality throws std::invalid_argument otherwise.
+AccelOptions::Quality parseBuildQuality(const std::string& name);
+const char* buildQualityName(AccelOptions::Quality quality);
+
 }  // namespace lumina

@@ -130,10 +130,7 @@ RenderOptions renderOptionsFor(const RenderArgs& a, const Prepared& p, const Tex
   options.tileSize = a.tileSize;
   options.aovs = p.aovs;
   options.intersector = parseIntersectorKind(a.intersector);
-  options.accel.quality = a.quality == "low"      ? AccelOptions::Quality::Low
-                          : a.quality == "medium" ? AccelOptions::Quality::Medium
-                          : a.quality == "high"   ? AccelOptions::Quality::High
-                                                  : AccelOptions::Quality::Auto;
+  options.accel.quality = parseBuildQuality(a.quality);
   options.accel.robust = !a.fast;
   options.accel.avx512 = !a.noAvx512;
   options.accel.bruteForce = a.bruteForce;

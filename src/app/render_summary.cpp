@@ -50,10 +50,8 @@ RenderSummary summarize(const Scene& scene, const RenderResult& r, const Texture
   s.stoppedByTime = r.stoppedByTime;
   s.tiles = r.tiles;
   s.buildSeconds = r.buildSeconds;
-  s.bvhQuality = r.bvhQuality == AccelOptions::Quality::Low      ? "low"
-                 : r.bvhQuality == AccelOptions::Quality::Medium ? "medium"
-                 : r.bvhQuality == AccelOptions::Quality::High   ? "high"
-                                                                 : "reference";  // no Embree BVH
+  // Auto is left only where no Embree BVH was built (resolveBuildQuality).
+  s.bvhQuality = r.bvhQuality == AccelOptions::Quality::Auto ? "reference" : buildQualityName(r.bvhQuality);
   s.renderSeconds = r.renderSeconds;
   s.run = std::move(run);
   s.textureMaps = textures.usableMaps();

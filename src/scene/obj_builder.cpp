@@ -209,6 +209,7 @@ ObjData buildObjMesh(ObjCorners c, MtlLibrary materials, const std::string& path
   // Part names stay runs (they name long stretches of triangles); UINT32_MAX: no part.
   std::map<std::string, uint32_t> partIds;
   bool named = false;
+  mesh.triangleNames.append(0, UINT32_MAX);  // the triangles before the first part (replaced if none)
   for (size_t r = 0; r < c.partRuns.size(); ++r) {
     const auto& [start, name] = c.partRuns[r];
     const size_t end = r + 1 < c.partRuns.size() ? c.partRuns[r + 1].first : triangles;
@@ -219,10 +220,7 @@ ObjData buildObjMesh(ObjCorners c, MtlLibrary materials, const std::string& path
     if (end < triangles) mesh.triangleNames.append(uint32_t(end), UINT32_MAX);
     named = true;
   }
-  if (named && mesh.triangleNames.first.front() > 0) {  // the triangles before the first part
-    mesh.triangleNames.first.insert(mesh.triangleNames.first.begin(), 0u);
-    mesh.triangleNames.ids.insert(mesh.triangleNames.ids.begin(), UINT32_MAX);
-  }
+  if (!named) mesh.triangleNames = {};
   out.materials = std::move(materials.materials);
   return out;
 }

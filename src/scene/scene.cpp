@@ -132,13 +132,17 @@ std::vector<uint32_t> Scene::addObjectNames(const std::vector<std::string>& name
 }
 
 void TriangleRuns::append(uint32_t start, uint32_t id) {
-  if (!first.empty() && first.back() == start) {  // the last run is empty: this one replaces it
-    first.pop_back();
-    ids.pop_back();
-  }
+  close(start);  // an empty last run: this one replaces it
   if (!ids.empty() && ids.back() == id) return;
   first.push_back(start);
   ids.push_back(id);
+}
+
+void TriangleRuns::close(uint32_t count) {
+  if (!first.empty() && first.back() == count) {
+    first.pop_back();
+    ids.pop_back();
+  }
 }
 
 uint32_t TriangleRuns::at(size_t tri) const {
@@ -197,11 +201,10 @@ size_t removeDegenerateTriangles(Mesh& mesh) {
   }
   mesh.indices.resize(3 * kept);
   if (perTriangle) mesh.triangleMaterials.resize(kept);
-  if (named && !names.empty() && names.first.back() == kept) {  // its triangles all went
-    names.first.pop_back();
-    names.ids.pop_back();
+  if (named) {
+    names.close(uint32_t(kept));  // a last run whose triangles all went
+    mesh.triangleNames = std::move(names);
   }
-  if (named) mesh.triangleNames = kept > 0 ? std::move(names) : TriangleRuns{};
   return removed;
 }
 

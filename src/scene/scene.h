@@ -129,6 +129,8 @@ struct TriangleRuns {
   // Appends a run starting at triangle `start` (the previous run ends there); a run of
   // the same id as the last one extends it, and an empty last run is replaced.
   void append(uint32_t start, uint32_t id);
+  // Ends the runs at triangle `count`: a last run starting there (empty) is dropped.
+  void close(uint32_t count);
   uint32_t at(size_t tri) const;  // tri must lie below the last run's end
   // Applies f to every run's id, in place.
   template <class F>
