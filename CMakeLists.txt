@@ -63,6 +63,8 @@ add_library(lumina_core STATIC
   src/render/features.cpp
   src/render/renderer.cpp
   src/render/light_lanes_avx512.cpp
+  src/render/frame_lanes.cpp
+  src/render/light_lanes_avx2.cpp
   src/render/texture.cpp
   src/render/emitters.cpp
   src/render/face_normals.cpp

@@ -15,6 +15,7 @@ add_executable(lumina_tests
   render/sampler_test.cpp
   render/camera_test.cpp
   render/light_lanes_test.cpp
+  render/frame_lanes_test.cpp
   render/texture_test.cpp
   render/emitters_test.cpp
   render/light_passes_test.cpp

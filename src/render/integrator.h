@@ -260,10 +260,27 @@ class WhittedIntegrator {
       first->primId = hit.primId;
       first->materialIndex = f.sp.materialIndex;
     }
-    const Color emitted = emittedAt(f);
-    if (f.sp.material->unlit) return m.diffuse + emitted;  // MTL illum 0: colour only
-    return emitted + m.ambient * scene_.ambient + directLight;
+    return surfaceLight(*f.sp.material, m, f.entering, directLight);
   }
+
+  // local() for an untextured hit on the material of index `material`, without a frame
+  // (render/frame_lanes.h's lanes carry the index and the side).
+  Color localOf(uint32_t material, bool entering, const Color& directLight) const {
+    const Material& m = scene_.materials[material];
+    return surfaceLight(m, m, entering, directLight);
+  }
+
+  // Whether a hit on this material can spawn reflection or refraction rays at all (the
+  // depth and the cutoff decide the rest, in branches()).
+  bool mayBranch(uint32_t material) const {
+    const Material& m = scene_.materials[material];
+    return (features_.reflection && m.reflect > 0.f) || (features_.refraction && m.transmit > 0.f);
+  }
+
+  // Whether hits can be resolved and shaded 16 lanes at a time (render/frame_lanes.h):
+  // scenes without maps, whose frames need no textured values or differentials, and
+  // without emitter samples, whose shadow tests go lane by lane from seeded frames.
+  bool shadesInLanes() const { return !textures_ && !emitters_; }
 
   // local()'s terms apart, for the light passes: `diffuse` and `specular` are the traced
   // direct light's parts (directLight with terms). Writes the first four passes.
@@ -275,6 +292,14 @@ class WhittedIntegrator {
     passes[size_t(Pass::Ambient)] = unlit ? Color(0.f) : m.ambient * scene_.ambient;
     passes[size_t(Pass::Diffuse)] = direct.diffuse;
     passes[size_t(Pass::Specular)] = direct.specular;
+  }
+
+  // What a surface of material `mat` (shading with `m`, its textured values or its own)
+  // gives, seen from its front (`entering`) or back, with the traced direct light.
+  Color surfaceLight(const Material& mat, const ShadingValues& m, bool entering, const Color& directLight) const {
+    const Color emitted = entering ? mat.emission : Color(0.f);
+    if (mat.unlit) return m.diffuse + emitted;  // MTL illum 0: colour only
+    return emitted + m.ambient * scene_.ambient + directLight;
   }
 
   // Emitters emit on their front side only (counter-clockwise winding, as pbrt's area
@@ -365,6 +390,7 @@ class WhittedIntegrator {
   }
 
   const Accel& accel() const { return accel_; }
+  const FaceNormals* faces() const { return faces_; }
   const Scene& scene() const { return scene_; }
   // Whether light i can light anything (Features::lightActive); shadowTest checks it too.
   bool lightActive(size_t i) const { return features_.lightActive[i] != 0; }

@@ -13,49 +13,10 @@
 #include "accel/ray_packet.h"
 #include "math/spawn.h"
 #include "render/blinn_phong.h"
+#include "render/frame_lanes.h"
 #include "render/integrator.h"
 
 namespace lumina {
-
-// What the shadow tests read of a packet's shading points (LocalFrame), one lane each.
-struct alignas(16) FrameLanes {
-  static constexpr int N = kPacketLanes;
-  float px[N], py[N], pz[N];  // the point
-  float gx[N], gy[N], gz[N];  // geometric normal facing the ray's side (ngFacing)
-  float nx[N], ny[N], nz[N];  // shading normal, same side (nFacing)
-  float vx[N], vy[N], vz[N];  // toward the viewer (-d)
-  float ox[N], oy[N], oz[N];  // the unit geometric normal the spawn offset follows (sp.ng)
-  float eps[N];               // the spawn offset's size (offsetRayOriginUnit)
-  float kdR[N], kdG[N], kdB[N], ksR[N], ksG[N], ksB[N], shininess[N];
-  int32_t lit[N];  // -1: a hit whose material takes lights (not MTL illum 0); 0: none
-
-  // Lane k from frame f; lanes without a frame must be cleared.
-  void set(int k, const LocalFrame& f) {
-    px[k] = f.sp.p.x, py[k] = f.sp.p.y, pz[k] = f.sp.p.z;
-    gx[k] = f.ngFacing.x, gy[k] = f.ngFacing.y, gz[k] = f.ngFacing.z;
-    nx[k] = f.nFacing.x, ny[k] = f.nFacing.y, nz[k] = f.nFacing.z;
-    vx[k] = -f.d.x, vy[k] = -f.d.y, vz[k] = -f.d.z;
-    ox[k] = f.sp.ng.x, oy[k] = f.sp.ng.y, oz[k] = f.sp.ng.z;
-    eps[k] = spawnOffsetSize(f.sp.errorScale);
-    const ShadingValues& m = f.sp.values();
-    kdR[k] = m.diffuse.x, kdG[k] = m.diffuse.y, kdB[k] = m.diffuse.z;
-    ksR[k] = m.specular.x, ksG[k] = m.specular.y, ksB[k] = m.specular.z;
-    shininess[k] = m.shininess;
-    lit[k] = f.sp.material->unlit ? 0 : -1;
-  }
-  // Every lane zero and unlit: the SIMD loops read unlit lanes too (masked out), so
-  // they must never hold uninitialized memory.
-  FrameLanes() {
-    for (int k = 0; k < N; ++k) {
-      clear(k);
-      px[k] = py[k] = pz[k] = gx[k] = gy[k] = gz[k] = nx[k] = ny[k] = nz[k] = 0.f;
-      vx[k] = vy[k] = vz[k] = ox[k] = oy[k] = oz[k] = eps[k] = 0.f;
-      kdR[k] = kdG[k] = kdB[k] = ksR[k] = ksG[k] = ksB[k] = shininess[k] = 0.f;
-    }
-  }
-  // Lane k has nothing to light (its other values stay from an earlier frame, unread).
-  void clear(int k) { lit[k] = 0; }
-};
 
 // Sixteen lanes' colours in structure-of-arrays form: the shadow tests' contributions
 // and a packet's direct light, which are added lane by lane without a branch per lane
@@ -208,5 +169,10 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
 // cpuHasAvx512f() (util/cpu.h).
 int shadowTestLanes512(const FrameLanes& f, const Light& light, RayPacket& rays, ColorLanes& contribution,
                        LightTerms* terms, int* live);
+
+// shadowTestLanes in AVX2 (light_lanes_avx2.cpp), 8 lanes to a register, the same bits
+// in every live lane. Only where cpuHasAvx2() (util/cpu.h).
+int shadowTestLanes8(const FrameLanes& f, const Light& light, RayPacket& rays, ColorLanes& contribution,
+                     LightTerms* terms, int* live);
 
 }  // namespace lumina

@@ -16,6 +16,7 @@
 #include "render/camera.h"
 #include "render/cryptomatte_names.h"
 #include "render/features.h"
+#include "render/frame_lanes.h"
 #include "render/integrator.h"
 #include "render/light_lanes.h"
 #include "render/renderer.h"
@@ -167,11 +168,17 @@ struct Packet {
   ScratchArray<SurfaceDifferentials, kLanes> surface;
   ScratchArray<ShadingValues, kLanes> textured;  // scenes with maps: the frames' textured values
   ScratchArray<LightTerms, kLanes> terms;        // light passes only: `direct` split (directLight's split)
+  // The hits' frames in lanes: what the shadow tests read, and for packets resolved in
+  // lanes (`inLanes`, see directLight) all that shading reads: `frames` and `hits` then
+  // hold only the lanes left to the scalar frame(), and frames about to branch.
+  FrameLanes lanes;
+  bool inLanes = false;
+
+  bool missed(int k) const { return rays.geomId[k] == UINT32_MAX; }  // after the intersect
 };
 
 // The shadow rays of a packet toward one light, each in its pixel's lane.
 struct ShadowPacket {
-  FrameLanes frames;  // what the tests read of the packet's frames
   RayPacket rays;     // shadow rays only: their kind is set once, here
   LaneMask live;      // the lanes whose point has a shadow ray toward the light
   ColorLanes contribution;
@@ -185,31 +192,45 @@ inline void firstLanes(int n, LaneMask& mask) {
   for (int k = 0; k < kLanes; ++k) mask[k] = k < n ? -1 : 0;
 }
 
-// Unpacks the hits of the first n rays of a packet, then frames and traced direct light
-// for those that hit (misses are left alone): the shadow rays go light by light, as
-// packets too, each in its point's lane. With `split`, the
-// direct light's diffuse and specular parts also go to p.terms (the light passes).
+// Resolves the hits of the first n rays of a packet into frames, then traces their direct
+// light (misses are left alone): the shadow rays go light by light, as packets too, each
+// in its point's lane. With `split`, the direct light's diffuse and specular parts also
+// go to p.terms (the light passes). Where the integrator allows it and the caller needs
+// no scalar frames (`needFrames`: the AOVs and light passes read them), the hits are
+// resolved 16 lanes at a time into p.lanes alone (p.inLanes).
 template <class Accel>
 void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts,
-                 bool split = false) {
+                 bool split = false, bool needFrames = true) {
   int hitLanes[kLanes], nh = 0;
   const bool differentials = integrator.differentials(), textured = integrator.textured();
-  for (int i = n; i < kLanes; ++i) sh.frames.clear(i);
-  for (int i = 0; i < n; ++i) {
-    p.hits[i] = p.rays.hitOf(i);
-    if (p.hits[i].geomId == UINT32_MAX) {
-      sh.frames.clear(i);
-      continue;
+  p.inLanes = integrator.shadesInLanes() && !split && !needFrames;
+  if (p.inLanes) {
+    const ResolvedLanes r = resolveFrameLanes(integrator.scene(), integrator.faces(), p.rays, n, p.lanes, cpuHasAvx2());
+    nh = __builtin_popcount(r.hit);
+    for (uint32_t left = r.left; left != 0; left &= left - 1) {  // instances
+      const int i = __builtin_ctz(left);
+      p.hits[i] = p.rays.hitOf(i);
+      integrator.frame(p.rays.ray(i), p.hits[i], p.frames[i]);
+      p.lanes.set(i, p.frames[i]);
     }
-    const Ray ray = p.rays.ray(i);
-    if (textured)
-      integrator.frame(ray, p.hits[i], p.frames[i], differentials && p.hasDiff[i] ? &p.diffs[i] : nullptr,
-                       differentials ? &p.surface[i] : nullptr, &p.textured[i]);
-    else
-      integrator.frame(ray, p.hits[i], p.frames[i]);
-    sh.frames.set(i, p.frames[i]);
-    if (split) p.terms[i] = {Color(0.f), Color(0.f)};
-    hitLanes[nh++] = i;
+  } else {
+    for (int i = n; i < kLanes; ++i) p.lanes.clear(i);
+    for (int i = 0; i < n; ++i) {
+      p.hits[i] = p.rays.hitOf(i);
+      if (p.hits[i].geomId == UINT32_MAX) {
+        p.lanes.clear(i);
+        continue;
+      }
+      const Ray ray = p.rays.ray(i);
+      if (textured)
+        integrator.frame(ray, p.hits[i], p.frames[i], differentials && p.hasDiff[i] ? &p.diffs[i] : nullptr,
+                         differentials ? &p.surface[i] : nullptr, &p.textured[i]);
+      else
+        integrator.frame(ray, p.hits[i], p.frames[i]);
+      p.lanes.set(i, p.frames[i]);
+      if (split) p.terms[i] = {Color(0.f), Color(0.f)};
+      hitLanes[nh++] = i;
+    }
   }
   p.direct.clear();
   const Scene& scene = integrator.scene();
@@ -219,8 +240,9 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     if (l < scene.lights.size()) {  // point and directional lights: all lanes at once
       if (!integrator.lightActive(l)) continue;
       LightTerms* terms = split ? &sh.terms[0] : nullptr;
-      ns = integrator.avx512() ? shadowTestLanes512(sh.frames, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
-                               : shadowTestLanes(sh.frames, scene.lights[l], sh.rays, sh.contribution, terms, sh.live);
+      ns = integrator.avx512() ? shadowTestLanes512(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
+           : cpuHasAvx2()      ? shadowTestLanes8(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
+                               : shadowTestLanes(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live);
     } else {  // emitter samples, lane by lane
       std::fill(std::begin(sh.live), std::end(sh.live), 0);
       for (int k = 0; k < nh; ++k) {
@@ -328,6 +350,24 @@ struct SecondaryWave {
   }
 };
 
+// What the surface hit in lane k of a traced packet gives itself (local()), from its
+// lanes or its frame. `first`: the camera hit's AOVs, for packets with frames only.
+template <class Accel>
+[[gnu::always_inline]] inline Color localLight(const WhittedIntegrator<Accel>& integrator, const Packet& p, int k,
+                                               FirstHit* first) {
+  if (p.inLanes) return integrator.localOf(p.lanes.material[k], p.lanes.entering[k] != 0, p.direct.at(k));
+  return integrator.local(p.frames[k], p.hits[k], first, p.direct.at(k));
+}
+
+// Whether the hit in lane k of a traced packet may branch; if so, p.frames[k] is its frame.
+template <class Accel>
+[[gnu::always_inline]] inline bool branchFrame(const WhittedIntegrator<Accel>& integrator, Packet& p, int k) {
+  if (!p.inLanes) return true;
+  if (!integrator.mayBranch(p.lanes.material[k])) return false;
+  p.lanes.frameOf(k, integrator.scene(), p.frames[k]);
+  return true;
+}
+
 constexpr int kWavePackets = SecondaryWave::kCapacity / kLanes;
 
 // Traces waves[0] and the waves it spawns until none is left, adding to each pixel's
@@ -374,18 +414,17 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       LaneMask valid;
       firstLanes(n, valid);
       intersectPacket(integrator.accel(), p.rays, valid);
-      directLight(integrator, p, n, sh, counts);
+      directLight(integrator, p, n, sh, counts, false, false);
     }
     for (int i = 0; i < count; ++i) {
       Packet& p = ps[slot[i] / kLanes];
       const int k = slot[i] % kLanes;
       const SecondaryWave::Item& it = wave->items[i];
-      const bool miss = p.hits[k].geomId == UINT32_MAX;
-      const Color c = miss ? scene.render.background * it.scale
-                           : integrator.local(p.frames[k], p.hits[k], nullptr, p.direct.at(k)) * it.scale;
+      const bool miss = p.missed(k);
+      const Color c = miss ? scene.render.background * it.scale : localLight(integrator, p, k, nullptr) * it.scale;
       colour[it.lane] += c;
       if (passes) passes[it.lane][size_t(it.pass)] += c;
-      if (miss) continue;
+      if (miss || !branchFrame(integrator, p, k)) continue;
       next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts,
                   differentials ? &p.surface[k] : nullptr, it.pass, passes);
     }
@@ -472,19 +511,20 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     LaneMask valid;
     firstLanes(nl, valid);
     intersectPacket(integrator.accel(), p.rays, valid);
-    directLight(integrator, p, nl, t.shadow, counts, passes);
+    directLight(integrator, p, nl, t.shadow, counts, passes, firstHits);
     if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + size_t(nl) * kPasses, Color(0.f));
     SecondaryWave& wave = t.waves[0];
     wave.clear();
     for (int k = 0; k < nl; ++k) {
       if (firstHits) t.first[k].hit = false;
-      if (p.hits[k].geomId == UINT32_MAX) {
+      if (p.missed(k)) {
         t.colour[k] = scene.render.background;
         if (passes) t.passes[k][size_t(Pass::Background)] = scene.render.background;
         continue;
       }
-      t.colour[k] = integrator.local(p.frames[k], p.hits[k], firstHits ? &t.first[k] : nullptr, p.direct.at(k));
+      t.colour[k] = localLight(integrator, p, k, firstHits ? &t.first[k] : nullptr);
       if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
+      if (!branchFrame(integrator, p, k)) continue;
       wave.spawn(integrator, p.frames[k], 0, 1.f, Color(1.f), k, t.colour, counts,
                  differentials ? &p.surface[k] : nullptr, Pass::Count, lanePasses);
     }
@@ -591,7 +631,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
             r[k] += t.colour[k].x;
             g[k] += t.colour[k].y;
             b[k] += t.colour[k].z;
-            if (p.hits[k].geomId != UINT32_MAX) cover[k] += 1.f;
+            if (!p.missed(k)) cover[k] += 1.f;
           };
           sampleBlock(xs, ys, n, false, add);
           const float inv = 1.f / float(spp);

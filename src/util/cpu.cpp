@@ -35,7 +35,20 @@ bool detectAvx512f() {
   return osSaves(leaf1, 0xe6u);  // XMM, YMM, opmask, ZMM0-15 upper halves, ZMM16-31
 }
 
+bool detectAvx2() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+  const unsigned leaf1 = c;
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d) || !(b & (1u << 5))) return false;  // AVX2
+  return osSaves(leaf1, 0x6u);                                                     // XMM and YMM
+}
+
 }  // namespace
+
+bool cpuHasAvx2() {
+  static const bool yes = detectAvx2();
+  return yes;
+}
 
 bool cpuHasF16c() {
   static const bool yes = detectF16c();

@@ -14,4 +14,8 @@ bool cpuHasF16c();
 // about the time SSE2 takes for 4.
 bool cpuHasAvx512f();
 
+// AVX2 with the OS saving the YMM registers: the 8-lane kernels of
+// render/frame_lanes.cpp, which give the same bits as their scalar form.
+bool cpuHasAvx2();
+
 }  // namespace lumina

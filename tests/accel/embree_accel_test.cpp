@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cfloat>
+
 #include "support/test_scenes.h"
 
 namespace lumina {
@@ -13,6 +15,9 @@ using test::emptyScene;
 
 using test::ray;
 
+// Ulps of a hit distance that Embree's reciprocal-based division may be off by.
+constexpr float kReciprocalUlps = 4.f;
+
 class TriangleHits : public ::testing::Test {
  protected:
   void SetUp() override { addTriangle(scene, {-1, -1, 0}, {1, -1, 0}, {0, 1, 0}); }
@@ -23,7 +28,10 @@ TEST_F(TriangleHits, HitsInsideAtTheExactDistance) {
   const EmbreeAccel accel(scene);
   Hit hit;
   ASSERT_TRUE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}), hit));
-  EXPECT_EQ(hit.t, 5.f);  // every operand is a small integer: no rounding anywhere
+  // Every operand is a small integer, but Embree divides by a reciprocal: on AVX2 an
+  // approximation refined by one Newton step, within about 2 ulps of 1/x (exact here on
+  // AVX-512, seen 1 ulp off on an AVX2 EPYC). So t is 5 to a few ulps.
+  EXPECT_NEAR(hit.t, 5.f, kReciprocalUlps * 5.f * FLT_EPSILON);
   EXPECT_EQ(hit.geomId, 0u);
   EXPECT_EQ(hit.primId, 0u);
   // (0,0,0) = a + u (b - a) + v (c - a) gives u = 1/4, v = 1/2; Embree's barycentrics
@@ -68,7 +76,7 @@ TEST_F(TriangleHits, HitsFromBehindToo) {
   const EmbreeAccel accel(scene);
   Hit hit;
   ASSERT_TRUE(accel.intersect(ray({0, 0, -5}, {0, 0, 1}), hit));
-  EXPECT_EQ(hit.t, 5.f);
+  EXPECT_NEAR(hit.t, 5.f, kReciprocalUlps * 5.f * FLT_EPSILON);  // as HitsInsideAtTheExactDistance
 }
 
 class SphereHits : public ::testing::Test {
@@ -140,7 +148,8 @@ TEST(EmbreeAccel, ClosestOfSeveralPrimitivesAndBatchesMatchSingleRays) {
   const EmbreeAccel accel(scene);
   Hit hit;
   ASSERT_TRUE(accel.intersect(ray({0, 0, 5}, {0, 0, -1}), hit));
-  EXPECT_EQ(hit.t, 3.f);  // the triangle at z = 2 is in front of the sphere at z = 1
+  // The triangle at z = 2 is in front of the sphere at z = 1 (t to Embree's reciprocal's rounding).
+  EXPECT_NEAR(hit.t, 3.f, kReciprocalUlps * 3.f * FLT_EPSILON);
   EXPECT_EQ(hit.geomId, 0u);
 
   std::vector<Ray> rays;

@@ -138,6 +138,11 @@ void expectScalarDecisions(ShadowKernel kernel) {
 
 TEST(LightLanes, SixteenLanesDecideAsTheScalarShadowTestBitForBit) { expectScalarDecisions(shadowTestLanes); }
 
+TEST(LightLanes, AndSoDoesTheAvx2Form) {
+  if (!cpuHasAvx2()) GTEST_SKIP() << "this CPU has no AVX2";
+  expectScalarDecisions(shadowTestLanes8);
+}
+
 TEST(LightLanes, AndSoDoesTheAvx512Form) {
   if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
   expectScalarDecisions(shadowTestLanes512);

@@ -1,0 +1,195 @@
+#include "render/frame_lanes.h"
+
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+
+#include "util/avx2.h"
+
+namespace lumina {
+
+namespace {
+
+constexpr int N = FrameLanes::N;
+
+// What each lane's hit brings from the scene, gathered lane by lane before the arithmetic
+// runs on all lanes at once. Zeroed whole first (wide stores), so that lanes that do not
+// use a field hold zeros in it.
+struct alignas(64) Gathered {
+  float cx[N], cy[N], cz[N];  // sphere lanes: the centre
+  float fx[N], fy[N], fz[N];  // triangle lanes: the unit face normal
+  float ax[N], ay[N], az[N];  // smooth triangle lanes: the corners' normals
+  float bx[N], by[N], bz[N];
+  float qx[N], qy[N], qz[N];
+  int32_t sphere[N], smooth[N];  // -1 where the lane is a sphere, has vertex normals
+  // The hit distance; 0 on lanes without a hit, so that their points stay finite: the
+  // shadow tests compute rays for every lane of a lit group, and Embree's packet code
+  // asserts on rays it is not asked to trace when they hold NaN.
+  float t[N];
+};
+
+// Lane k's scene data (a hit on a sphere or on a mesh of the scene's own), as
+// resolveSurfaceInto reads it. Returns false for an instance.
+[[gnu::always_inline]] inline bool gather(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int k,
+                                          Gathered& g, FrameLanes& out) {
+  const uint32_t geom = rays.geomId[k], prim = rays.primId[k];
+  uint32_t material;
+  if (geom == scene.sphereGeom()) {
+    const Sphere& s = scene.spheres[prim];
+    g.sphere[k] = -1;
+    g.cx[k] = s.center.x, g.cy[k] = s.center.y, g.cz[k] = s.center.z;
+    material = s.material;
+  } else {
+    if (scene.isInstance(geom)) return false;
+    const Mesh& mesh = scene.meshes[geom];
+    Vec3f ng;
+    if (const Vec3f* cached = faces ? faces->of(geom, prim) : nullptr) {
+      ng = *cached;
+    } else {  // resolveSurfaceInto's own fallbacks, in its order
+      Vec3f v[3];
+      scene.triangle(geom, prim, v);
+      if (!unitTriangleNormal(v, ng)) {
+        const Vec3f hitNg(rays.ngX[k], rays.ngY[k], rays.ngZ[k]);
+        const float hl = length(hitNg);
+        ng = hl > 0.f && std::isfinite(hl) ? hitNg / hl : -normalize(Vec3f(rays.dirX[k], rays.dirY[k], rays.dirZ[k]));
+      }
+    }
+    g.fx[k] = ng.x, g.fy[k] = ng.y, g.fz[k] = ng.z;
+    if (!mesh.normals.empty()) {
+      const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
+      const Vec3f &a = mesh.normals[idx[0]], &b = mesh.normals[idx[1]], &q = mesh.normals[idx[2]];
+      g.smooth[k] = -1;
+      g.ax[k] = a.x, g.ay[k] = a.y, g.az[k] = a.z;
+      g.bx[k] = b.x, g.by[k] = b.y, g.bz[k] = b.z;
+      g.qx[k] = q.x, g.qy[k] = q.y, g.qz[k] = q.z;
+    }
+    material = mesh.materialOf(prim);
+  }
+  const Material& m = scene.materials[material];
+  out.material[k] = material;
+  out.kdR[k] = m.diffuse.x, out.kdG[k] = m.diffuse.y, out.kdB[k] = m.diffuse.z;
+  out.ksR[k] = m.specular.x, out.ksG[k] = m.specular.y, out.ksB[k] = m.specular.z;
+  out.shininess[k] = m.shininess;
+  out.lit[k] = m.unlit ? 0 : -1;
+  return true;
+}
+
+// The arithmetic of resolveSurfaceInto and WhittedIntegrator::frame on every lane, with
+// selects for the branches; lanes whose `lit` the gather left 0 compute values nobody
+// reads. Each line is the scalar expression in the scalar's order (Vec3's operators,
+// dot's x + y + z, std::max's comparison), and -ffp-contract=off keeps every product
+// apart from its sum, so each lane gets the scalar's bits. This is the form for CPUs
+// without AVX2, and what resolveArithmetic8 is held to.
+void resolveArithmetic1(const RayPacket& __restrict r, const Gathered& __restrict g, FrameLanes& __restrict f) {
+  for (int k = 0; k < N; ++k) {
+    const float t = g.t[k], dx = r.dirX[k], dy = r.dirY[k], dz = r.dirZ[k];
+    const float px = r.orgX[k] + dx * t, py = r.orgY[k] + dy * t, pz = r.orgZ[k] + dz * t;
+    const float dl = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const float pm = std::max(std::fabs(px), std::max(std::fabs(py), std::fabs(pz)));
+    const float om = std::max(std::fabs(r.orgX[k]), std::max(std::fabs(r.orgY[k]), std::fabs(r.orgZ[k])));
+    const float es = std::max(pm, std::max(om, t * dl));
+    // Spheres: normalize(p - centre), both normals.
+    const float sx = px - g.cx[k], sy = py - g.cy[k], sz = pz - g.cz[k];
+    const float sl = std::sqrt(sx * sx + sy * sy + sz * sz);
+    const bool sphere = g.sphere[k] != 0;
+    const float ngx = sphere ? sx / sl : g.fx[k], ngy = sphere ? sy / sl : g.fy[k], ngz = sphere ? sz / sl : g.fz[k];
+    // Triangles with vertex normals: the interpolated normal, on ng's side, where it has a length.
+    const float u = r.u[k], v = r.v[k], w = 1.f - u - v;
+    const float ix = g.ax[k] * w + g.bx[k] * u + g.qx[k] * v;
+    const float iy = g.ay[k] * w + g.by[k] * u + g.qy[k] * v;
+    const float iz = g.az[k] * w + g.bz[k] * u + g.qz[k] * v;
+    const float il = std::sqrt(ix * ix + iy * iy + iz * iz);
+    float snx = ngx, sny = ngy, snz = ngz;
+    if (g.smooth[k] != 0 && il > 0.f && il <= FLT_MAX) {
+      const bool sameSide = ix * ngx + iy * ngy + iz * ngz >= 0.f;
+      snx = sameSide ? ix / il : -ix / il, sny = sameSide ? iy / il : -iy / il, snz = sameSide ? iz / il : -iz / il;
+    }
+    // The unit direction, the side the ray arrived from.
+    const float ux = dx / dl, uy = dy / dl, uz = dz / dl;
+    const bool entering = ux * ngx + uy * ngy + uz * ngz < 0.f;
+    f.px[k] = px, f.py[k] = py, f.pz[k] = pz;
+    f.ox[k] = ngx, f.oy[k] = ngy, f.oz[k] = ngz;
+    f.gx[k] = entering ? ngx : -ngx, f.gy[k] = entering ? ngy : -ngy, f.gz[k] = entering ? ngz : -ngz;
+    f.nx[k] = entering ? snx : -snx, f.ny[k] = entering ? sny : -sny, f.nz[k] = entering ? snz : -snz;
+    f.vx[k] = -ux, f.vy[k] = -uy, f.vz[k] = -uz;
+    f.errorScale[k] = es;
+    f.eps[k] = spawnOffsetSize(es);
+    f.entering[k] = entering ? -1 : 0;
+  }
+}
+
+// resolveArithmetic1 in AVX2, 8 lanes to a register: every operation of it in its order,
+// the branches as blends. std::max(a, b) is (a < b ? b : a), which is MAXPS(b, a) for
+// every input, NaN included; -x flips the sign bit; the comparisons are ordered, as C++'s.
+[[gnu::target("avx2")]] void resolveArithmetic8(const RayPacket& __restrict r, const Gathered& __restrict g,
+                                                FrameLanes& __restrict f) {
+  using namespace avx2;
+  const V zero = _mm256_setzero_ps();
+  for (int h = 0; h < N; h += 8) {
+    const V t = load(g.t + h), dx = load(r.dirX + h), dy = load(r.dirY + h), dz = load(r.dirZ + h);
+    const V ox = load(r.orgX + h), oy = load(r.orgY + h), oz = load(r.orgZ + h);
+    const V px = add(ox, mul(dx, t)), py = add(oy, mul(dy, t)), pz = add(oz, mul(dz, t));
+    const V dl = sqrt(dot3(dx, dy, dz, dx, dy, dz));
+    const V pm = max(abs(px), max(abs(py), abs(pz)));
+    const V om = max(abs(ox), max(abs(oy), abs(oz)));
+    const V es = max(pm, max(om, mul(t, dl)));
+    const V sx = sub(px, load(g.cx + h)), sy = sub(py, load(g.cy + h)), sz = sub(pz, load(g.cz + h));
+    const V sl = sqrt(dot3(sx, sy, sz, sx, sy, sz));
+    const V sphere = nonZero(g.sphere + h);
+    const V ngx = pick(sphere, div(sx, sl), load(g.fx + h));
+    const V ngy = pick(sphere, div(sy, sl), load(g.fy + h));
+    const V ngz = pick(sphere, div(sz, sl), load(g.fz + h));
+    const V u = load(r.u + h), v = load(r.v + h), w = sub(sub(splat(1.f), u), v);
+    const V ix = add(add(mul(load(g.ax + h), w), mul(load(g.bx + h), u)), mul(load(g.qx + h), v));
+    const V iy = add(add(mul(load(g.ay + h), w), mul(load(g.by + h), u)), mul(load(g.qy + h), v));
+    const V iz = add(add(mul(load(g.az + h), w), mul(load(g.bz + h), u)), mul(load(g.qz + h), v));
+    const V il = sqrt(dot3(ix, iy, iz, ix, iy, iz));
+    const V smooth = _mm256_and_ps(nonZero(g.smooth + h), _mm256_and_ps(_mm256_cmp_ps(il, zero, _CMP_GT_OQ),
+                                                                        _mm256_cmp_ps(il, splat(FLT_MAX), _CMP_LE_OQ)));
+    const V sameSide = _mm256_cmp_ps(dot3(ix, iy, iz, ngx, ngy, ngz), zero, _CMP_GE_OQ);
+    const V jx = div(ix, il), jy = div(iy, il), jz = div(iz, il);
+    const V snx = pick(smooth, pick(sameSide, jx, neg(jx)), ngx);
+    const V sny = pick(smooth, pick(sameSide, jy, neg(jy)), ngy);
+    const V snz = pick(smooth, pick(sameSide, jz, neg(jz)), ngz);
+    const V ux = div(dx, dl), uy = div(dy, dl), uz = div(dz, dl);
+    const V entering = _mm256_cmp_ps(dot3(ux, uy, uz, ngx, ngy, ngz), zero, _CMP_LT_OQ);
+    _mm256_store_ps(f.px + h, px), _mm256_store_ps(f.py + h, py), _mm256_store_ps(f.pz + h, pz);
+    _mm256_store_ps(f.ox + h, ngx), _mm256_store_ps(f.oy + h, ngy), _mm256_store_ps(f.oz + h, ngz);
+    _mm256_store_ps(f.gx + h, pick(entering, ngx, neg(ngx))), _mm256_store_ps(f.gy + h, pick(entering, ngy, neg(ngy))),
+        _mm256_store_ps(f.gz + h, pick(entering, ngz, neg(ngz)));
+    _mm256_store_ps(f.nx + h, pick(entering, snx, neg(snx))), _mm256_store_ps(f.ny + h, pick(entering, sny, neg(sny))),
+        _mm256_store_ps(f.nz + h, pick(entering, snz, neg(snz)));
+    _mm256_store_ps(f.vx + h, neg(ux)), _mm256_store_ps(f.vy + h, neg(uy)), _mm256_store_ps(f.vz + h, neg(uz));
+    _mm256_store_ps(f.errorScale + h, es);
+    _mm256_store_ps(f.eps + h, add(mul(splat(SpawnOffset::kRelative), es), splat(SpawnOffset::kAbsolute)));
+    _mm256_store_ps(reinterpret_cast<float*>(f.entering + h), entering);
+  }
+}
+
+}  // namespace
+
+ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
+                                FrameLanes& out, bool avx2) {
+  ResolvedLanes lanes;
+  Gathered g;
+  std::memset(static_cast<void*>(&g), 0, sizeof g);
+  for (int k = 0; k < N; ++k) {
+    const bool hit = k < n && rays.geomId[k] != UINT32_MAX;
+    if (!hit) {
+      out.clear(k);
+      continue;
+    }
+    lanes.hit |= 1u << k;
+    g.t[k] = rays.tfar[k];
+    if (gather(scene, faces, rays, k, g, out)) continue;
+    lanes.left |= 1u << k;
+    out.clear(k);
+  }
+  if (avx2)
+    resolveArithmetic8(rays, g, out);
+  else
+    resolveArithmetic1(rays, g, out);
+  return lanes;
+}
+
+}  // namespace lumina

@@ -1,0 +1,99 @@
+#pragma once
+// A packet's shading points in structure-of-arrays form, one lane per ray: what the
+// shadow tests (render/light_lanes.h), the local term and the secondary rays read of
+// them. resolveFrameLanes fills it from a packet's hits with the arithmetic of
+// WhittedIntegrator::frame done 16 lanes at a time, so the square roots and divisions
+// of the hit points' normals and directions go through SIMD instead of one lane after
+// another (docs/benchmarks.md, round 8).
+#include <cstdint>
+
+#include "accel/ray_packet.h"
+#include "math/spawn.h"
+#include "render/face_normals.h"
+#include "render/integrator.h"
+
+namespace lumina {
+
+struct alignas(64) FrameLanes {
+  static constexpr int N = kPacketLanes;
+  float px[N], py[N], pz[N];  // the point
+  float gx[N], gy[N], gz[N];  // geometric normal facing the ray's side (ngFacing)
+  float nx[N], ny[N], nz[N];  // shading normal, same side (nFacing)
+  float vx[N], vy[N], vz[N];  // toward the viewer (-d)
+  float ox[N], oy[N], oz[N];  // the unit geometric normal the spawn offset follows (sp.ng)
+  float eps[N];               // the spawn offset's size (offsetRayOriginUnit)
+  float kdR[N], kdG[N], kdB[N], ksR[N], ksG[N], ksB[N], shininess[N];
+  int32_t lit[N];  // -1: a hit whose material takes lights (not MTL illum 0); 0: none
+  float errorScale[N];
+  int32_t entering[N];   // -1: the ray met the surface's front
+  uint32_t material[N];  // the scene's material index
+
+  // Lane k from frame f; lanes without a frame must be cleared.
+  void set(int k, const LocalFrame& f) {
+    px[k] = f.sp.p.x, py[k] = f.sp.p.y, pz[k] = f.sp.p.z;
+    gx[k] = f.ngFacing.x, gy[k] = f.ngFacing.y, gz[k] = f.ngFacing.z;
+    nx[k] = f.nFacing.x, ny[k] = f.nFacing.y, nz[k] = f.nFacing.z;
+    vx[k] = -f.d.x, vy[k] = -f.d.y, vz[k] = -f.d.z;
+    ox[k] = f.sp.ng.x, oy[k] = f.sp.ng.y, oz[k] = f.sp.ng.z;
+    eps[k] = spawnOffsetSize(f.sp.errorScale);
+    const ShadingValues& m = f.sp.values();
+    kdR[k] = m.diffuse.x, kdG[k] = m.diffuse.y, kdB[k] = m.diffuse.z;
+    ksR[k] = m.specular.x, ksG[k] = m.specular.y, ksB[k] = m.specular.z;
+    shininess[k] = m.shininess;
+    lit[k] = f.sp.material->unlit ? 0 : -1;
+    errorScale[k] = f.sp.errorScale;
+    entering[k] = f.entering ? -1 : 0;
+    material[k] = f.sp.materialIndex;
+  }
+  // Lane k of an untextured hit back as a frame, for what reads frames (the branches of
+  // WhittedIntegrator::branches): every field set() reads, so the same bits, with
+  // sp.objectId and seed 0 (a plain packet's shading reads neither).
+  void frameOf(int k, const Scene& scene, LocalFrame& f) const {
+    f.sp.p = {px[k], py[k], pz[k]};
+    f.sp.ng = {ox[k], oy[k], oz[k]};
+    f.entering = entering[k] != 0;
+    f.nFacing = {nx[k], ny[k], nz[k]};
+    f.sp.n = f.entering ? f.nFacing : -f.nFacing;
+    f.sp.errorScale = errorScale[k];
+    f.sp.materialIndex = material[k];
+    f.sp.material = &scene.materials[material[k]];
+    f.sp.shading = f.sp.material;
+    f.sp.objectId = 0;
+    f.d = {-vx[k], -vy[k], -vz[k]};
+    f.ngFacing = {gx[k], gy[k], gz[k]};
+    f.seed = 0;
+  }
+  // Every lane zero and unlit: the SIMD loops read unlit lanes too (masked out), so
+  // they must never hold uninitialized memory.
+  FrameLanes() {
+    for (int k = 0; k < N; ++k) {
+      clear(k);
+      px[k] = py[k] = pz[k] = gx[k] = gy[k] = gz[k] = nx[k] = ny[k] = nz[k] = 0.f;
+      vx[k] = vy[k] = vz[k] = ox[k] = oy[k] = oz[k] = eps[k] = 0.f;
+      kdR[k] = kdG[k] = kdB[k] = ksR[k] = ksG[k] = ksB[k] = shininess[k] = 0.f;
+      errorScale[k] = 0.f;
+      entering[k] = 0;
+      material[k] = 0;
+    }
+  }
+  // Lane k has nothing to light (its other values stay from an earlier frame, unread).
+  void clear(int k) { lit[k] = 0; }
+};
+
+// Which lanes of a packet resolveFrameLanes resolved, and which it left: bit k for lane k.
+struct ResolvedLanes {
+  uint32_t hit = 0;   // the lanes among the first n whose ray hit something
+  uint32_t left = 0;  // hits it did not resolve (instances): the caller's to frame
+};
+
+// Resolves the hits among the first n lanes of `rays` (after an intersect) into `out`,
+// as WhittedIntegrator::frame resolves the hit of an untextured scene, and to the same
+// bits (tests/render/frame_lanes_test.cpp): the same operations in the same order, each
+// correctly rounded at any SIMD width. Misses and lanes from n on are cleared, and so
+// are the lanes it leaves to the caller. `faces`: the render's cached triangle normals, if
+// any. `avx2`: in AVX2, 8 lanes to a register (only where cpuHasAvx2(), util/cpu.h);
+// otherwise lane by lane, the same bits.
+ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
+                                FrameLanes& out, bool avx2);
+
+}  // namespace lumina

@@ -1,0 +1,103 @@
+// shadowTestLanes (light_lanes.h) in AVX2, 8 lanes to a register: each step is the SSE2
+// form's, in its order, with its comparisons' NaN behaviour (cmpnle is _CMP_NLE_UQ), so
+// every live lane gets the same bits (tests/render/light_lanes_test.cpp). The specular
+// powers stay specularPower4's. Only where cpuHasAvx2() (util/cpu.h).
+#include <cstdint>
+
+#include "render/light_lanes.h"
+#include "util/avx2.h"
+
+namespace lumina {
+
+[[gnu::target("avx2")]] int shadowTestLanes8(const FrameLanes& __restrict f, const Light& light,
+                                             RayPacket& __restrict rays, ColorLanes& __restrict contribution,
+                                             LightTerms* __restrict terms, int* __restrict live) {
+  using namespace avx2;
+  constexpr int N = FrameLanes::N;
+  const bool point = light.type != LightType::Directional;
+  const Color base = light.radiance();
+  const V zero = _mm256_setzero_ps();
+  LaneTerms v;
+  alignas(32) float nh[N];
+  alignas(32) int ok[N];
+  for (int h = 0; h < N; h += 8) {
+    const V lit = nonZero(f.lit + h);
+    if (_mm256_movemask_ps(lit) == 0) {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(ok + h), _mm256_setzero_si256());
+      continue;
+    }
+    const V px = load(f.px + h), py = load(f.py + h), pz = load(f.pz + h);
+    V x, y, z, d, r = splat(base.x), gG = splat(base.y), gB = splat(base.z), valid = lit;
+    if (point) {
+      x = sub(splat(light.position.x), px);
+      y = sub(splat(light.position.y), py);
+      z = sub(splat(light.position.z), pz);
+      d = sqrt(dot3(x, y, z, x, y, z));
+      x = div(x, d);
+      y = div(y, d);
+      z = div(z, d);
+      const V att = div(splat(1.f), add(add(splat(light.falloff.x), mul(splat(light.falloff.y), d)),
+                                        mul(mul(splat(light.falloff.z), d), d)));
+      r = mul(r, att);
+      gG = mul(gG, att);
+      gB = mul(gB, att);
+      valid = _mm256_and_ps(valid, _mm256_cmp_ps(d, zero, _CMP_GT_OS));
+    } else {
+      x = splat(-light.direction.x);
+      y = splat(-light.direction.y);
+      z = splat(-light.direction.z);
+      d = splat(INFINITY);
+    }
+    const V nx = load(f.nx + h), ny = load(f.ny + h), nz = load(f.nz + h);
+    const V facing = dot3(load(f.gx + h), load(f.gy + h), load(f.gz + h), x, y, z);
+    const V cosine = dot3(nx, ny, nz, x, y, z);
+    const V hx = add(x, load(f.vx + h)), hy = add(y, load(f.vy + h)), hz = add(z, load(f.vz + h));
+    const V hl = sqrt(dot3(hx, hy, hz, hx, hy, hz));
+    const V c = dot3(nx, ny, nz, div(hx, hl), div(hy, hl), div(hz, hl));
+    // shadowTest's rejections, negated (not-less-or-equal), so that NaN lanes go the same way.
+    valid = _mm256_and_ps(
+        valid, _mm256_and_ps(_mm256_cmp_ps(facing, zero, _CMP_NLE_UQ), _mm256_cmp_ps(cosine, zero, _CMP_NLE_UQ)));
+    _mm256_store_ps(v.nl + h, cosine);
+    _mm256_store_ps(nh + h, _mm256_and_ps(_mm256_cmp_ps(zero, c, _CMP_LT_OS), c));  // std::max(0.f, c)
+    _mm256_store_ps(v.rR + h, r);
+    _mm256_store_ps(v.rG + h, gG);
+    _mm256_store_ps(v.rB + h, gB);
+    _mm256_store_ps(reinterpret_cast<float*>(ok + h), valid);
+    // The shadow ray, as spawnRayInto: offset along sp.ng toward the light's side.
+    const V ox = load(f.ox + h), oy = load(f.oy + h), oz = load(f.oz + h), eps = load(f.eps + h);
+    const V e = pick(_mm256_cmp_ps(dot3(x, y, z, ox, oy, oz), zero, _CMP_GE_OS), eps, neg(eps));
+    _mm256_store_ps(rays.orgX + h, add(px, mul(ox, e)));
+    _mm256_store_ps(rays.orgY + h, add(py, mul(oy, e)));
+    _mm256_store_ps(rays.orgZ + h, add(pz, mul(oz, e)));
+    _mm256_store_ps(rays.dirX + h, x);
+    _mm256_store_ps(rays.dirY + h, y);
+    _mm256_store_ps(rays.dirZ + h, z);
+    _mm256_store_ps(rays.tnear + h, zero);
+    _mm256_store_ps(rays.tfar + h, d);
+  }
+  for (int g = 0; g < N; g += 4) specularPower4(nh + g, f.shininess + g, ok + g, v.power + g);
+  int count = 0;
+  for (int h = 0; h < N; h += 8) {
+    const V valid = load(reinterpret_cast<const float*>(ok + h));
+    if (_mm256_movemask_ps(valid) == 0) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(live + h), _mm256_setzero_si256());
+      continue;
+    }
+    const V n = load(v.nl + h), s = load(v.power + h);
+    const V tR = mul(add(mul(load(f.kdR + h), n), mul(load(f.ksR + h), s)), load(v.rR + h));
+    const V tG = mul(add(mul(load(f.kdG + h), n), mul(load(f.ksG + h), s)), load(v.rG + h));
+    const V tB = mul(add(mul(load(f.kdB + h), n), mul(load(f.ksB + h), s)), load(v.rB + h));
+    _mm256_store_ps(contribution.r + h, tR);
+    _mm256_store_ps(contribution.g + h, tG);
+    _mm256_store_ps(contribution.b + h, tB);
+    const V on = _mm256_and_ps(
+        valid, _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(tR, zero, _CMP_NLE_UQ), _mm256_cmp_ps(tG, zero, _CMP_NLE_UQ)),
+                            _mm256_cmp_ps(tB, zero, _CMP_NLE_UQ)));
+    _mm256_storeu_ps(reinterpret_cast<float*>(live + h), on);
+    count += __builtin_popcount(unsigned(_mm256_movemask_ps(on)));
+  }
+  if (terms) splitTerms(f, v, live, terms);
+  return count;
+}
+
+}  // namespace lumina

@@ -1,0 +1,153 @@
+// resolveFrameLanes must resolve every hit it takes exactly as WhittedIntegrator::frame
+// does, bit for bit in every field the shadow tests and shading read, in its AVX2 form and
+// lane by lane; it must leave exactly the instance hits to the caller, clear every other
+// lane, and give frames back (frameOf) that branch as the scalar frames do.
+#include "render/frame_lanes.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "accel/embree_accel.h"
+#include "render/features.h"
+#include "render/sampler.h"
+#include "scene/scene_json.h"
+#include "support/test_scenes.h"
+#include "util/cpu.h"
+
+namespace lumina {
+namespace {
+
+using namespace test;
+
+// Smooth (suzanne's vertex normals), flat and per-triangle materials (the Cornell box's
+// MTL), a quad, a mirror and a glass sphere, and instances: every kind of hit.
+Scene mixedScene() {
+  Warnings w;
+  const std::string json = R"({"camera":{"position":[0,1,7],"width":16,"height":16},
+      "materials":{"mirror":{"reflect":0.9,"shininess":300},
+                   "glass":{"transmit":0.9,"reflect":0.1,"ior":1.5},
+                   "ground":{"diffuse":[0.5,0.5,0.5]}},
+      "objects":[{"type":"mesh","file":"models/suzanne.obj","translate":[0,0.5,0]},
+        {"type":"mesh","file":"cornell/CornellBox-Original.obj","scale":1.5,"translate":[-3,-1,-3]},
+        {"type":"quad","vertices":[[-8,-1,-8],[-8,-1,8],[8,-1,8],[8,-1,-8]],"material":"ground"},
+        {"type":"sphere","center":[1.8,0,1],"radius":0.7,"material":"mirror"},
+        {"type":"sphere","center":[-1.6,0.2,1.5],"radius":0.6,"material":"glass"},
+        {"type":"instances","file":"models/suzanne.obj","transforms":[
+          {"translate":[2.5,0.5,-2]},{"rotate":[0,1,0,40],"translate":[-2.5,1.5,-1]}]}]})";
+  return parseSceneJson(json, sourcePath("scenes/x.json"), w);
+}
+
+// Lane k of every array of `a` and lane j of `b`, bit for bit.
+bool sameLane(const FrameLanes& a, int k, const FrameLanes& b, int j) {
+  constexpr size_t kArrays = sizeof(FrameLanes) / sizeof(FrameLanes::px);
+  static_assert(kArrays * sizeof(FrameLanes::px) == sizeof(FrameLanes));  // nothing but 16-lane arrays
+  const auto* pa = reinterpret_cast<const unsigned char*>(&a);
+  const auto* pb = reinterpret_cast<const unsigned char*>(&b);
+  for (size_t q = 0; q < kArrays; ++q)
+    if (std::memcmp(pa + q * sizeof(a.px) + 4 * size_t(k), pb + q * sizeof(b.px) + 4 * size_t(j), 4) != 0) return false;
+  return true;
+}
+
+bool sameBranches(const Branch (&a)[2], const Branch (&b)[2], int n) {
+  for (int i = 0; i < n; ++i) {
+    const Ray &x = a[i].ray, &y = b[i].ray;
+    if (std::memcmp(&x.org, &y.org, sizeof x.org) || std::memcmp(&x.dir, &y.dir, sizeof x.dir) || x.kind != y.kind ||
+        std::memcmp(&a[i].coefficient, &b[i].coefficient, sizeof(Color)) || a[i].weight != b[i].weight)
+      return false;
+  }
+  return true;
+}
+
+void expectScalarFrames(bool avx2, bool cachedNormals) {
+  const Scene s = mixedScene();
+  const EmbreeAccel accel(s);
+  const Features features = analyzeFeatures(s, {});
+  const FaceNormals faces(s, size_t(1) << 30);
+  const FaceNormals* cache = cachedNormals ? &faces : nullptr;
+  const WhittedIntegrator<EmbreeAccel> integrator(s, accel, features, nullptr, nullptr, nullptr, cache);
+  const Bounds3f box = s.bounds();
+  Pcg32 rng(3, 5);
+  const auto inBox = [&](float grow) {
+    const Vec3f e = box.hi - box.lo;
+    return box.lo - e * grow +
+           Vec3f(rng.uniform() * e.x, rng.uniform() * e.y, rng.uniform() * e.z) * (1.f + 2.f * grow);
+  };
+  long hits = 0, spheres = 0, smooth = 0, instances = 0, branching = 0, differ = 0;
+  for (int packet = 0; packet < 4000; ++packet) {
+    RayPacket rays;
+    const int n = packet % 5 == 0 ? 1 + int(rng.next() % 16) : 16;
+    for (int k = 0; k < 16; ++k) {
+      const Vec3f o = inBox(0.3f), target = inBox(0.f);
+      // Unnormalized directions, as reflection rays' may be within rounding.
+      rays.setRay(k, ray(o, (target - o) * (0.5f + rng.uniform())));
+    }
+    LaneMask valid;
+    for (int k = 0; k < 16; ++k) valid[k] = k < n ? -1 : 0;
+    intersectPacket(accel, rays, valid);
+    FrameLanes lanes;
+    for (int k = 0; k < 16; ++k) lanes.lit[k] = -1;  // stale values the call must clear
+    const ResolvedLanes r = resolveFrameLanes(s, cache, rays, n, lanes, avx2);
+    for (int k = 0; k < 16; ++k) {
+      const bool hit = k < n && rays.hit(k);
+      EXPECT_EQ(((r.hit >> k) & 1) != 0, hit) << "lane " << k;
+      if (!hit) {
+        differ += lanes.lit[k] != 0;
+        continue;
+      }
+      ++hits;
+      const Hit h = rays.hitOf(k);
+      const bool instance = s.isInstance(h.geomId);
+      instances += instance;
+      EXPECT_EQ(((r.left >> k) & 1) != 0, instance) << "lane " << k;
+      if (instance) {
+        differ += lanes.lit[k] != 0;
+        continue;
+      }
+      LocalFrame f;
+      integrator.frame(rays.ray(k), h, f);
+      FrameLanes expected;
+      expected.set(0, f);
+      if (!sameLane(lanes, k, expected, 0)) {
+        ++differ;
+        continue;
+      }
+      spheres += h.geomId == s.sphereGeom();
+      smooth += h.geomId != s.sphereGeom() && !s.meshes[h.geomId].normals.empty();
+      // Back as a frame: the same lanes again, and the same branches.
+      LocalFrame back;
+      lanes.frameOf(int(k), s, back);
+      FrameLanes again;
+      again.set(0, back);
+      differ += !sameLane(again, 0, expected, 0);
+      Branch fromScalar[2], fromLanes[2];
+      const int nb = integrator.branches(f, 0, 1.f, fromScalar);
+      differ += integrator.branches(back, 0, 1.f, fromLanes) != nb || !sameBranches(fromScalar, fromLanes, nb);
+      branching += nb > 0;
+    }
+  }
+  EXPECT_EQ(differ, 0) << "of " << hits << " hits";
+  // Every kind of hit was compared, in numbers.
+  EXPECT_GT(spheres, 1000);
+  EXPECT_GT(smooth, 1000);
+  EXPECT_GT(instances, 500);
+  EXPECT_GT(hits - spheres - smooth - instances, 5000);  // flat triangles
+  EXPECT_GT(branching, 1000);
+}
+
+TEST(FrameLanes, ResolveHitsAsTheScalarFrameBitForBit) {
+  expectScalarFrames(false, true);
+}
+
+TEST(FrameLanes, AndWithoutCachedNormals) {
+  expectScalarFrames(false, false);
+}
+
+TEST(FrameLanes, AndSoDoesTheAvx2Form) {
+  if (!cpuHasAvx2()) GTEST_SKIP() << "this CPU has no AVX2";
+  expectScalarFrames(true, true);
+  expectScalarFrames(true, false);
+}
+
+}  // namespace
+}  // namespace lumina
