@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "render/optics.h"
 #include "util/avx2.h"
 
 namespace lumina {
@@ -166,7 +167,61 @@ void resolveArithmetic1(const RayPacket& __restrict r, const Gathered& __restric
   }
 }
 
+// branchDirections lane by lane: optics.h's reflect, refract and normalize, inlined, in
+// their order. The form for CPUs without AVX2, and what branchDirections8 is held to.
+void branchDirections1(const FrameLanes& __restrict f, const float* __restrict ior, BranchLanes& __restrict out) {
+  for (int k = 0; k < N; ++k) {
+    const Vec3f d(-f.vx[k], -f.vy[k], -f.vz[k]), n(f.nx[k], f.ny[k], f.nz[k]);
+    const Vec3f r = normalize(reflect(d, n));
+    const bool entering = f.entering[k] != 0;
+    const Refraction t = refract(d, n, entering ? 1.f : ior[k], entering ? ior[k] : 1.f);
+    const Vec3f dir = t.total ? r : t.dir;
+    out.rx[k] = r.x, out.ry[k] = r.y, out.rz[k] = r.z;
+    out.tx[k] = dir.x, out.ty[k] = dir.y, out.tz[k] = dir.z;
+    out.total[k] = t.total ? -1 : 0;
+  }
+}
+
+// branchDirections1 in AVX2, 8 lanes to a register, every operation in its order.
+[[gnu::target("avx2")]] void branchDirections8(const FrameLanes& __restrict f, const float* __restrict ior,
+                                               BranchLanes& __restrict out) {
+  using namespace avx2;
+  const V one = splat(1.f), two = splat(2.f);
+  for (int h = 0; h < N; h += 8) {
+    const V dx = neg(load(f.vx + h)), dy = neg(load(f.vy + h)), dz = neg(load(f.vz + h));
+    const V nx = load(f.nx + h), ny = load(f.ny + h), nz = load(f.nz + h);
+    // reflect: d - n (2 (d.n)), then normalize.
+    const V dn = dot3(dx, dy, dz, nx, ny, nz);
+    const V twice = mul(two, dn);
+    const V mx = sub(dx, mul(nx, twice)), my = sub(dy, mul(ny, twice)), mz = sub(dz, mul(nz, twice));
+    const V ml = sqrt(dot3(mx, my, mz, mx, my, mz));
+    const V rx = div(mx, ml), ry = div(my, ml), rz = div(mz, ml);
+    // refract: eta = from / to, cos_i = -d.n, k = 1 - eta^2 (1 - cos_i^2),
+    // t = normalize(d eta + n (eta cos_i - sqrt(k))), total where k < 0.
+    const V entering = nonZero(f.entering + h), index = _mm256_loadu_ps(ior + h);
+    const V eta = div(pick(entering, one, index), pick(entering, index, one));
+    const V cosI = neg(dn);
+    const V k = sub(one, mul(mul(eta, eta), sub(one, mul(cosI, cosI))));
+    const V total = _mm256_cmp_ps(k, _mm256_setzero_ps(), _CMP_LT_OS);
+    const V c = sub(mul(eta, cosI), sqrt(k));
+    const V qx = add(mul(dx, eta), mul(nx, c)), qy = add(mul(dy, eta), mul(ny, c)), qz = add(mul(dz, eta), mul(nz, c));
+    const V ql = sqrt(dot3(qx, qy, qz, qx, qy, qz));
+    _mm256_store_ps(out.rx + h, rx), _mm256_store_ps(out.ry + h, ry), _mm256_store_ps(out.rz + h, rz);
+    _mm256_store_ps(out.tx + h, pick(total, rx, div(qx, ql)));
+    _mm256_store_ps(out.ty + h, pick(total, ry, div(qy, ql)));
+    _mm256_store_ps(out.tz + h, pick(total, rz, div(qz, ql)));
+    _mm256_store_ps(reinterpret_cast<float*>(out.total + h), total);
+  }
+}
+
 }  // namespace
+
+void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2) {
+  if (avx2)
+    branchDirections8(f, ior, out);
+  else
+    branchDirections1(f, ior, out);
+}
 
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
                                 FrameLanes& out, bool avx2) {

@@ -96,4 +96,23 @@ struct ResolvedLanes {
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
                                 FrameLanes& out, bool avx2);
 
+// WhittedIntegrator::branches()'s directions for every lane of `f`, 16 at a time: the
+// mirror direction and the transmitted one (from air into a material of index ior[k]
+// where the lane enters, back out where it leaves), the same bits as optics.h's reflect,
+// refract and normalize. Lanes that do not branch compute values nobody reads; their
+// ior must still be a number. `avx2`: as for resolveFrameLanes.
+struct alignas(64) BranchLanes {
+  static constexpr int N = kPacketLanes;
+  float rx[N], ry[N], rz[N];  // BranchDirections::reflect
+  float tx[N], ty[N], tz[N];  // BranchDirections::refract
+  int32_t total[N];           // -1: total internal reflection
+
+  void at(int k, BranchDirections& d) const {
+    d.reflect = {rx[k], ry[k], rz[k]};
+    d.refract = {tx[k], ty[k], tz[k]};
+    d.total = total[k] != 0;
+  }
+};
+void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2);
+
 }  // namespace lumina

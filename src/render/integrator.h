@@ -163,6 +163,14 @@ struct Branch {
   RayDifferential diff;
 };
 
+// A hit's mirror and transmitted directions worked out ahead, as branches() would (16
+// lanes at a time: render/frame_lanes.h's branchDirections).
+struct BranchDirections {
+  Vec3f reflect;  // normalize(reflect(d, nFacing))
+  Vec3f refract;  // the transmitted direction; `reflect` under total internal reflection
+  bool total;     // total internal reflection
+};
+
 // Schlick's approximation of the Fresnel reflectance at cosine `cosi` for F0.
 inline float schlick(float f0, float cosi) {
   const float m = std::clamp(1.f - cosi, 0.f, 1.f);
@@ -310,8 +318,10 @@ class WhittedIntegrator {
   // cutoff weight `weight`, as many (0 to 2) as the material, the depth and the cutoff
   // allow; their radiance counts `coefficient` times.
   // With valid `sd`, each branch also gets its differentials (see specularDifferential).
+  // `dirs`: the directions, when worked out ahead (the same bits).
   [[gnu::always_inline]] int branches(const LocalFrame& f, int depth, float weight, Branch out[2],
-                                      const SurfaceDifferentials* sd = nullptr) const {
+                                      const SurfaceDifferentials* sd = nullptr,
+                                      const BranchDirections* dirs = nullptr) const {
     if (depth >= scene_.render.maxDepth) return 0;
     const ShadingValues& m = f.sp.values();
     // The weights that decide the cutoff are shared out as if reflect + transmit were at
@@ -320,7 +330,11 @@ class WhittedIntegrator {
     // to the depth cap: 2^64 rays. With it, a ray's tree has at most 1 / kMinBranchWeight
     // leaves.
     const float share = std::max(1.f, m.reflect + m.transmit);
-    float reflectWeight = weight * m.reflect / share, transmitWeight = weight * m.transmit / share;
+    float reflectWeight = weight * m.reflect, transmitWeight = weight * m.transmit;
+    if (share > 1.f) {  // x / 1 is x: the division only where it changes something
+      reflectWeight /= share;
+      transmitWeight /= share;
+    }
     float kr = m.reflect, kt = m.transmit;
     if (m.fresnelF0 >= 0.f) {  // MTL illum 5 and 7: Schlick's weights at this angle
       const float fr = schlick(m.fresnelF0, -dot(f.d, f.nFacing));
@@ -331,7 +345,7 @@ class WhittedIntegrator {
     }
     int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
-      const Vec3f r = normalize(reflect(f.d, f.nFacing));
+      const Vec3f r = dirs ? dirs->reflect : normalize(reflect(f.d, f.nFacing));
       spawnRayInto(f.sp, r, RayKind::Reflection, out[n].ray);
       out[n].coefficient = Color(kr);
       out[n].hasDiff = sd && sd->valid;
@@ -343,12 +357,20 @@ class WhittedIntegrator {
       // passed to refract faces against the ray in both cases.
       const float etaFrom = f.entering ? 1.f : m.ior;
       const float etaTo = f.entering ? m.ior : 1.f;
-      const Refraction tr = refract(f.d, f.nFacing, etaFrom, etaTo);
-      const Vec3f dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
+      Vec3f dir;
+      bool total;
+      if (dirs) {
+        dir = dirs->refract;
+        total = dirs->total;
+      } else {
+        const Refraction tr = refract(f.d, f.nFacing, etaFrom, etaTo);
+        total = tr.total;
+        dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
+      }
       spawnRayInto(f.sp, dir, RayKind::Refraction, out[n].ray);
       out[n].coefficient = m.filter * kt;
       out[n].hasDiff = sd && sd->valid;
-      if (out[n].hasDiff) specularDifferential(f, *sd, dir, etaFrom / etaTo, !tr.total, out[n].diff);
+      if (out[n].hasDiff) specularDifferential(f, *sd, dir, etaFrom / etaTo, !total, out[n].diff);
       out[n++].weight = transmitWeight;
     }
     return n;

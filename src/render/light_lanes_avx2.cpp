@@ -1,13 +1,54 @@
 // shadowTestLanes (light_lanes.h) in AVX2, 8 lanes to a register: each step is the SSE2
 // form's, in its order, with its comparisons' NaN behaviour (cmpnle is _CMP_NLE_UQ), so
-// every live lane gets the same bits (tests/render/light_lanes_test.cpp). The specular
-// powers stay specularPower4's. Only where cpuHasAvx2() (util/cpu.h).
+// every live lane gets the same bits (tests/render/light_lanes_test.cpp). Only where
+// cpuHasAvx2() (util/cpu.h).
 #include <cstdint>
 
 #include "render/light_lanes.h"
 #include "util/avx2.h"
 
 namespace lumina {
+
+namespace {
+
+// specularPower4's rule over 8 lanes: where every asked lane shares one whole exponent,
+// the squaring in double, 4 lanes to a register, wholePower's products in its order;
+// otherwise specularPower4 four lanes at a time (lane for lane the same bits either way).
+[[gnu::target("avx2")]] void specularPower8(const float* nh, const float* shininess, const int* ok, float* power) {
+  using namespace avx2;
+  const V ask = nonZero(ok);
+  const int asked = _mm256_movemask_ps(ask);
+  if (!asked) {
+    _mm256_store_ps(power, _mm256_setzero_ps());
+    return;
+  }
+  const float s = shininess[__builtin_ctz(unsigned(asked))];
+  const int same = _mm256_movemask_ps(_mm256_cmp_ps(load(shininess), splat(s), _CMP_EQ_OQ));
+  if ((same & asked) != asked || !(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+    specularPower4(nh, shininess, ok, power);
+    specularPower4(nh + 4, shininess + 4, ok + 4, power + 4);
+    return;
+  }
+  const V x = load(nh);
+  __m256d base[2] = {_mm256_cvtps_pd(_mm256_castps256_ps128(x)), _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1))};
+  __m256d result[2] = {_mm256_set1_pd(1.0), _mm256_set1_pd(1.0)};
+  for (uint32_t n = uint32_t(s);;) {
+    if (n & 1) {
+      result[0] = _mm256_mul_pd(result[0], base[0]);
+      result[1] = _mm256_mul_pd(result[1], base[1]);
+    }
+    n >>= 1;
+    if (n == 0) break;
+    base[0] = _mm256_mul_pd(base[0], base[0]);
+    base[1] = _mm256_mul_pd(base[1], base[1]);
+  }
+  const V p = _mm256_set_m128(_mm256_cvtpd_ps(result[1]), _mm256_cvtpd_ps(result[0]));
+  // specularPower's cut, in float as there; lanes not asked for are 0.
+  const V cut = _mm256_cmp_ps(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
+  _mm256_store_ps(power, _mm256_andnot_ps(cut, _mm256_and_ps(ask, p)));
+}
+
+}  // namespace
 
 [[gnu::target("avx2")]] int shadowTestLanes8(const FrameLanes& __restrict f, const Light& light,
                                              RayPacket& __restrict rays, ColorLanes& __restrict contribution,
@@ -75,7 +116,7 @@ namespace lumina {
     _mm256_store_ps(rays.tnear + h, zero);
     _mm256_store_ps(rays.tfar + h, d);
   }
-  for (int g = 0; g < N; g += 4) specularPower4(nh + g, f.shininess + g, ok + g, v.power + g);
+  for (int h = 0; h < N; h += 8) specularPower8(nh + h, f.shininess + h, ok + h, v.power + h);
   int count = 0;
   for (int h = 0; h < N; h += 8) {
     const V valid = load(reinterpret_cast<const float*>(ok + h));

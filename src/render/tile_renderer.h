@@ -173,6 +173,9 @@ struct Packet {
   // hold only the lanes left to the scalar frame(), and frames about to branch.
   FrameLanes lanes;
   bool inLanes = false;
+  // Packets in lanes: the hits that may branch (bit k for lane k), and their directions.
+  uint32_t branching = 0;
+  BranchLanes dirs;
 
   bool missed(int k) const { return rays.geomId[k] == UINT32_MAX; }  // after the intersect
 };
@@ -311,9 +314,9 @@ struct SecondaryWave {
   [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth,
                                     float weight, const Color& scale, int lane, Color* colour, RayCounts& counts,
                                     const SurfaceDifferentials* surface = nullptr, Pass pass = Pass::Count,
-                                    LanePasses* passes = nullptr) {
+                                    LanePasses* passes = nullptr, const BranchDirections* dirs = nullptr) {
     Branch next[2];
-    const int n = integrator.branches(f, depth, weight, next, surface);
+    const int n = integrator.branches(f, depth, weight, next, surface, dirs);
     for (int k = 0; k < n; ++k) {
       const Pass branchPass = depth > 0                                 ? pass
                               : next[k].ray.kind == RayKind::Reflection ? Pass::Reflection
@@ -359,12 +362,33 @@ template <class Accel>
   return integrator.local(p.frames[k], p.hits[k], first, p.direct.at(k));
 }
 
-// Whether the hit in lane k of a traced packet may branch; if so, p.frames[k] is its frame.
+// For a packet in lanes, after directLight: which of its first n hits may branch, and
+// their directions, 16 lanes at a time.
 template <class Accel>
-[[gnu::always_inline]] inline bool branchFrame(const WhittedIntegrator<Accel>& integrator, Packet& p, int k) {
+void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int n) {
+  p.branching = 0;
+  if (!p.inLanes) return;
+  float ior[kLanes];
+  for (int k = 0; k < kLanes; ++k) {
+    ior[k] = 1.f;
+    if (k >= n || p.missed(k) || !integrator.mayBranch(p.lanes.material[k])) continue;
+    p.branching |= 1u << k;
+    ior[k] = integrator.scene().materials[p.lanes.material[k]].ior;
+  }
+  if (p.branching) branchDirections(p.lanes, ior, p.dirs, cpuHasAvx2());
+}
+
+// Whether the hit in lane k of a traced packet may branch; if so, p.frames[k] is its
+// frame and `dirs` its directions worked out ahead (null for packets with frames).
+template <class Accel>
+[[gnu::always_inline]] inline bool branchFrame(const WhittedIntegrator<Accel>& integrator, Packet& p, int k,
+                                               BranchDirections& scratch, const BranchDirections*& dirs) {
+  dirs = nullptr;
   if (!p.inLanes) return true;
-  if (!integrator.mayBranch(p.lanes.material[k])) return false;
+  if (!((p.branching >> k) & 1)) return false;
   p.lanes.frameOf(k, integrator.scene(), p.frames[k]);
+  p.dirs.at(k, scratch);
+  dirs = &scratch;
   return true;
 }
 
@@ -415,6 +439,7 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       firstLanes(n, valid);
       intersectPacket(integrator.accel(), p.rays, valid);
       directLight(integrator, p, n, sh, counts, false, false);
+      prepareBranches(integrator, p, n);
     }
     for (int i = 0; i < count; ++i) {
       Packet& p = ps[slot[i] / kLanes];
@@ -424,9 +449,11 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       const Color c = miss ? scene.render.background * it.scale : localLight(integrator, p, k, nullptr) * it.scale;
       colour[it.lane] += c;
       if (passes) passes[it.lane][size_t(it.pass)] += c;
-      if (miss || !branchFrame(integrator, p, k)) continue;
+      BranchDirections scratch;
+      const BranchDirections* dirs;
+      if (miss || !branchFrame(integrator, p, k, scratch, dirs)) continue;
       next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts,
-                  differentials ? &p.surface[k] : nullptr, it.pass, passes);
+                  differentials ? &p.surface[k] : nullptr, it.pass, passes, dirs);
     }
     std::swap(wave, next);
   }
@@ -512,6 +539,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     firstLanes(nl, valid);
     intersectPacket(integrator.accel(), p.rays, valid);
     directLight(integrator, p, nl, t.shadow, counts, passes, firstHits);
+    prepareBranches(integrator, p, nl);
     if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + size_t(nl) * kPasses, Color(0.f));
     SecondaryWave& wave = t.waves[0];
     wave.clear();
@@ -524,9 +552,11 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       }
       t.colour[k] = localLight(integrator, p, k, firstHits ? &t.first[k] : nullptr);
       if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
-      if (!branchFrame(integrator, p, k)) continue;
+      BranchDirections scratch;
+      const BranchDirections* dirs;
+      if (!branchFrame(integrator, p, k, scratch, dirs)) continue;
       wave.spawn(integrator, p.frames[k], 0, 1.f, Color(1.f), k, t.colour, counts,
-                 differentials ? &p.surface[k] : nullptr, Pass::Count, lanePasses);
+                 differentials ? &p.surface[k] : nullptr, Pass::Count, lanePasses, dirs);
     }
     traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
     for (int k = 0; k < nl; ++k) accumulate(k);

@@ -1,7 +1,8 @@
 // resolveFrameLanes must resolve every hit it takes exactly as WhittedIntegrator::frame
 // does, bit for bit in every field the shadow tests and shading read, in its AVX2 form and
 // lane by lane; it must leave exactly the instance hits to the caller, clear every other
-// lane, and give frames back (frameOf) that branch as the scalar frames do.
+// lane, and give frames back (frameOf) that branch as the scalar frames do, with the
+// directions branchDirections works out ahead as well as without.
 #include "render/frame_lanes.h"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 
 #include "accel/embree_accel.h"
 #include "render/features.h"
+#include "render/optics.h"
 #include "render/sampler.h"
 #include "scene/scene_json.h"
 #include "support/test_scenes.h"
@@ -73,7 +75,7 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
     return box.lo - e * grow +
            Vec3f(rng.uniform() * e.x, rng.uniform() * e.y, rng.uniform() * e.z) * (1.f + 2.f * grow);
   };
-  long hits = 0, spheres = 0, smooth = 0, instances = 0, branching = 0, differ = 0;
+  long hits = 0, spheres = 0, smooth = 0, instances = 0, branching = 0, totals = 0, differ = 0;
   for (int packet = 0; packet < 4000; ++packet) {
     RayPacket rays;
     const int n = packet % 5 == 0 ? 1 + int(rng.next() % 16) : 16;
@@ -81,6 +83,10 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
       const Vec3f o = inBox(0.3f), target = inBox(0.f);
       // Unnormalized directions, as reflection rays' may be within rounding.
       rays.setRay(k, ray(o, (target - o) * (0.5f + rng.uniform())));
+      if (k % 4 == 0 && packet % 2 == 0) {  // inside the glass near its surface: grazing exits, TIR
+        const Vec3f u = normalize(inBox(0.f) - box.lo), glass = s.spheres[1].center;
+        rays.setRay(k, ray(glass + u * (0.9f * s.spheres[1].radius), normalize(inBox(0.f) - inBox(0.f))));
+      }
     }
     LaneMask valid;
     for (int k = 0; k < 16; ++k) valid[k] = k < n ? -1 : 0;
@@ -88,6 +94,10 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
     FrameLanes lanes;
     for (int k = 0; k < 16; ++k) lanes.lit[k] = -1;  // stale values the call must clear
     const ResolvedLanes r = resolveFrameLanes(s, cache, rays, n, lanes, avx2);
+    float ior[16];
+    for (int k = 0; k < 16; ++k) ior[k] = s.materials[lanes.material[k]].ior;
+    BranchLanes dirs;
+    branchDirections(lanes, ior, dirs, avx2);
     for (int k = 0; k < 16; ++k) {
       const bool hit = k < n && rays.hit(k);
       EXPECT_EQ(((r.hit >> k) & 1) != 0, hit) << "lane " << k;
@@ -120,10 +130,20 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
       FrameLanes again;
       again.set(0, back);
       differ += !sameLane(again, 0, expected, 0);
-      Branch fromScalar[2], fromLanes[2];
+      // The same branches from the frame given back, and from the directions worked out ahead.
+      Branch fromScalar[2], fromLanes[2], fromDirections[2];
       const int nb = integrator.branches(f, 0, 1.f, fromScalar);
       differ += integrator.branches(back, 0, 1.f, fromLanes) != nb || !sameBranches(fromScalar, fromLanes, nb);
+      BranchDirections d;
+      dirs.at(k, d);
+      differ += integrator.branches(back, 0, 1.f, fromDirections, nullptr, &d) != nb ||
+                !sameBranches(fromScalar, fromDirections, nb);
       branching += nb > 0;
+      if (s.materials[lanes.material[k]].transmit > 0.f) {
+        const bool total = refract(f.d, f.nFacing, f.entering ? 1.f : ior[k], f.entering ? ior[k] : 1.f).total;
+        differ += total != d.total;
+        totals += total;
+      }
     }
   }
   EXPECT_EQ(differ, 0) << "of " << hits << " hits";
@@ -133,6 +153,7 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
   EXPECT_GT(instances, 500);
   EXPECT_GT(hits - spheres - smooth - instances, 5000);  // flat triangles
   EXPECT_GT(branching, 1000);
+  EXPECT_GT(totals, 20);  // total internal reflection inside the glass, both ways compared
 }
 
 TEST(FrameLanes, ResolveHitsAsTheScalarFrameBitForBit) {
