@@ -70,6 +70,10 @@ struct AccelOptions {
   // has AVX-512 (util/cpu.h). The same bits as the SSE2 forms; false runs those, for
   // the tests that compare the two and for side-by-side timings (--no-avx512).
   bool avx512 = true;
+  // The AVX2 forms of the lane kernels (a packet's frames and branch directions, and the
+  // shadow tests where the AVX-512 form is off) where the CPU has AVX2. The same bits as
+  // the lane-by-lane and SSE2 forms; false runs those (tests, timings: --no-avx2).
+  bool avx2 = true;
   CutoutTest cutout;
 };
 

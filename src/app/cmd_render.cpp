@@ -133,6 +133,7 @@ RenderOptions renderOptionsFor(const RenderArgs& a, const Prepared& p, const Tex
   options.accel.quality = parseBuildQuality(a.quality);
   options.accel.robust = !a.fast;
   options.accel.avx512 = !a.noAvx512;
+  options.accel.avx2 = !a.noAvx2;
   options.accel.bruteForce = a.bruteForce;
   options.progress = talk && ProgressBar::stderrIsTerminal();
   options.accel.progress = options.progress;

@@ -68,7 +68,10 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
   cmd->add_flag("--no-robust", a.fast,
                 "Embree without RTC_SCENE_FLAG_ROBUST: a few percent faster, but rays can slip through shared edges");
   cmd->add_flag("--no-avx512", a.noAvx512,
-                "Run the 16-lane kernels in SSE2 even where the CPU has AVX-512 (the same image; for timings)");
+                "Run the 16-lane kernels in AVX2 or SSE2 even where the CPU has AVX-512 (the same image; for timings)");
+  cmd->add_flag(
+      "--no-avx2", a.noAvx2,
+      "Run the lane kernels lane by lane or in SSE2 even where the CPU has AVX2 (the same image; for timings)");
   cmd->add_flag("--brute-force", a.bruteForce, "Reference: test every primitive for every ray (no BVH)");
   cmd->add_option("--obj-parser", a.objParser,
                   "fast (Lumina's parallel parser, default) or tinyobj (tinyobjloader, single-threaded)")

@@ -24,7 +24,7 @@ struct RenderArgs {
   int zipLevel = kDefaultZipLevel;
   std::string intersector = "embree";
   std::string quality = "auto";
-  bool fast = false, bruteForce = false, noAvx512 = false;
+  bool fast = false, bruteForce = false, noAvx512 = false, noAvx2 = false;
   std::string objParser = "fast";
   std::string referenceImage;
   std::vector<double> crop;      // X0 X1 Y0 Y1, fractions

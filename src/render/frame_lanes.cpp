@@ -76,8 +76,8 @@ struct alignas(64) Gathered {
 }
 
 // The arithmetic of resolveSurfaceInto and WhittedIntegrator::frame on every lane, with
-// selects for the branches; lanes whose `lit` the gather left 0 compute values nobody
-// reads. Each line is the scalar expression in the scalar's order (Vec3's operators,
+// selects for the branches; lanes without a hit (or left to the caller) compute values
+// nobody reads. Each line is the scalar expression in the scalar's order (Vec3's operators,
 // dot's x + y + z, std::max's comparison), and -ffp-contract=off keeps every product
 // apart from its sum, so each lane gets the scalar's bits. This is the form for CPUs
 // without AVX2, and what resolveArithmetic8 is held to.

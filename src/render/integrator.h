@@ -183,8 +183,9 @@ class WhittedIntegrator {
  public:
   WhittedIntegrator(const Scene& scene, const Accel& accel, const Features& features,
                     const Textures* textures = nullptr, const PixelSteps* steps = nullptr,
-                    const Emitters* emitters = nullptr, const FaceNormals* faces = nullptr, bool avx512 = false)
-      : scene_(scene), accel_(accel), features_(features), faces_(faces), avx512_(avx512),
+                    const Emitters* emitters = nullptr, const FaceNormals* faces = nullptr, bool avx512 = false,
+                    bool avx2 = false)
+      : scene_(scene), accel_(accel), features_(features), faces_(faces), avx512_(avx512), avx2_(avx2),
         textures_(textures && textures->any() ? textures : nullptr), steps_(steps),
         emitters_(emitters && !emitters->empty() && features.emitterTriangles > 0 ? emitters : nullptr),
         emitterSamples_(emitters_ ? size_t(std::max(1, scene.render.emitterSamples)) : 0),
@@ -216,6 +217,8 @@ class WhittedIntegrator {
   bool seeded() const { return emitters_ != nullptr; }
   // Whether the 16-lane kernels run in AVX-512 (the same bits; see util/cpu.h).
   bool avx512() const { return avx512_; }
+  // Whether the lane kernels run in AVX2 (the same bits; render/frame_lanes.h).
+  bool avx2() const { return avx2_; }
 
   // Fills `f` in place: the tile loop keeps 16 frames in an array, and building one in a
   // temporary and copying it in costs store-forwarding stalls on every field.
@@ -569,7 +572,7 @@ class WhittedIntegrator {
   const Accel& accel_;
   const Features& features_;
   const FaceNormals* faces_;  // null: every hit computes its triangle's normal
-  bool avx512_;
+  bool avx512_, avx2_;
   const Textures* textures_;
   const PixelSteps* steps_;
   const Emitters* emitters_;

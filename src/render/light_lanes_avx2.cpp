@@ -1,5 +1,6 @@
 // shadowTestLanes (light_lanes.h) in AVX2, 8 lanes to a register: each step is the SSE2
-// form's, in its order, with its comparisons' NaN behaviour (cmpnle is _CMP_NLE_UQ), so
+// form's, in its order, with its comparisons' NaN behaviour (SSE2's cmpnle is
+// _CMP_NLE_US; the quiet _CMP_NLE_UQ gives the same mask), so
 // every live lane gets the same bits (tests/render/light_lanes_test.cpp). Only where
 // cpuHasAvx2() (util/cpu.h).
 #include <cstdint>

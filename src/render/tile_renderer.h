@@ -208,7 +208,8 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
   const bool differentials = integrator.differentials(), textured = integrator.textured();
   p.inLanes = integrator.shadesInLanes() && !split && !needFrames;
   if (p.inLanes) {
-    const ResolvedLanes r = resolveFrameLanes(integrator.scene(), integrator.faces(), p.rays, n, p.lanes, cpuHasAvx2());
+    const ResolvedLanes r =
+        resolveFrameLanes(integrator.scene(), integrator.faces(), p.rays, n, p.lanes, integrator.avx2());
     nh = __builtin_popcount(r.hit);
     for (uint32_t left = r.left; left != 0; left &= left - 1) {  // instances
       const int i = __builtin_ctz(left);
@@ -244,7 +245,7 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
       if (!integrator.lightActive(l)) continue;
       LightTerms* terms = split ? &sh.terms[0] : nullptr;
       ns = integrator.avx512() ? shadowTestLanes512(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
-           : cpuHasAvx2()      ? shadowTestLanes8(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
+           : integrator.avx2() ? shadowTestLanes8(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
                                : shadowTestLanes(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live);
     } else {  // emitter samples, lane by lane
       std::fill(std::begin(sh.live), std::end(sh.live), 0);
@@ -375,7 +376,7 @@ void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int 
     p.branching |= 1u << k;
     ior[k] = integrator.scene().materials[p.lanes.material[k]].ior;
   }
-  if (p.branching) branchDirections(p.lanes, ior, p.dirs, cpuHasAvx2());
+  if (p.branching) branchDirections(p.lanes, ior, p.dirs, integrator.avx2());
 }
 
 // Whether the hit in lane k of a traced packet may branch; if so, p.frames[k] is its
@@ -522,7 +523,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
 
   // Traces sample s of each of the nl pixels (xs[k], ys[k]) (at position(k) in its
   // pixel), then hands each lane k to accumulate(k). With `firstHits`, t.first says what
-  // each camera ray hit (the AOVs need it); without, only whether it hit, p.hits does.
+  // each camera ray hit (the AOVs need it); without, only whether it hit, p.missed(k) does.
   const auto traceSample = [&](const int* xs, const int* ys, int nl, int s, bool firstHits, auto&& position,
                                auto&& accumulate) __attribute__((always_inline)) {
     for (int k = 0; k < nl; ++k) {
@@ -736,7 +737,8 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const FaceNormals* faces =
       options.faces ? options.faces : &ownFaces.emplace(scene, result.film.window().area() * size_t(spp));
   const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters, faces,
-                                            options.accel.avx512 && cpuHasAvx512f());
+                                            options.accel.avx512 && cpuHasAvx512f(),
+                                            options.accel.avx2 && cpuHasAvx2());
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;

@@ -20,7 +20,9 @@ std::string machineDescription() {
       break;
     }
   return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " +
-         (cpuHasAvx512f() ? "AVX-512 kernels" : "SSE2 kernels (no AVX-512)");
+         (cpuHasAvx512f() ? "AVX-512 kernels"
+          : cpuHasAvx2()  ? "AVX2 kernels (no AVX-512)"
+                          : "SSE2 kernels");
 }
 
 namespace {

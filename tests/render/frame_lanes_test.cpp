@@ -23,7 +23,8 @@ namespace {
 using namespace test;
 
 // Smooth (suzanne's vertex normals), flat and per-triangle materials (the Cornell box's
-// MTL), a quad, a mirror and a glass sphere, and instances: every kind of hit.
+// MTL), an unlit quad (MTL illum 0), a mirror and a Fresnel glass sphere (illum 7), and
+// instances: every kind of hit.
 Scene mixedScene() {
   Warnings w;
   const std::string json = R"({"camera":{"position":[0,1,7],"width":16,"height":16},
@@ -37,7 +38,12 @@ Scene mixedScene() {
         {"type":"sphere","center":[-1.6,0.2,1.5],"radius":0.6,"material":"glass"},
         {"type":"instances","file":"models/suzanne.obj","transforms":[
           {"translate":[2.5,0.5,-2]},{"rotate":[0,1,0,40],"translate":[-2.5,1.5,-1]}]}]})";
-  return parseSceneJson(json, sourcePath("scenes/x.json"), w);
+  Scene s = parseSceneJson(json, sourcePath("scenes/x.json"), w);
+  for (Material& m : s.materials) {
+    if (m.name == "ground") m.unlit = true;
+    if (m.name == "glass") m.fresnelF0 = 0.04f;
+  }
+  return s;
 }
 
 // Lane k of every array of `a` and lane j of `b`, bit for bit.
@@ -75,9 +81,9 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
     return box.lo - e * grow +
            Vec3f(rng.uniform() * e.x, rng.uniform() * e.y, rng.uniform() * e.z) * (1.f + 2.f * grow);
   };
-  long hits = 0, spheres = 0, smooth = 0, instances = 0, branching = 0, totals = 0, differ = 0;
+  long hits = 0, spheres = 0, smooth = 0, instances = 0, unlit = 0, branching = 0, totals = 0, differ = 0;
+  RayPacket rays;  // one for all packets: lanes past n keep the last packet's hits
   for (int packet = 0; packet < 4000; ++packet) {
-    RayPacket rays;
     const int n = packet % 5 == 0 ? 1 + int(rng.next() % 16) : 16;
     for (int k = 0; k < 16; ++k) {
       const Vec3f o = inBox(0.3f), target = inBox(0.f);
@@ -123,6 +129,7 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
         continue;
       }
       spheres += h.geomId == s.sphereGeom();
+      unlit += s.materials[f.sp.materialIndex].unlit;
       smooth += h.geomId != s.sphereGeom() && !s.meshes[h.geomId].normals.empty();
       // Back as a frame: the same lanes again, and the same branches.
       LocalFrame back;
@@ -132,11 +139,13 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
       differ += !sameLane(again, 0, expected, 0);
       // The same branches from the frame given back, and from the directions worked out ahead.
       Branch fromScalar[2], fromLanes[2], fromDirections[2];
-      const int nb = integrator.branches(f, 0, 1.f, fromScalar);
-      differ += integrator.branches(back, 0, 1.f, fromLanes) != nb || !sameBranches(fromScalar, fromLanes, nb);
+      const int depth = int(rng.next() % 3);
+      const float weight = rng.uniform() < 0.1f ? 2e-4f : 1.f;  // near the cutoff, with Fresnel's weights
+      const int nb = integrator.branches(f, depth, weight, fromScalar);
+      differ += integrator.branches(back, depth, weight, fromLanes) != nb || !sameBranches(fromScalar, fromLanes, nb);
       BranchDirections d;
       dirs.at(k, d);
-      differ += integrator.branches(back, 0, 1.f, fromDirections, nullptr, &d) != nb ||
+      differ += integrator.branches(back, depth, weight, fromDirections, nullptr, &d) != nb ||
                 !sameBranches(fromScalar, fromDirections, nb);
       branching += nb > 0;
       if (s.materials[lanes.material[k]].transmit > 0.f) {
@@ -151,6 +160,7 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
   EXPECT_GT(spheres, 1000);
   EXPECT_GT(smooth, 1000);
   EXPECT_GT(instances, 500);
+  EXPECT_GT(unlit, 1000);
   EXPECT_GT(hits - spheres - smooth - instances, 5000);  // flat triangles
   EXPECT_GT(branching, 1000);
   EXPECT_GT(totals, 20);  // total internal reflection inside the glass, both ways compared

@@ -49,11 +49,12 @@ TEST(Renderer, ImageIsBitIdenticalForAnyThreadCountAndTileSize) {
   EXPECT_EQ(one.rays.total(), two.rays.total());
 }
 
-// The AVX-512 kernels (shadow tests, the sphere callbacks) give the SSE2 kernels' image
-// bit for bit: every shipped scene at 1 and 4 spp, and with the light passes (the shadow
-// tests' split terms). Spheres, glass and mirrors are in several of them.
-TEST(Renderer, Avx512KernelsGiveTheSse2ImageBitForBit) {
-  if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
+// The AVX-512 or AVX2 kernels (shadow tests, the sphere callbacks; a packet's frames and
+// branch directions) give the SSE2 and lane-by-lane kernels' image bit for bit: every
+// shipped scene at 1 and 4 spp, and with the light passes (the shadow tests' split
+// terms). Spheres, glass, mirrors and instances are in several of them, and the
+// secondary waves resolve their hits in lanes in every render but the textured ones.
+void expectWideKernelsGiveTheBaselineImage(bool avx512) {
   int compared = 0;
   for (const std::string& path : shippedScenes())
     for (int spp : {1, 4}) {
@@ -62,8 +63,9 @@ TEST(Renderer, Avx512KernelsGiveTheSse2ImageBitForBit) {
       RenderOptions o;
       o.threads = 2;
       o.aovs.passes = spp == 1;
+      o.accel.avx512 = avx512;  // with false, the AVX2 kernels alone against the baseline
       const RenderResult wide = render(s, o);
-      o.accel.avx512 = false;
+      o.accel.avx512 = o.accel.avx2 = false;
       const RenderResult sse2 = render(s, o);
       ASSERT_TRUE(sameBits(wide.film, sse2.film));
       for (size_t p = 0; p < kPasses && o.aovs.passes; ++p) {
@@ -75,6 +77,16 @@ TEST(Renderer, Avx512KernelsGiveTheSse2ImageBitForBit) {
       ++compared;
     }
   EXPECT_GE(compared, 20);
+}
+
+TEST(Renderer, Avx512KernelsGiveTheSse2ImageBitForBit) {
+  if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
+  expectWideKernelsGiveTheBaselineImage(true);
+}
+
+TEST(Renderer, Avx2KernelsGiveTheSse2ImageBitForBit) {
+  if (!cpuHasAvx2()) GTEST_SKIP() << "this CPU has no AVX2";
+  expectWideKernelsGiveTheBaselineImage(false);
 }
 
 Scene nestedGlass() {
