@@ -14,8 +14,8 @@ namespace {
 constexpr int N = FrameLanes::N;
 
 // What each lane's hit brings from the scene, gathered lane by lane before the arithmetic
-// runs on all lanes at once. Zeroed whole first (wide stores), so that lanes that do not
-// use a field hold zeros in it.
+// runs on all lanes at once. Zeroed whole first, so that lanes that do not use a field
+// hold zeros in it.
 struct alignas(64) Gathered {
   float cx[N], cy[N], cz[N];  // sphere lanes: the centre
   float fx[N], fy[N], fz[N];  // triangle lanes: the unit face normal
@@ -43,18 +43,8 @@ struct alignas(64) Gathered {
   } else {
     if (scene.isInstance(geom)) return false;
     const Mesh& mesh = scene.meshes[geom];
-    Vec3f ng;
-    if (const Vec3f* cached = faces ? faces->of(geom, prim) : nullptr) {
-      ng = *cached;
-    } else {  // resolveSurfaceInto's own fallbacks, in its order
-      Vec3f v[3];
-      scene.triangle(geom, prim, v);
-      if (!unitTriangleNormal(v, ng)) {
-        const Vec3f hitNg(rays.ngX[k], rays.ngY[k], rays.ngZ[k]);
-        const float hl = length(hitNg);
-        ng = hl > 0.f && std::isfinite(hl) ? hitNg / hl : -normalize(Vec3f(rays.dirX[k], rays.dirY[k], rays.dirZ[k]));
-      }
-    }
+    const Vec3f ng = unitFaceNormal(scene, faces, geom, prim, Vec3f(rays.ngX[k], rays.ngY[k], rays.ngZ[k]),
+                                    Vec3f(rays.dirX[k], rays.dirY[k], rays.dirZ[k]));
     g.fx[k] = ng.x, g.fy[k] = ng.y, g.fz[k] = ng.z;
     if (!mesh.normals.empty()) {
       const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
@@ -67,11 +57,7 @@ struct alignas(64) Gathered {
     material = mesh.materialOf(prim);
   }
   const Material& m = scene.materials[material];
-  out.material[k] = material;
-  out.kdR[k] = m.diffuse.x, out.kdG[k] = m.diffuse.y, out.kdB[k] = m.diffuse.z;
-  out.ksR[k] = m.specular.x, out.ksG[k] = m.specular.y, out.ksB[k] = m.specular.z;
-  out.shininess[k] = m.shininess;
-  out.lit[k] = m.unlit ? 0 : -1;
+  out.setMaterial(k, material, m, m);
   return true;
 }
 

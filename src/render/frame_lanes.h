@@ -36,14 +36,17 @@ struct alignas(64) FrameLanes {
     vx[k] = -f.d.x, vy[k] = -f.d.y, vz[k] = -f.d.z;
     ox[k] = f.sp.ng.x, oy[k] = f.sp.ng.y, oz[k] = f.sp.ng.z;
     eps[k] = spawnOffsetSize(f.sp.errorScale);
-    const ShadingValues& m = f.sp.values();
+    errorScale[k] = f.sp.errorScale;
+    entering[k] = f.entering ? -1 : 0;
+    setMaterial(k, f.sp.materialIndex, *f.sp.material, f.sp.values());
+  }
+  // Lane k's material (scene index `index`), shading with `m` (its textured values or its own).
+  void setMaterial(int k, uint32_t index, const Material& mat, const ShadingValues& m) {
     kdR[k] = m.diffuse.x, kdG[k] = m.diffuse.y, kdB[k] = m.diffuse.z;
     ksR[k] = m.specular.x, ksG[k] = m.specular.y, ksB[k] = m.specular.z;
     shininess[k] = m.shininess;
-    lit[k] = f.sp.material->unlit ? 0 : -1;
-    errorScale[k] = f.sp.errorScale;
-    entering[k] = f.entering ? -1 : 0;
-    material[k] = f.sp.materialIndex;
+    lit[k] = mat.unlit ? 0 : -1;
+    material[k] = index;
   }
   // Lane k of an untextured hit back as a frame, for what reads frames (the branches of
   // WhittedIntegrator::branches): every field set() reads, so the same bits, with

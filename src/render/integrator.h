@@ -47,6 +47,20 @@ struct SurfacePoint {
   const ShadingValues& values() const { return *shading; }
 };
 
+// The unit geometric normal of triangle hit (geomId, primId), by its winding: the render's
+// cached one if any, else in double (unitTriangleNormal), so that a sliver whose float
+// cross product rounds to zero still has a normal. A triangle with none at all (collinear
+// once placed) takes the intersector's `hitNg`, or faces the ray (`dir`).
+[[gnu::always_inline]] inline Vec3f unitFaceNormal(const Scene& scene, const FaceNormals* faces, uint32_t geomId,
+                                                   uint32_t primId, const Vec3f& hitNg, const Vec3f& dir) {
+  if (const Vec3f* cached = faces ? faces->of(geomId, primId) : nullptr) return *cached;
+  Vec3f v[3], ng;
+  scene.triangle(geomId, primId, v);  // in render space, instances placed
+  if (unitTriangleNormal(v, ng)) return ng;
+  const float hl = length(hitNg);
+  return hl > 0.f && std::isfinite(hl) ? hitNg / hl : -normalize(dir);
+}
+
 // Resolves a hit into what shading needs, in place (a SurfacePoint returned by value
 // and copied into a frame costs store-forwarding stalls). Spheres are geomId ==
 // scene.meshes.size(). `faces`: the render's cached triangle normals, if any.
@@ -65,19 +79,7 @@ struct SurfacePoint {
   }
   const Mesh& mesh = scene.meshOf(hit.geomId);
   const uint32_t* idx = &mesh.indices[3 * size_t(hit.primId)];
-  // In double (unitTriangleNormal): a sliver whose float cross product rounds to zero
-  // still has a normal. A triangle with none at all (collinear once placed) takes the
-  // intersector's.
-  if (const Vec3f* cached = faces ? faces->of(hit.geomId, hit.primId) : nullptr) {
-    sp.ng = *cached;
-  } else {
-    Vec3f v[3];
-    scene.triangle(hit.geomId, hit.primId, v);  // in render space, instances placed
-    if (!unitTriangleNormal(v, sp.ng)) {
-      const float hl = length(hit.ng);
-      sp.ng = hl > 0.f && std::isfinite(hl) ? hit.ng / hl : -normalize(ray.dir);
-    }
-  }
+  sp.ng = unitFaceNormal(scene, faces, hit.geomId, hit.primId, hit.ng, ray.dir);
   sp.n = sp.ng;
   const bool instance = scene.isInstance(hit.geomId);
   if (!mesh.normals.empty()) {

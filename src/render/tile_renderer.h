@@ -204,7 +204,7 @@ inline void firstLanes(int n, LaneMask& mask) {
 template <class Accel>
 void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts,
                  bool split = false, bool needFrames = true) {
-  int hitLanes[kLanes], nh = 0;
+  int hitLanes[kLanes], nh = 0;  // hitLanes: frames path only (what emitter samples and `split` read)
   const bool differentials = integrator.differentials(), textured = integrator.textured();
   p.inLanes = integrator.shadesInLanes() && !split && !needFrames;
   if (p.inLanes) {
