@@ -20,9 +20,19 @@ struct PixelSteps {
   float scale = 1.f;
 };
 
+// The unit directions forward + right sx + up sy through 16 pixel positions (px[i],
+// py[i]), in AVX2, 8 lanes to a register (camera_avx2.cpp; only where cpuHasAvx2()): each
+// operation of PinholeCamera::generate's in its order, so the same bits.
+struct CameraBasis {
+  float fx, fy, fz, rx, ry, rz, ux, uy, uz, width, height;
+};
+void cameraDirections8(const CameraBasis& b, const float* px, const float* py, float* dx, float* dy, float* dz);
+
 class PinholeCamera {
  public:
-  explicit PinholeCamera(const Camera& c) : origin_(c.position), width_(c.width), height_(c.height) {
+  // `avx2`: packets' directions by cameraDirections8.
+  explicit PinholeCamera(const Camera& c, bool avx2 = false)
+      : origin_(c.position), width_(c.width), height_(c.height), avx2_(avx2) {
     const Vec3f forward = normalize(c.lookAt - c.position);
     const Vec3f right = normalize(cross(forward, c.up));
     const Vec3f up = cross(right, forward);
@@ -31,6 +41,8 @@ class PinholeCamera {
     forward_ = forward;
     right_ = right * halfWidth;
     up_ = up * halfHeight;
+    basis_ = {forward_.x, forward_.y, forward_.z, right_.x,      right_.y,      right_.z,
+              up_.x,      up_.y,      up_.z,      float(width_), float(height_)};
   }
 
   // (px, py) in pixels, continuous: the centre of pixel (i, j) is (i + 0.5, j + 0.5).
@@ -72,13 +84,21 @@ class PinholeCamera {
   }
   // generate() into a packet prime() has written: directions and tfar only.
   void generatePrimed(const float* px, const float* py, int n, RayPacket& out) const {
-    float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing to keep it scalar
+    alignas(32) float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing to keep it scalar
     const auto same = [](int i) { return i; };
     const auto clamped = [n](int i) { return std::min(i, n - 1); };
-    if (n == kPacketLanes)  // nearly every packet: straight loads, no lane clamp to gather through
+    if (avx2_) {
+      alignas(32) float x[kPacketLanes], y[kPacketLanes];
+      for (int i = 0; i < kPacketLanes; ++i) {
+        x[i] = px[clamped(i)];
+        y[i] = py[clamped(i)];
+      }
+      cameraDirections8(basis_, x, y, dx, dy, dz);
+    } else if (n == kPacketLanes) {  // nearly every packet: straight loads, no lane clamp to gather through
       directions(px, py, same, dx, dy, dz);
-    else
+    } else {
       directions(px, py, clamped, dx, dy, dz);
+    }
     for (int i = 0; i < kPacketLanes; ++i) {
       out.dirX[i] = dx[i];
       out.dirY[i] = dy[i];
@@ -120,6 +140,8 @@ class PinholeCamera {
 
   Vec3f origin_, forward_, right_, up_;
   int width_, height_;
+  CameraBasis basis_;
+  bool avx2_;
 };
 
 // OpenEXR's standard camera attributes for this camera, whose render space starts at

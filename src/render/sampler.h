@@ -44,6 +44,11 @@ class PixelSampler {
 
  private:
   int spp_, grid_;
+  // What sample() divides by, worked out once: 1 / spp (Latin) or 1 / grid (square), and
+  // grid's 64-bit reciprocal for i / grid (Lemire, Kaser and Kurz 2019: exact for every
+  // 32-bit i), where an integer division per sample was a tenth of the tile loop.
+  float inv_ = 1.f;
+  uint64_t gridReciprocal_ = 0;
   Pcg32 rng_;
   uint16_t perm_[256];  // column permutation for the Latin hypercube path (spp <= 256)
   bool useLatin_;
@@ -52,6 +57,8 @@ class PixelSampler {
 inline PixelSampler::PixelSampler(int x, int y, int spp, uint32_t seed)
     : spp_(spp), grid_(1), rng_((uint64_t(uint32_t(y)) << 32) | uint32_t(x), seed), useLatin_(false) {
   while ((grid_ + 1) * (grid_ + 1) <= spp) ++grid_;
+  gridReciprocal_ = UINT64_MAX / uint64_t(grid_) + 1;
+  inv_ = 1.f / float(grid_ * grid_ == spp ? grid_ : spp);
   if (grid_ * grid_ != spp && spp <= 256) {
     useLatin_ = true;
     for (int i = 0; i < spp; ++i) perm_[i] = uint16_t(i);
@@ -64,13 +71,11 @@ inline PixelSampler::PixelSampler(int x, int y, int spp, uint32_t seed)
 
 inline PixelSample PixelSampler::sample(int i) {
   if (spp_ == 1) return {0.5f, 0.5f};
-  if (useLatin_) {
-    const float inv = 1.f / float(spp_);
-    return {(float(i) + rng_.uniform()) * inv, (float(perm_[i]) + rng_.uniform()) * inv};
-  }
+  if (useLatin_) return {(float(i) + rng_.uniform()) * inv_, (float(perm_[i]) + rng_.uniform()) * inv_};
   if (grid_ * grid_ == spp_) {
-    const float inv = 1.f / float(grid_);
-    return {(float(i % grid_) + rng_.uniform()) * inv, (float(i / grid_) + rng_.uniform()) * inv};
+    const uint32_t row = uint32_t((unsigned __int128)gridReciprocal_ * uint32_t(i) >> 64);
+    const uint32_t column = uint32_t(i) - row * uint32_t(grid_);
+    return {(float(column) + rng_.uniform()) * inv_, (float(row) + rng_.uniform()) * inv_};
   }
   return {rng_.uniform(), rng_.uniform()};  // large non-square counts: plain jitter
 }

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <new>
 #include <optional>
 #include <type_traits>
 #include <vector>
@@ -631,11 +632,13 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       return;
     }
     // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
-    std::optional<PixelSampler> samplers[kLanes];
-    for (int k = 0; k < n; ++k) samplers[k].emplace(xs[k], ys[k], spp, scene.render.sampleSeed);
+    // Left unconstructed until then (an array of std::optional was zeroed whole, 8.6 KB
+    // per block: 1% of the showcase's samples).
+    ScratchArray<PixelSampler, kLanes> samplers;
+    for (int k = 0; k < n; ++k) new (&samplers[k]) PixelSampler(xs[k], ys[k], spp, scene.render.sampleSeed);
     for (int s = 0; s < spp; ++s)
       traceSample(
-          xs, ys, n, s, firstHits, [&](int k) { return samplers[k]->sample(s); }, accumulate);
+          xs, ys, n, s, firstHits, [&](int k) { return samplers[k].sample(s); }, accumulate);
   };
 
   if (!scene.render.adaptive() || !adaptive) {
@@ -728,7 +731,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
 // options.driver decides.
 template <class Accel>
 void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& options, RenderResult& result) {
-  const PinholeCamera camera(scene.camera);
+  const bool avx2 = options.accel.avx2 && cpuHasAvx2();
+  const PinholeCamera camera(scene.camera, avx2);
   // Texture footprints for the samples a pixel takes: adaptive pixels take at least minSpp.
   const int spp = options.spp > 0 ? options.spp : scene.render.spp;
   const PixelSteps steps = camera.pixelSteps(scene.render.adaptive() ? scene.render.minSpp : spp);
@@ -737,8 +741,7 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const FaceNormals* faces =
       options.faces ? options.faces : &ownFaces.emplace(scene, result.film.window().area() * size_t(spp));
   const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters, faces,
-                                            options.accel.avx512 && cpuHasAvx512f(),
-                                            options.accel.avx2 && cpuHasAvx2());
+                                            options.accel.avx512 && cpuHasAvx512f(), avx2);
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;

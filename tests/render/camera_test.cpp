@@ -7,17 +7,20 @@
 
 #include <cstring>
 
+#include "util/cpu.h"
+
 namespace lumina {
 namespace {
 
-TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
+// Both packet forms: the SSE2 loop, and cameraDirections8 where the CPU has AVX2.
+void expectPacketsGiveTheScalarRays(bool avx2) {
   Camera c;
   c.position = {0.3f, 1.7f, 5.6f};
   c.lookAt = {0.f, 0.75f, 0.f};
   c.fovDegrees = 38.f;
   c.width = 1024;
   c.height = 768;
-  const PinholeCamera camera(c);
+  const PinholeCamera camera(c, avx2);
   long differ = 0, lanes = 0;
   // The tile loop's packet: primed once, then given directions packet after packet.
   RayPacket reused;
@@ -50,6 +53,15 @@ TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
     }
   }
   EXPECT_EQ(differ, 0) << "of " << lanes;
+}
+
+TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
+  expectPacketsGiveTheScalarRays(false);
+}
+
+TEST(Camera, AndSoDoTheAvx2Lanes) {
+  if (!cpuHasAvx2()) GTEST_SKIP() << "no AVX2 on this CPU";
+  expectPacketsGiveTheScalarRays(true);
 }
 
 }  // namespace

@@ -27,6 +27,23 @@ TEST(PixelSampler, SquareCountsPutOneSampleInEachCell) {
   EXPECT_EQ(cells.size(), size_t(n));
 }
 
+// Sample i of a g x g grid lies in column i % g and row i / g, jittered by the pixel's
+// generator, for grids whose reciprocal is inexact (3, 7, 255) and large ones.
+TEST(PixelSampler, SquareCountsTakeCellIModGridAndIOverGrid) {
+  for (const int g : {2, 3, 7, 16, 255, 1000}) {
+    const int x = 17, y = 4;
+    PixelSampler s(x, y, g * g, 5u);
+    Pcg32 rng((uint64_t(y) << 32) | uint64_t(x), 5u);  // the sampler's own stream
+    const float inv = 1.f / float(g);
+    for (int i = 0; i < g * g; ++i) {
+      const PixelSample p = s.sample(i);
+      const float u0 = rng.uniform(), u1 = rng.uniform();
+      ASSERT_EQ(p.dx, (float(i % g) + u0) * inv) << "grid " << g << ", sample " << i;
+      ASSERT_EQ(p.dy, (float(i / g) + u1) * inv) << "grid " << g << ", sample " << i;
+    }
+  }
+}
+
 TEST(PixelSampler, OtherCountsAreLatinHypercubeStratified) {
   const int n = 7;
   PixelSampler s(1, 2, n);
