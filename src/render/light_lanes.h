@@ -30,15 +30,34 @@ struct alignas(64) ColorLanes {
   void clear() {
     for (int k = 0; k < N; ++k) r[k] = g[k] = b[k] = 0.f;
   }
-  // Lane k += add's lane k where on[k] is non-zero; the other lanes keep their bits.
-  void addWhere(const int* on, const ColorLanes& add) {
-    for (int k = 0; k < N; ++k) {  // a select, not a branch: it vectorizes
-      r[k] = on[k] ? r[k] + add.r[k] : r[k];
-      g[k] = on[k] ? g[k] + add.g[k] : g[k];
-      b[k] = on[k] ? b[k] + add.b[k] : b[k];
+  // Lane k += add's lane k where on[k] is all ones (-1), else 0; the other lanes keep
+  // their bits. In SSE2 selects: GCC left the plain loop scalar, a branch per lane and
+  // colour, as it will not compute a sum that one side of a ternary may not need.
+  void addWhere(const int32_t* on, const ColorLanes& add) {
+    for (int k = 0; k < N; k += 4) {
+      const __m128 mask = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(on + k)));
+      const auto blend = [mask](float* to, const float* from) {
+        const __m128 x = _mm_load_ps(to);
+        _mm_store_ps(to, _mm_or_ps(_mm_and_ps(mask, _mm_add_ps(x, _mm_load_ps(from))), _mm_andnot_ps(mask, x)));
+      };
+      blend(r + k, add.r + k);
+      blend(g + k, add.g + k);
+      blend(b + k, add.b + k);
     }
   }
 };
+
+// The lanes that are live (non-zero) and whose shadow ray was not blocked (tfar < 0,
+// RayPacket::blocked): -1 there, 0 elsewhere, 4 lanes at a time.
+inline void litLanes(const int32_t* live, const RayPacket& shadow, int32_t* lit) {
+  for (int k = 0; k < kPacketLanes; k += 4) {
+    const __m128i on = _mm_loadu_si128(reinterpret_cast<const __m128i*>(live + k));
+    const __m128i off = _mm_cmpeq_epi32(on, _mm_setzero_si128());
+    const __m128i blocked = _mm_castps_si128(_mm_cmplt_ps(_mm_load_ps(shadow.tfar + k), _mm_setzero_ps()));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(lit + k),
+                     _mm_andnot_si128(_mm_or_si128(off, blocked), _mm_set1_epi32(-1)));
+  }
+}
 
 // What the SIMD part of a shadow test leaves per lane besides the contribution, for
 // the light passes' split (splitTerms).

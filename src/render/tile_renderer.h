@@ -265,7 +265,7 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
     occludedPacket(integrator.accel(), sh.rays, sh.live);
     counts.add(RayKind::Shadow, uint64_t(ns));
     LaneMask lit;  // live and not blocked
-    for (int k = 0; k < kLanes; ++k) lit[k] = sh.live[k] != 0 && !sh.rays.blocked(k) ? -1 : 0;
+    litLanes(sh.live, sh.rays, lit);
     p.direct.addWhere(lit, sh.contribution);
     if (split)
       for (int k = 0; k < nh; ++k) {
