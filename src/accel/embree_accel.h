@@ -41,6 +41,8 @@ class EmbreeAccel {
   void allHits(const Ray& ray, std::vector<Hit>& hits) const;
 
   uint32_t sphereGeomId() const { return sphereGeomId_; }
+  // Whether packets go to Embree as 8-wide halves (AccelOptions::packetHalves).
+  bool packetHalves() const { return halves_; }
 
  private:
   void attachMesh(RTCScene target, const Mesh& mesh, unsigned id, RTCBuildQuality quality);
@@ -58,6 +60,7 @@ class EmbreeAccel {
   std::string deviceError_;
   bool allHitsEnabled_ = false;
   bool packets_ = true;
+  bool halves_ = false;  // AccelOptions::packetHalves, where Embree's packets are 8 wide
 };
 
 }  // namespace lumina

@@ -74,6 +74,11 @@ struct AccelOptions {
   // shadow tests where the AVX-512 form is off) where the CPU has AVX2. The same bits as
   // the lane-by-lane and SSE2 forms; false runs those (tests, timings: --no-avx2).
   bool avx2 = true;
+  // Embree only: where Embree emulates 16-wide packets (its widest kernels here are 8
+  // wide, as on AVX2 CPUs: RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED is 0), each packet
+  // goes to it as two 8-wide halves, and a half without a live lane not at all. false
+  // keeps rtcIntersect16/rtcOccluded16 everywhere (tests, timings).
+  bool packetHalves = true;
   CutoutTest cutout;
 };
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cfloat>
+#include <cstring>
+#include <random>
 
 #include "support/test_scenes.h"
 
@@ -178,5 +180,59 @@ TEST(EmbreeAccel, PacketsMatchSingleRaysInEveryMode) {
     }
 }
 
+// Where Embree emulates 16-wide packets (AVX2 CPUs), a packet goes to it as two 8-wide
+// halves (AccelOptions::packetHalves): every byte Embree writes (the distance, the hit's
+// normal, barycentrics and ids) must be what the whole packet gives, for any set of live
+// lanes (a dead half, one lane, none), for closest hits and occlusion alike.
+TEST(EmbreeAccel, PacketHalvesGiveTheWholePacketsHitsByteForByte) {
+  Scene s = emptyScene();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> at(-1.f, 1.f);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3f c(at(rng), at(rng), at(rng));
+    addTriangle(s, c, c + Vec3f(0.3f * at(rng), 0.3f * at(rng), 0.1f), c + Vec3f(0.1f, 0.3f * at(rng), 0.3f * at(rng)));
+  }
+  addSphere(s, {0.2f, -0.1f, 0.3f}, 0.25f);
+  AccelOptions whole;
+  whole.packetHalves = false;
+  const EmbreeAccel halves(s), wholes(s, whole);
+  if (!halves.packetHalves()) GTEST_SKIP() << "Embree runs 16-wide packets natively here";
+  ASSERT_FALSE(wholes.packetHalves());
+  int differ = 0, hits = 0, packets = 0;
+  for (int n = 0; n < 600; ++n) {
+    ++packets;
+    RayPacket a;
+    const Vec3f org(0.2f * at(rng), 0.2f * at(rng), 4.f);
+    LaneMask valid;
+    const int pattern = n % 4;  // both halves, the first only, the second only, random lanes
+    for (int k = 0; k < kPacketLanes; ++k) {
+      a.setRay(k, ray(org, normalize(Vec3f(0.3f * at(rng), 0.3f * at(rng), -1.f))));
+      const bool live = pattern == 0 ? true : pattern == 1 ? k < 8 : pattern == 2 ? k >= 8 : at(rng) > 0.6f;
+      valid[k] = live ? -1 : 0;
+    }
+    RayPacket b, c, d;
+    std::memcpy(static_cast<void*>(&b), &a, sizeof a);
+    std::memcpy(static_cast<void*>(&c), &a, sizeof a);
+    std::memcpy(static_cast<void*>(&d), &a, sizeof a);
+    halves.intersectPacket(a, valid);
+    wholes.intersectPacket(b, valid);
+    halves.occludedPacket(c, valid);
+    wholes.occludedPacket(d, valid);
+    // Live lanes only: Embree's 16-wide emulation writes results into dead lanes too.
+    const auto same = [](const auto& x, const auto& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+    for (int k = 0; k < kPacketLanes; ++k) {
+      if (!valid[k]) continue;
+      bool ok = same(a.tfar[k], b.tfar[k]) && same(a.geomId[k], b.geomId[k]) && same(a.primId[k], b.primId[k]) &&
+                same(a.instId[k], b.instId[k]) && same(c.tfar[k], d.tfar[k]);
+      if (a.geomId[k] != UINT32_MAX)
+        ok = ok && same(a.ngX[k], b.ngX[k]) && same(a.ngY[k], b.ngY[k]) && same(a.ngZ[k], b.ngZ[k]) &&
+             same(a.u[k], b.u[k]) && same(a.v[k], b.v[k]);
+      differ += !ok;
+      hits += a.geomId[k] != UINT32_MAX;
+    }
+  }
+  EXPECT_EQ(differ, 0) << "of the live lanes of " << packets << " packets";
+  EXPECT_GT(hits, 1000);  // the rays do hit
+}
 }  // namespace
 }  // namespace lumina

@@ -89,6 +89,28 @@ TEST(Renderer, Avx2KernelsGiveTheSse2ImageBitForBit) {
   expectWideKernelsGiveTheBaselineImage(false);
 }
 
+// Packets traced as two 8-wide halves, where Embree emulates 16-wide ones (AVX2 CPUs),
+// give the image of whole packets bit for bit: every shipped scene at 1 and 4 spp (camera
+// blocks, partial secondary packets, shadow packets with a dead half, instances).
+TEST(Renderer, PacketHalvesGiveTheWholePacketsImageBitForBit) {
+  if (!EmbreeAccel(showcase()).packetHalves()) GTEST_SKIP() << "Embree runs 16-wide packets natively here";
+  int compared = 0;
+  for (const std::string& path : shippedScenes())
+    for (int spp : {1, 4}) {
+      SCOPED_TRACE(path + " at " + std::to_string(spp) + " spp");
+      const Scene s = loadSmall(path, spp);
+      RenderOptions o;
+      o.threads = 2;
+      const RenderResult halves = render(s, o);
+      o.accel.packetHalves = false;
+      const RenderResult whole = render(s, o);
+      ASSERT_TRUE(sameBits(halves.film, whole.film));
+      EXPECT_EQ(halves.rays.total(), whole.rays.total());
+      ++compared;
+    }
+  EXPECT_GE(compared, 20);
+}
+
 Scene nestedGlass() {
   Warnings w;
   Scene s = loadScene(sourcePath("scenes/stability/nested-glass.json"), w);
