@@ -130,10 +130,10 @@ std::vector<std::vector<RawCall>> rawPackets(const std::vector<RecordedRays>& lo
   return out;
 }
 
-double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& logs, int repeats) {
-  const std::vector<std::vector<RawCall>> packets = rawPackets(logs);
-  std::vector<double> t;
-  for (int k = 0; k < repeats; ++k) {
+// One bare replay of the logs (`packets`: rawPackets(logs)), in seconds.
+double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& logs,
+                  const std::vector<std::vector<RawCall>>& packets) {
+  {
     const Stopwatch clock;
     tbb::parallel_for(size_t(0), logs.size(), [&](size_t li) {
       const RecordedRays& log = logs[li];
@@ -164,9 +164,8 @@ double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& log
         if (sink == size_t(-1)) std::abort();
       });
     });
-    t.push_back(clock.seconds());
+    return clock.seconds();
   }
-  return median(t);
 }
 
 std::string tempFile(const std::string& name) {
@@ -252,16 +251,27 @@ SceneFigures measure(const SceneSpec& spec, const Args& args, int maxThreads) {
   const double one = f.scaling.front().second;
   f.efficiencyN = f.mrays / (one * maxThreads);
 
-  // The raw limit: the render's own rays, recorded, then traced bare.
+  // The raw limit: the render's own rays, recorded, then traced bare, in rounds that
+  // alternate a bare replay with a frame of the render, so that the machine's load hits
+  // both alike (measured minutes apart, under a neighbour's load, the two moved apart by
+  // a quarter); the fraction is the median of the rounds' own ratios.
   {
     const RecordingAccel<EmbreeAccel> recorder(accel);
     renderFrame(s, recorder, RenderOptions{});
     const std::vector<RecordedRays> logs = recorder.takeCalls();
+    const std::vector<std::vector<RawCall>> packets = rawPackets(logs);
     size_t count = 0;
     for (const RecordedRays& l : logs) count += l.rays.size();
-    const double raw = rawSeconds(accel, logs, large ? 2 : 5);
-    f.rawMrays = double(count) / raw / 1e6;
-    f.rawFraction = f.mrays / f.rawMrays;
+    std::vector<double> raw, ratio;
+    for (int round = 0; round < (large ? 2 : frames) + 1; ++round) {  // the first warms up
+      const double bare = rawSeconds(accel, logs, packets);
+      const RenderResult r = renderFrame(s, accel, RenderOptions{});
+      if (round == 0) continue;
+      raw.push_back(bare);
+      ratio.push_back((double(r.rays.total()) / r.renderSeconds) / (double(count) / bare));
+    }
+    f.rawMrays = double(count) / median(raw) / 1e6;
+    f.rawFraction = median(ratio);
   }
   if (!large) {
     AovSet all;
@@ -575,10 +585,11 @@ int main(int argc, char** argv) {
     scenes.push_back(sc);
   }
   md << "\nColumns: *image* is width x height x spp; *raw Mrays/s* traces the rays the render traced (recorded, "
-        "in the order each thread traced them) straight through Embree with the same calls (rtcIntersect16 / "
-        "rtcOccluded16 packets for camera and their shadow rays, rtcIntersect1 / rtcOccluded1 for the rest) in a "
+        "in the order each thread traced them) straight through Embree with the same calls (the "
+        "render's packets through the same packet calls, single rays where it traced single rays) in a "
         "parallel loop and nothing else: the limit of this machine for that work, and *raw fraction* is the "
-        "render's Mrays/s over it. *BVH* is the build quality `--bvh-quality auto` picks for the frame (low where "
+        "render's Mrays/s over it, the median of rounds that alternate one replay with one frame of the render. *BVH* "
+        "is the build quality `--bvh-quality auto` picks for the frame (low where "
         "it would trace under 8 rays per triangle), which every figure of the row uses. "
         "*efficiency* is Mrays/s at all threads over (threads x Mrays/s at one thread). *peak MB* and "
         "*bytes/tri* are the whole process's peak RSS. *AOV cost* is the extra render time with depth, "
