@@ -212,15 +212,18 @@ void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, b
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
                                 FrameLanes& out, bool avx2) {
   ResolvedLanes lanes;
+  for (int k = 0; k < n; ++k) lanes.hit |= uint32_t(rays.geomId[k] != UINT32_MAX) << k;
+  if (!lanes.hit) {  // a packet of misses (most of a bare OBJ's sky): nothing to gather or work out
+    for (int k = 0; k < N; ++k) out.clear(k);
+    return lanes;
+  }
   Gathered g;
   std::memset(static_cast<void*>(&g), 0, sizeof g);
   for (int k = 0; k < N; ++k) {
-    const bool hit = k < n && rays.geomId[k] != UINT32_MAX;
-    if (!hit) {
+    if (!((lanes.hit >> k) & 1)) {
       out.clear(k);
       continue;
     }
-    lanes.hit |= 1u << k;
     g.t[k] = rays.tfar[k];
     if (gather(scene, faces, rays, k, g, out)) continue;
     lanes.left |= 1u << k;
