@@ -1,6 +1,7 @@
 #include "accel/embree_accel.h"
 
 #include <emmintrin.h>
+#include <immintrin.h>
 
 #include <cmath>
 #include <cstddef>
@@ -438,7 +439,7 @@ static_assert(offsetof(RayPacket, geomId) == offsetof(RTCRayHit16, hit.geomID));
 static_assert(offsetof(RayPacket, instId) == offsetof(RTCRayHit16, hit.instID));
 static_assert(offsetof(RayPacket, kind) >= sizeof(RTCRayHit16) && alignof(RayPacket) >= alignof(RTCRayHit16));
 
-// Packets as two 8-wide halves (AccelOptions::packetHalves): on an AVX2 EPYC, 2-4% of the
+// Packets as two 8-wide halves (AccelOptions::packetHalves): on an AVX2 EPYC, about 5% of the
 // showcase's time against rtcIntersect16's emulation, the copies included. A half is
 // copied field by field (Embree's 16- and 8-wide layouts are the same fields, 16 or 8
 // lanes each), and only what Embree writes comes back: tfar, and the hit.
@@ -447,16 +448,19 @@ static bool anyLive(const int* live) {
   for (int k = 0; k < 8; ++k) any |= live[k];
   return any != 0;
 }
-// Lanes h..h+7 of the `fields` 16-lane fields at `wide` to or from the 8-lane fields at `narrow`.
+// Lanes h..h+7 of the `fields` 16-lane fields at `wide` to or from the 8-lane fields at
+// `narrow`, a field to one 32-byte move: Embree reads the half back with 32-byte loads,
+// which narrower stores would not forward to. (Halves are only used where Embree has
+// native 8-wide packets, which it runs on AVX.)
 enum class Direction { ToHalf, FromHalf };
-static void copyLanes(Direction d, void* wide, int h, void* narrow, size_t fields) {
+[[gnu::target("avx")]] static void copyLanes(Direction d, void* wide, int h, void* narrow, size_t fields) {
   for (size_t f = 0; f < fields; ++f) {
-    char* w = static_cast<char*>(wide) + f * 16 * sizeof(float) + size_t(h) * sizeof(float);
-    char* n = static_cast<char*>(narrow) + f * 8 * sizeof(float);
+    float* w = reinterpret_cast<float*>(static_cast<char*>(wide) + f * 16 * sizeof(float)) + h;
+    float* n = reinterpret_cast<float*>(static_cast<char*>(narrow) + f * 8 * sizeof(float));
     if (d == Direction::ToHalf)
-      std::memcpy(n, w, 8 * sizeof(float));
+      _mm256_store_ps(n, _mm256_load_ps(w));
     else
-      std::memcpy(w, n, 8 * sizeof(float));
+      _mm256_store_ps(w, _mm256_load_ps(n));
   }
 }
 constexpr size_t kRayFields = sizeof(RTCRay8) / (8 * sizeof(float)), kHitFields = sizeof(RTCHit8) / (8 * sizeof(float));
@@ -469,7 +473,7 @@ static void intersectHalves(RTCScene scene, RTCIntersectContext& context, const 
     copyLanes(Direction::ToHalf, &rh.ray, h, &half.ray, kRayFields);
     copyLanes(Direction::ToHalf, &rh.hit, h, &half.hit, kHitFields);
     rtcIntersect8(live + h, scene, &context, &half);
-    std::memcpy(&rh.ray.tfar[h], half.ray.tfar, sizeof half.ray.tfar);
+    copyLanes(Direction::FromHalf, rh.ray.tfar, h, half.ray.tfar, 1);
     copyLanes(Direction::FromHalf, &rh.hit, h, &half.hit, kHitFields);
   }
 }
@@ -480,7 +484,7 @@ static void occludedHalves(RTCScene scene, RTCIntersectContext& context, const i
     alignas(32) RTCRay8 half;
     copyLanes(Direction::ToHalf, &ray, h, &half, kRayFields);
     rtcOccluded8(live + h, scene, &context, &half);
-    std::memcpy(&ray.tfar[h], half.tfar, sizeof half.tfar);
+    copyLanes(Direction::FromHalf, ray.tfar, h, half.tfar, 1);
   }
 }
 
