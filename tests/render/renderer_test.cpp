@@ -49,12 +49,12 @@ TEST(Renderer, ImageIsBitIdenticalForAnyThreadCountAndTileSize) {
   EXPECT_EQ(one.rays.total(), two.rays.total());
 }
 
-// The AVX-512 or AVX2 kernels (shadow tests, the sphere callbacks; a packet's frames and
-// branch directions) give the SSE2 and lane-by-lane kernels' image bit for bit: every
-// shipped scene at 1 and 4 spp, and with the light passes (the shadow tests' split
-// terms). Spheres, glass, mirrors and instances are in several of them, and the
-// secondary waves resolve their hits in lanes in every render but the textured ones.
-void expectWideKernelsGiveTheBaselineImage(bool avx512) {
+// Every shipped scene at 1 and 4 spp (with the light passes at 1 spp), rendered with the
+// options `a` and `b` set: the same bits in the image and in every pass, the same rays.
+// Spheres, glass, mirrors and instances are in several of them, and the secondary waves
+// resolve their hits in lanes in every render but the textured ones.
+template <class A, class B>
+void expectTheSameImages(const A& a, const B& b) {
   int compared = 0;
   for (const std::string& path : shippedScenes())
     for (int spp : {1, 4}) {
@@ -63,52 +63,45 @@ void expectWideKernelsGiveTheBaselineImage(bool avx512) {
       RenderOptions o;
       o.threads = 2;
       o.aovs.passes = spp == 1;
-      o.accel.avx512 = avx512;  // with false, the AVX2 kernels alone against the baseline
-      const RenderResult wide = render(s, o);
-      o.accel.avx512 = o.accel.avx2 = false;
-      const RenderResult sse2 = render(s, o);
-      ASSERT_TRUE(sameBits(wide.film, sse2.film));
-      for (size_t p = 0; p < kPasses && o.aovs.passes; ++p) {
-        ASSERT_EQ(wide.film.passes[p].size(), sse2.film.passes[p].size());
-        ASSERT_EQ(0, std::memcmp(wide.film.passes[p].data(), sse2.film.passes[p].data(),
-                                 wide.film.passes[p].size() * sizeof(Color)));
+      RenderOptions p = o;
+      a(o);
+      b(p);
+      const RenderResult one = render(s, o), other = render(s, p);
+      ASSERT_TRUE(sameBits(one.film, other.film));
+      for (size_t q = 0; q < kPasses && o.aovs.passes; ++q) {
+        ASSERT_EQ(one.film.passes[q].size(), other.film.passes[q].size());
+        ASSERT_EQ(0, std::memcmp(one.film.passes[q].data(), other.film.passes[q].data(),
+                                 one.film.passes[q].size() * sizeof(Color)));
       }
-      EXPECT_EQ(wide.rays.total(), sse2.rays.total());
+      EXPECT_EQ(one.rays.total(), other.rays.total());
       ++compared;
     }
   EXPECT_GE(compared, 20);
+}
+
+// The AVX-512 or AVX2 kernels (shadow tests, the sphere callbacks; a packet's frames and
+// branch directions) give the SSE2 and lane-by-lane kernels' image bit for bit (the
+// shadow tests' split terms too, in the passes).
+void baselineKernels(RenderOptions& o) {
+  o.accel.avx512 = o.accel.avx2 = false;
 }
 
 TEST(Renderer, Avx512KernelsGiveTheSse2ImageBitForBit) {
   if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
-  expectWideKernelsGiveTheBaselineImage(true);
+  expectTheSameImages([](RenderOptions&) {}, baselineKernels);
 }
 
 TEST(Renderer, Avx2KernelsGiveTheSse2ImageBitForBit) {
   if (!cpuHasAvx2()) GTEST_SKIP() << "this CPU has no AVX2";
-  expectWideKernelsGiveTheBaselineImage(false);
+  expectTheSameImages([](RenderOptions& o) { o.accel.avx512 = false; }, baselineKernels);
 }
 
 // Packets traced as two 8-wide halves, where Embree emulates 16-wide ones (AVX2 CPUs),
-// give the image of whole packets bit for bit: every shipped scene at 1 and 4 spp (camera
-// blocks, partial secondary packets, shadow packets with a dead half, instances).
+// give the image of whole packets bit for bit (camera blocks, partial secondary
+// packets, shadow packets with a dead half).
 TEST(Renderer, PacketHalvesGiveTheWholePacketsImageBitForBit) {
   if (!EmbreeAccel(showcase()).packetHalves()) GTEST_SKIP() << "Embree runs 16-wide packets natively here";
-  int compared = 0;
-  for (const std::string& path : shippedScenes())
-    for (int spp : {1, 4}) {
-      SCOPED_TRACE(path + " at " + std::to_string(spp) + " spp");
-      const Scene s = loadSmall(path, spp);
-      RenderOptions o;
-      o.threads = 2;
-      const RenderResult halves = render(s, o);
-      o.accel.packetHalves = false;
-      const RenderResult whole = render(s, o);
-      ASSERT_TRUE(sameBits(halves.film, whole.film));
-      EXPECT_EQ(halves.rays.total(), whole.rays.total());
-      ++compared;
-    }
-  EXPECT_GE(compared, 20);
+  expectTheSameImages([](RenderOptions&) {}, [](RenderOptions& o) { o.accel.packetHalves = false; });
 }
 
 Scene nestedGlass() {
