@@ -133,39 +133,37 @@ std::vector<std::vector<RawCall>> rawPackets(const std::vector<RecordedRays>& lo
 // One bare replay of the logs (`packets`: rawPackets(logs)), in seconds.
 double rawSeconds(const EmbreeAccel& accel, const std::vector<RecordedRays>& logs,
                   const std::vector<std::vector<RawCall>>& packets) {
-  {
-    const Stopwatch clock;
-    tbb::parallel_for(size_t(0), logs.size(), [&](size_t li) {
-      const RecordedRays& log = logs[li];
-      // Split each thread's log in slices, so that more threads than logs stay busy.
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, log.calls.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-        size_t sink = 0;
-        Hit hit;
-        for (size_t c = r.begin(); c != r.end(); ++c) {
-          const RecordedCall& call = log.calls[c];
-          if (call.batch) continue;
-          const Ray& ray = log.rays[call.first];
-          sink += call.occlusion ? accel.occluded(ray) : accel.intersect(ray, hit);
-        }
-        if (sink == size_t(-1)) std::abort();  // keeps the loop from being optimized away
-      });
-      const std::vector<RawCall>& calls = packets[li];
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, calls.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-        size_t sink = 0;
-        RayPacket packet;
-        for (size_t c = r.begin(); c != r.end(); ++c) {
-          std::memcpy(static_cast<void*>(&packet), calls[c].rays, RawCall::kBytes);
-          if (calls[c].occlusion)
-            accel.occludedPacket(packet, calls[c].valid);
-          else
-            accel.intersectPacket(packet, calls[c].valid);
-          sink += packet.geomId[0] + (packet.tfar[0] < 0.f);
-        }
-        if (sink == size_t(-1)) std::abort();
-      });
+  const Stopwatch clock;
+  tbb::parallel_for(size_t(0), logs.size(), [&](size_t li) {
+    const RecordedRays& log = logs[li];
+    // Split each thread's log in slices, so that more threads than logs stay busy.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, log.calls.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      size_t sink = 0;
+      Hit hit;
+      for (size_t c = r.begin(); c != r.end(); ++c) {
+        const RecordedCall& call = log.calls[c];
+        if (call.batch) continue;
+        const Ray& ray = log.rays[call.first];
+        sink += call.occlusion ? accel.occluded(ray) : accel.intersect(ray, hit);
+      }
+      if (sink == size_t(-1)) std::abort();  // keeps the loop from being optimized away
     });
-    return clock.seconds();
-  }
+    const std::vector<RawCall>& calls = packets[li];
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, calls.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      size_t sink = 0;
+      RayPacket packet;
+      for (size_t c = r.begin(); c != r.end(); ++c) {
+        std::memcpy(static_cast<void*>(&packet), calls[c].rays, RawCall::kBytes);
+        if (calls[c].occlusion)
+          accel.occludedPacket(packet, calls[c].valid);
+        else
+          accel.intersectPacket(packet, calls[c].valid);
+        sink += packet.geomId[0] + (packet.tfar[0] < 0.f);
+      }
+      if (sink == size_t(-1)) std::abort();
+    });
+  });
+  return clock.seconds();
 }
 
 std::string tempFile(const std::string& name) {

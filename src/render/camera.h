@@ -23,10 +23,8 @@ struct PixelSteps {
 // The unit directions forward + right sx + up sy through 16 pixel positions (px[i],
 // py[i]), in AVX2, 8 lanes to a register (camera_avx2.cpp; only where cpuHasAvx2()): each
 // operation of PinholeCamera::generate's in its order, so the same bits.
-struct CameraBasis {
-  float fx, fy, fz, rx, ry, rz, ux, uy, uz, width, height;
-};
-void cameraDirections8(const CameraBasis& b, const float* px, const float* py, float* dx, float* dy, float* dz);
+void cameraDirections8(const Vec3f& forward, const Vec3f& right, const Vec3f& up, float width, float height,
+                       const float* px, const float* py, float* dx, float* dy, float* dz);
 
 class PinholeCamera {
  public:
@@ -41,8 +39,6 @@ class PinholeCamera {
     forward_ = forward;
     right_ = right * halfWidth;
     up_ = up * halfHeight;
-    basis_ = {forward_.x, forward_.y, forward_.z, right_.x,      right_.y,      right_.z,
-              up_.x,      up_.y,      up_.z,      float(width_), float(height_)};
   }
 
   // (px, py) in pixels, continuous: the centre of pixel (i, j) is (i + 0.5, j + 0.5).
@@ -84,27 +80,28 @@ class PinholeCamera {
   }
   // generate() into a packet prime() has written: directions and tfar only.
   void generatePrimed(const float* px, const float* py, int n, RayPacket& out) const {
-    alignas(32) float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing to keep it scalar
     const auto same = [](int i) { return i; };
     const auto clamped = [n](int i) { return std::min(i, n - 1); };
-    if (avx2_) {
+    if (avx2_) {  // straight into the packet, with the 32-byte stores Embree's loads forward from
       alignas(32) float x[kPacketLanes], y[kPacketLanes];
       for (int i = 0; i < kPacketLanes; ++i) {
         x[i] = px[clamped(i)];
         y[i] = py[clamped(i)];
       }
-      cameraDirections8(basis_, x, y, dx, dy, dz);
-    } else if (n == kPacketLanes) {  // nearly every packet: straight loads, no lane clamp to gather through
-      directions(px, py, same, dx, dy, dz);
+      cameraDirections8(forward_, right_, up_, float(width_), float(height_), x, y, out.dirX, out.dirY, out.dirZ);
     } else {
-      directions(px, py, clamped, dx, dy, dz);
+      float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];  // locals: no aliasing, so the loop vectorizes
+      if (n == kPacketLanes)  // nearly every packet: straight loads, no lane clamp to gather through
+        directions(px, py, same, dx, dy, dz);
+      else
+        directions(px, py, clamped, dx, dy, dz);
+      for (int i = 0; i < kPacketLanes; ++i) {
+        out.dirX[i] = dx[i];
+        out.dirY[i] = dy[i];
+        out.dirZ[i] = dz[i];
+      }
     }
-    for (int i = 0; i < kPacketLanes; ++i) {
-      out.dirX[i] = dx[i];
-      out.dirY[i] = dy[i];
-      out.dirZ[i] = dz[i];
-      out.tfar[i] = INFINITY;
-    }
+    for (int i = 0; i < kPacketLanes; ++i) out.tfar[i] = INFINITY;
   }
 
   const Vec3f& forward() const { return forward_; }
@@ -140,7 +137,6 @@ class PinholeCamera {
 
   Vec3f origin_, forward_, right_, up_;
   int width_, height_;
-  CameraBasis basis_;
   bool avx2_;
 };
 

@@ -181,10 +181,10 @@ TEST(EmbreeAccel, PacketsMatchSingleRaysInEveryMode) {
 }
 
 // Where Embree emulates 16-wide packets (AVX2 CPUs), a packet goes to it as two 8-wide
-// halves (AccelOptions::packetHalves): every byte Embree writes (the distance, the hit's
-// normal, barycentrics and ids) must be what the whole packet gives, for any set of live
+// halves (AccelOptions::packetHalves): in every live lane, what Embree writes (the distance, the hit's
+// normal, barycentrics and ids) must be the whole packet's bits, for any set of live
 // lanes (a dead half, one lane, none), for closest hits and occlusion alike.
-TEST(EmbreeAccel, PacketHalvesGiveTheWholePacketsHitsByteForByte) {
+TEST(EmbreeAccel, PacketHalvesGiveTheWholePacketsHitsInEveryLiveLane) {
   Scene s = emptyScene();
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> at(-1.f, 1.f);
