@@ -1,9 +1,12 @@
 #include "output/film.h"
 
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "util/error.h"
@@ -81,30 +84,50 @@ size_t Film::floatsPerPixelFor(const AovSet& a) {
 }
 
 namespace {
-// Copies window `w` (inside both films' windows) from `src` to `dst`, plane by plane.
-void copyPixels(const Film& src, Film& dst, const PixelBounds& w) {
+// n floats from `from` to `to` with non-temporal stores: a pasted tile's lines are not
+// read again until the frame is written, and ordinary stores first read every line of
+// the frame's film into the cache (12 MB at 1024x768) only to overwrite it.
+void streamFloats(const float* from, size_t n, float* to) {
+  size_t i = 0;
+  for (; i < n && (reinterpret_cast<uintptr_t>(to + i) & 15) != 0; ++i) to[i] = from[i];
+  for (; i + 4 <= n; i += 4) _mm_stream_ps(to + i, _mm_loadu_ps(from + i));
+  for (; i < n; ++i) to[i] = from[i];
+}
+
+// Copies window `w` (inside both films' windows) from `src` to `dst`, plane by plane;
+// `stream`: with non-temporal stores (see streamFloats).
+void copyPixels(const Film& src, Film& dst, const PixelBounds& w, bool stream) {
   std::array<const float*, Film::kMaxPlanes> from;  // no allocation: it runs once per tile
   size_t planes = 0;
   src.forEachPlane([&](const float* p, size_t) { from[planes++] = p; });
   size_t plane = 0;
   dst.forEachPlane([&](float* to, size_t k) {
     const float* p = from[plane++];
-    for (int y = w.y0; y < w.y1; ++y)
-      std::copy_n(p + src.index(w.x0, y) * k, size_t(w.width()) * k, to + dst.index(w.x0, y) * k);
+    for (int y = w.y0; y < w.y1; ++y) {
+      const float* line = p + src.index(w.x0, y) * k;
+      const size_t n = size_t(w.width()) * k;
+      float* out = to + dst.index(w.x0, y) * k;
+      if (stream)
+        streamFloats(line, n, out);
+      else
+        std::copy_n(line, n, out);
+    }
   });
+  // Non-temporal stores are weakly ordered: fenced before the tile is reported done.
+  if (stream) _mm_sfence();
 }
 }  // namespace
 
 Film Film::extract(const PixelBounds& part) const {
   assert(window_.contains(part));
   Film out(frameWidth_, frameHeight_, part, aovs_);
-  copyPixels(*this, out, part);
+  copyPixels(*this, out, part, false);
   return out;
 }
 
 void Film::paste(const Film& part) {
   assert(window_.contains(part.window()));
-  copyPixels(part, *this, part.window());
+  copyPixels(part, *this, part.window(), true);
 }
 
 }  // namespace lumina

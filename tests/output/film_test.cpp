@@ -100,5 +100,38 @@ TEST(Film, PasteOfAResetFilmPutsEveryPlaneInPlace) {
   }
 }
 
+// paste writes the frame's lines with 16-byte streaming stores between unaligned ends:
+// windows starting at every column modulo 4 and of every width up to 9 (head only, tail
+// only, both, neither, a line shorter than one store) must land exactly, plane by plane.
+TEST(Film, PasteAtEveryAlignmentPutsEachFloatInPlace) {
+  const AovSet aovs = everyPlane();
+  for (int x0 = 0; x0 < 5; ++x0)
+    for (int width = 1; width <= 9; ++width) {
+      Film frame(23, 7, aovs);
+      const PixelBounds at{x0, x0 + width, 2, 5};
+      Film tile(23, 7, at, aovs);
+      size_t plane = 0;
+      tile.forEachPlane([&](float* p, size_t k) {
+        for (size_t i = 0; i < k * at.area(); ++i) p[i] = float(100000 * (plane + 1) + i + 1);
+        ++plane;
+      });
+      frame.paste(tile);
+      const Film fresh(23, 7, aovs);
+      const auto got = planes(frame), old = planes(fresh);
+      for (size_t q = 0; q < got.size(); ++q) {
+        const auto [p, k] = got[q];
+        for (int y = 0; y < 7; ++y)
+          for (int x = 0; x < 23; ++x)
+            for (size_t c = 0; c < k; ++c) {
+              const bool inside = x >= at.x0 && x < at.x1 && y >= at.y0 && y < at.y1;
+              const float want = inside ? float(100000 * (q + 1) + tile.index(x, y) * k + c + 1)
+                                        : old[q].first[frame.index(x, y) * k + c];
+              ASSERT_EQ(p[frame.index(x, y) * k + c], want)
+                  << "x0 " << x0 << " width " << width << " plane " << q << " pixel " << x << "," << y;
+            }
+      }
+    }
+}
+
 }  // namespace
 }  // namespace lumina
