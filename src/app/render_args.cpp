@@ -44,7 +44,9 @@ CLI::App* addRenderOptions(CLI::App& app, RenderArgs& a) {
   cmd->add_option("--threads", a.threads, "Worker threads (0 = all cores)")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
-  cmd->add_option("--tile-size", a.tileSize, "Tile edge in pixels (overrides the scene; default 32)")
+  cmd->add_option(
+         "--tile-size", a.tileSize,
+         "Tile edge in pixels (overrides the scene; default: 64, or 32 or 16 on frames too small for 64 tiles)")
       ->check(CLI::Range(1, 4096));
   cmd->add_option("--aov", a.aovs,
                   "Extra EXR channels, comma-separated: depth (Z), normal (N.X/N.Y/N.Z), albedo (albedo.R/G/B), "

@@ -24,6 +24,13 @@ namespace lumina {
 TileGrid::TileGrid(const PixelBounds& w, int size)
     : window(w), tileSize(size), tilesX((w.width() + size - 1) / size), tilesY((w.height() + size - 1) / size) {}
 
+int autoTileSize(const PixelBounds& window, int requested) {
+  if (requested > 0) return requested;
+  for (const int size : {64, 32})
+    if (TileGrid(window, size).count() >= kMinAutoTiles) return size;
+  return 16;
+}
+
 PixelBounds TileGrid::tile(size_t t) const {
   const int tx = int(t % size_t(tilesX)), ty = int(t / size_t(tilesX));
   const int x0 = window.x0 + tx * tileSize, y0 = window.y0 + ty * tileSize;
@@ -149,7 +156,7 @@ void renderProgressively(const Scene& scene, const Accel& accel, const RenderOpt
 // `threads`: the render's thread count (each holds a tile film while tiles render).
 void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBounds& window, int threads) {
   if (options.memoryLimit == UINT64_MAX) return;
-  const uint64_t tile = uint64_t(options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
+  const uint64_t tile = uint64_t(autoTileSize(window, options.tileSize > 0 ? options.tileSize : scene.render.tileSize));
   const MemoryEstimate e = estimateMemory(scene, options.aovs, window, options.accel, uint64_t(threads) * tile * tile);
   if (options.memoryLimit > 0) {
     if (e.total() > options.memoryLimit)

@@ -31,6 +31,16 @@ struct TileGrid {
   int tileSize = 1, tilesX = 0, tilesY = 0;
 };
 
+// The tile edge a render of `window` uses: `requested` where it is set (> 0: --tile-size,
+// the scene's tile_size), else the largest of 64, 32 and 16 pixels that still cuts the
+// window into kMinAutoTiles tiles, so that many threads can share a small frame. Per
+// tile a render pays its scheduling, its tile film's reset and its paste into the frame:
+// 32-pixel tiles took 1.04-1.05 times as long as 64-pixel tiles on a bare-bunny frame and
+// 1.03 on the POV-Ray frame. It depends on the window alone, never on the thread count,
+// because MPI's ranks must number the same tiles.
+int autoTileSize(const PixelBounds& window, int requested);
+constexpr size_t kMinAutoTiles = 64;
+
 // Which tiles are finished. Written by the render threads, readable at any moment from
 // another thread (a checkpoint): a tile marked done is never written again, so its
 // pixels can be copied while the render goes on.

@@ -22,7 +22,7 @@ struct RenderSettings {
   int spp = 1;
   int maxDepth = 5;
   Color background{0, 0, 0};
-  int tileSize = 32;
+  int tileSize = 0;         // 0: chosen for the frame (autoTileSize, render/renderer.h)
   uint32_t sampleSeed = 0;  // decorrelates sample positions between renders (speed-vs-error)
   // Shadow rays toward emitters (MTL Ke, JSON emission) per shading point, at stratified
   // points spread over the emitters by power (render/emitters.h).

@@ -160,7 +160,7 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
   const std::string tty = test::slurp(file("tty"));
   EXPECT_NE(tty.find("render ["), std::string::npos) << tty;
   EXPECT_NE(tty.find("ETA"), std::string::npos);
-  EXPECT_NE(tty.find("475/475 100.0%"), std::string::npos);
+  EXPECT_NE(tty.find("130/130 100.0%"), std::string::npos);  // 800x600 in 64-pixel tiles: 13 x 10
   const auto piped = runLumina(args);
   ASSERT_EQ(piped.exitCode, 0);
   EXPECT_EQ(piped.err.find("ETA"), std::string::npos);

@@ -49,6 +49,29 @@ TEST(Renderer, ImageIsBitIdenticalForAnyThreadCountAndTileSize) {
   EXPECT_EQ(one.rays.total(), two.rays.total());
 }
 
+// The tile edge a render picks when nobody sets one: 64 pixels down to 32 and 16 while the
+// window holds fewer than kMinAutoTiles tiles, from the window's size alone; a set edge is
+// kept. Boundaries: 512x512 is exactly 64 tiles of 64, 448x512 one column short.
+TEST(Renderer, AutoTileSizeKeepsSixtyFourTilesAndASetSize) {
+  EXPECT_EQ(autoTileSize({0, 1024, 0, 768}, 0), 64);
+  EXPECT_EQ(autoTileSize({0, 512, 0, 512}, 0), 64);
+  EXPECT_EQ(autoTileSize({0, 448, 0, 512}, 0), 32);
+  EXPECT_EQ(autoTileSize({0, 320, 0, 240}, 0), 32);
+  EXPECT_EQ(autoTileSize({0, 160, 0, 120}, 0), 16);
+  EXPECT_EQ(autoTileSize({0, 16, 0, 16}, 0), 16);
+  EXPECT_EQ(autoTileSize({1000, 1512, 2000, 2512}, 0), 64);  // a crop: its own size, not where it lies
+  EXPECT_EQ(autoTileSize({0, 1024, 0, 768}, 7), 7);
+  // A render with neither --tile-size nor tile_size cuts its frame so.
+  Scene s = showcase();
+  s.camera.width = 320;
+  s.camera.height = 240;
+  s.render.spp = 1;
+  ASSERT_EQ(s.render.tileSize, 0);
+  EXPECT_EQ(render(s, RenderOptions{}).tiles, size_t(10 * 8));
+  s.render.tileSize = 100;
+  EXPECT_EQ(render(s, RenderOptions{}).tiles, size_t(4 * 3));
+}
+
 // Every shipped scene at 1 and 4 spp (with the light passes at 1 spp), rendered with the
 // options `a` and `b` set: the same bits in the image and in every pass, the same rays.
 // Spheres, glass, mirrors and instances are in several of them, and the secondary waves
@@ -283,7 +306,7 @@ TEST(Renderer, AutoBuildQualityIsMediumWhereOnlyItsBvhFitsTheMemoryLimit) {
   const PixelBounds frame{0, s.camera.width, 0, s.camera.height};
   AccelOptions low, medium;
   low.quality = AccelOptions::Quality::Low;
-  const uint64_t tile = uint64_t(s.render.tileSize) * uint64_t(s.render.tileSize);  // one thread's tile film
+  const uint64_t edge = uint64_t(autoTileSize(frame, s.render.tileSize)), tile = edge * edge;  // one thread's tile film
   const uint64_t lowBytes = estimateMemory(s, o.aovs, frame, low, tile).total();
   const uint64_t mediumBytes = estimateMemory(s, o.aovs, frame, medium, tile).total();
   ASSERT_GT(lowBytes, mediumBytes);
