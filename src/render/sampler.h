@@ -80,6 +80,85 @@ inline PixelSample PixelSampler::sample(int i) {
   return {rng_.uniform(), rng_.uniform()};  // large non-square counts: plain jitter
 }
 
+// PCG32 for the 16 lanes of a block of pixels at once: lane k's outputs are exactly those
+// of Pcg32((y[k] << 32) | x[k], stream). The AVX2 form (sampler_avx2.cpp) runs 4 lanes to a
+// register; the plain loop is the form for CPUs without AVX2 and what it is held to.
+struct PcgLanes {
+  static constexpr int N = 16;
+  static constexpr uint64_t kMultiplier = 6364136223846793005ULL;
+  alignas(32) uint64_t state[N];
+  uint64_t inc = 1;
+
+  // Pcg32's constructor for every lane: state = 0, next(), state += seed, next(). Lanes
+  // n..15 repeat the last pixel.
+  void seed(const int* xs, const int* ys, int n, uint64_t stream) {
+    inc = (stream << 1u) | 1u;
+    for (int k = 0; k < N; ++k) {
+      const int j = k < n ? k : n - 1;
+      const uint64_t pixel = (uint64_t(uint32_t(ys[j])) << 32) | uint32_t(xs[j]);
+      state[k] = (inc + pixel) * kMultiplier + inc;
+    }
+  }
+  // Two Pcg32::uniform() of every lane, in order: the first into u1, the second into u2.
+  void uniformPairs(float* u1, float* u2) {
+    for (int k = 0; k < N; ++k) {
+      u1[k] = uniformOf(state[k]);
+      u2[k] = uniformOf(state[k]);
+    }
+  }
+
+ private:
+  uint32_t nextOf(uint64_t& st) const {
+    const uint64_t old = st;
+    st = old * kMultiplier + inc;
+    const uint32_t xorshifted = uint32_t(((old >> 18u) ^ old) >> 27u);
+    const uint32_t rot = uint32_t(old >> 59u);
+    return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
+  }
+  float uniformOf(uint64_t& st) const { return float(nextOf(st) >> 8) * (1.f / 16777216.f); }
+};
+
+// PcgLanes::uniformPairs in AVX2 (sampler_avx2.cpp), the same bits; only where cpuHasAvx2().
+void pcgUniformPairs16(PcgLanes& lanes, float* u1, float* u2);
+
+// The samples of a block of pixels whose sample count is a perfect square above 1 (grid x
+// grid strata), all lanes at once: lane k's sample i is exactly
+// PixelSampler(xs[k], ys[k], spp, seed).sample(i). Samples must be taken in order, i = 0,
+// 1, ..., as the stream is shared by the lanes' cells. Where a sampler per pixel stepped
+// its generator lane by lane, its 64-bit products were a tenth of the showcase's tile loop.
+class BlockSampler {
+ public:
+  static bool handles(int spp) {
+    int grid = 1;
+    while ((grid + 1) * (grid + 1) <= spp) ++grid;
+    return spp > 1 && grid * grid == spp;
+  }
+  BlockSampler(const int* xs, const int* ys, int n, int spp, uint32_t seed, bool avx2) : avx2_(avx2) {
+    while ((grid_ + 1) * (grid_ + 1) <= spp) ++grid_;
+    inv_ = 1.f / float(grid_);
+    rng_.seed(xs, ys, n, seed);
+  }
+  // Sample i of every lane: offsets dx[k], dy[k] inside lane k's pixel.
+  void sample(int i, float* dx, float* dy) {
+    alignas(32) float u1[PcgLanes::N], u2[PcgLanes::N];
+    if (avx2_)
+      pcgUniformPairs16(rng_, u1, u2);
+    else
+      rng_.uniformPairs(u1, u2);
+    const float column = float(i % grid_), row = float(i / grid_);
+    for (int k = 0; k < PcgLanes::N; ++k) {
+      dx[k] = (column + u1[k]) * inv_;
+      dy[k] = (row + u2[k]) * inv_;
+    }
+  }
+
+ private:
+  PcgLanes rng_;
+  int grid_ = 1;
+  float inv_ = 1.f;
+  bool avx2_;
+};
+
 // Adaptive and progressive sampling (docs/adaptive.md) need a sequence whose every prefix
 // is stratified, since a pixel does not know in advance how many samples it will take:
 // the first two dimensions of Sobol's sequence, a (0, 2)-sequence in base 2, so that each

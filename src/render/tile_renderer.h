@@ -631,6 +631,20 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       traceSample(xs, ys, n, 0, firstHits, centre, accumulate);
       return;
     }
+    if (BlockSampler::handles(spp)) {  // square strata: the lanes' generators step together
+      BlockSampler block(xs, ys, n, spp, scene.render.sampleSeed, integrator.avx2());
+      alignas(32) float dx[kLanes], dy[kLanes];
+      for (int s = 0; s < spp; ++s) {
+        block.sample(s, dx, dy);
+        traceSample(
+            xs, ys, n, s, firstHits,
+            [&](int k) {
+              return PixelSample{dx[k], dy[k]};
+            },
+            accumulate);
+      }
+      return;
+    }
     // Built in place: a sampler carries a 512-byte permutation table, not worth copying.
     // Left unconstructed until then (an array of std::optional was zeroed whole, 8.6 KB
     // per block: 1% of the showcase's samples).
