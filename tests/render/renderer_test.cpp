@@ -342,6 +342,31 @@ TEST(Renderer, AlphaIsAntialiasedCoverage) {
   EXPECT_EQ(f.alpha[f.index(4, 4)], 0.5f);
 }
 
+// Pixels whose every camera ray misses take the background and nothing else, in packets
+// of sky (which skip the shading) as in packets with hits, at 1 and at 4 spp; the mirror
+// and glass spheres' rays that leave for the sky bring it back scaled (checked against the
+// recursion in SecondaryWavesSumWhatTheRecursionSums). The background's channels are
+// dyadic, so a pixel's mean of 4 is exactly it.
+TEST(Renderer, SkyPixelsAreExactlyTheBackground) {
+  for (const int spp : {1, 4}) {
+    Scene s = showcase();
+    s.render.spp = spp;
+    s.render.background = Color(0.25f, 0.5f, 0.125f);
+    const Film f = renderScene(s).film;
+    size_t sky = 0, covered = 0;
+    for (size_t i = 0; i < f.alpha.size(); ++i) {
+      if (f.alpha[i] == 1.f) ++covered;
+      if (f.alpha[i] != 0.f) continue;
+      ++sky;
+      ASSERT_EQ(f.color[i].x, 0.25f) << "pixel " << i << " spp " << spp;
+      ASSERT_EQ(f.color[i].y, 0.5f) << "pixel " << i << " spp " << spp;
+      ASSERT_EQ(f.color[i].z, 0.125f) << "pixel " << i << " spp " << spp;
+    }
+    EXPECT_GT(sky, f.alpha.size() / 10) << spp;  // whole packets of sky among them
+    EXPECT_GT(covered, f.alpha.size() / 10) << spp;
+  }
+}
+
 TEST(Renderer, CountsRaysByKindAndSkipsStagesASceneDoesNotUse) {
   Scene s = showcase();
   const RenderResult full = renderScene(s, 2);
