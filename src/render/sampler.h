@@ -124,8 +124,8 @@ void pcgUniformPairs16(PcgLanes& lanes, float* u1, float* u2);
 // The samples of a block of pixels whose sample count is a perfect square above 1 (grid x
 // grid strata), all lanes at once: lane k's sample i is exactly
 // PixelSampler(xs[k], ys[k], spp, seed).sample(i). Samples must be taken in order, i = 0,
-// 1, ..., as the stream is shared by the lanes' cells. Where a sampler per pixel stepped
-// its generator lane by lane, its 64-bit products were a tenth of the showcase's tile loop.
+// 1, ..., as the stream is shared by the lanes' cells. One PixelSampler per pixel, stepped
+// lane by lane, took the showcase 1.03-1.04 times as long (this layout alone: 1.025).
 class BlockSampler {
  public:
   static bool handles(int spp) {

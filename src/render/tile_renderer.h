@@ -196,7 +196,7 @@ struct ShadowPacket {
 // for it took a bare-bunny frame 0.96 of the time, the POV-Ray frame 0.97.
 inline bool anyHit(const Packet& p, int n) {
   uint32_t hits = 0;
-  for (int k = 0; k < kLanes; ++k) hits |= uint32_t(k < n && !p.missed(k));  // whole packet: vectorizes
+  for (int k = 0; k < kLanes; ++k) hits |= uint32_t(k < n && !p.missed(k));  // a fixed 16 lanes, no early exit
   return hits != 0;
 }
 
