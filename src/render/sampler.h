@@ -9,21 +9,28 @@ namespace lumina {
 // PCG32 (O'Neill 2014): small state, good statistics, cheap to seed per pixel.
 class Pcg32 {
  public:
+  static constexpr uint64_t kMultiplier = 6364136223846793005ULL;
   Pcg32(uint64_t seed, uint64_t stream) {
     inc_ = (stream << 1u) | 1u;
     next();
     state_ += seed;
     next();
   }
-  uint32_t next() {
-    const uint64_t old = state_;
-    state_ = old * 6364136223846793005ULL + inc_;
+  uint32_t next() { return step(state_, inc_); }
+  // Uniform in [0, 1).
+  float uniform() { return toUniform(next()); }
+
+  // The generator's step and its float, for PcgLanes to run on states of its own.
+  static uint32_t step(uint64_t& state, uint64_t inc) {
+    const uint64_t old = state;
+    state = old * kMultiplier + inc;
     const uint32_t xorshifted = uint32_t(((old >> 18u) ^ old) >> 27u);
     const uint32_t rot = uint32_t(old >> 59u);
     return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
   }
-  // Uniform in [0, 1).
-  float uniform() { return float(next() >> 8) * (1.f / 16777216.f); }
+  static float toUniform(uint32_t bits) { return float(bits >> 8) * (1.f / 16777216.f); }
+  uint64_t state() const { return state_; }
+  uint64_t increment() const { return inc_; }
 
  private:
   uint64_t state_ = 0, inc_ = 0;
@@ -32,6 +39,14 @@ class Pcg32 {
 struct PixelSample {
   float dx, dy;  // offset inside the pixel, in [0, 1)
 };
+
+// The largest g with g * g <= spp: the stratified samplers' grid (spp is a perfect
+// square when g * g == spp).
+inline int squareGrid(int spp) {
+  int grid = 1;
+  while ((grid + 1) * (grid + 1) <= spp) ++grid;
+  return grid;
+}
 
 // Stratified jitter for sample i of n in pixel (x, y). A perfect square n uses an
 // sqrt(n) x sqrt(n) grid with one jittered sample per cell; any other n uses Latin
@@ -55,8 +70,7 @@ class PixelSampler {
 };
 
 inline PixelSampler::PixelSampler(int x, int y, int spp, uint32_t seed)
-    : spp_(spp), grid_(1), rng_((uint64_t(uint32_t(y)) << 32) | uint32_t(x), seed), useLatin_(false) {
-  while ((grid_ + 1) * (grid_ + 1) <= spp) ++grid_;
+    : spp_(spp), grid_(squareGrid(spp)), rng_((uint64_t(uint32_t(y)) << 32) | uint32_t(x), seed), useLatin_(false) {
   gridReciprocal_ = UINT64_MAX / uint64_t(grid_) + 1;
   inv_ = 1.f / float(grid_ * grid_ == spp ? grid_ : spp);
   if (grid_ * grid_ != spp && spp <= 256) {
@@ -85,37 +99,25 @@ inline PixelSample PixelSampler::sample(int i) {
 // register; the plain loop is the form for CPUs without AVX2 and what it is held to.
 struct PcgLanes {
   static constexpr int N = 16;
-  static constexpr uint64_t kMultiplier = 6364136223846793005ULL;
   alignas(32) uint64_t state[N];
   uint64_t inc = 1;
 
-  // Pcg32's constructor for every lane: state = 0, next(), state += seed, next(). Lanes
-  // n..15 repeat the last pixel.
+  // Each lane's generator as Pcg32 seeds it for its pixel; lanes n..15 repeat the last.
   void seed(const int* xs, const int* ys, int n, uint64_t stream) {
-    inc = (stream << 1u) | 1u;
     for (int k = 0; k < N; ++k) {
       const int j = k < n ? k : n - 1;
-      const uint64_t pixel = (uint64_t(uint32_t(ys[j])) << 32) | uint32_t(xs[j]);
-      state[k] = (inc + pixel) * kMultiplier + inc;
+      const Pcg32 pixel((uint64_t(uint32_t(ys[j])) << 32) | uint32_t(xs[j]), stream);
+      state[k] = pixel.state();
+      inc = pixel.increment();
     }
   }
   // Two Pcg32::uniform() of every lane, in order: the first into u1, the second into u2.
   void uniformPairs(float* u1, float* u2) {
     for (int k = 0; k < N; ++k) {
-      u1[k] = uniformOf(state[k]);
-      u2[k] = uniformOf(state[k]);
+      u1[k] = Pcg32::toUniform(Pcg32::step(state[k], inc));
+      u2[k] = Pcg32::toUniform(Pcg32::step(state[k], inc));
     }
   }
-
- private:
-  uint32_t nextOf(uint64_t& st) const {
-    const uint64_t old = st;
-    st = old * kMultiplier + inc;
-    const uint32_t xorshifted = uint32_t(((old >> 18u) ^ old) >> 27u);
-    const uint32_t rot = uint32_t(old >> 59u);
-    return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
-  }
-  float uniformOf(uint64_t& st) const { return float(nextOf(st) >> 8) * (1.f / 16777216.f); }
 };
 
 // PcgLanes::uniformPairs in AVX2 (sampler_avx2.cpp), the same bits; only where cpuHasAvx2().
@@ -128,14 +130,9 @@ void pcgUniformPairs16(PcgLanes& lanes, float* u1, float* u2);
 // lane by lane, took the showcase 1.03-1.04 times as long (this layout alone: 1.025).
 class BlockSampler {
  public:
-  static bool handles(int spp) {
-    int grid = 1;
-    while ((grid + 1) * (grid + 1) <= spp) ++grid;
-    return spp > 1 && grid * grid == spp;
-  }
-  BlockSampler(const int* xs, const int* ys, int n, int spp, uint32_t seed, bool avx2) : avx2_(avx2) {
-    while ((grid_ + 1) * (grid_ + 1) <= spp) ++grid_;
-    inv_ = 1.f / float(grid_);
+  static bool handles(int spp) { return spp > 1 && squareGrid(spp) * squareGrid(spp) == spp; }
+  BlockSampler(const int* xs, const int* ys, int n, int spp, uint32_t seed, bool avx2)
+      : grid_(squareGrid(spp)), inv_(1.f / float(grid_)), avx2_(avx2) {
     rng_.seed(xs, ys, n, seed);
   }
   // Sample i of every lane: offsets dx[k], dy[k] inside lane k's pixel.
@@ -154,8 +151,8 @@ class BlockSampler {
 
  private:
   PcgLanes rng_;
-  int grid_ = 1;
-  float inv_ = 1.f;
+  int grid_;
+  float inv_;
   bool avx2_;
 };
 

@@ -40,8 +40,8 @@ using U = __m256i;
 }  // namespace
 
 [[gnu::target("avx2")]] void pcgUniformPairs16(PcgLanes& lanes, float* u1, float* u2) {
-  const U low = _mm256_set1_epi64x(int64_t(PcgLanes::kMultiplier & 0xffffffffu));
-  const U high = _mm256_set1_epi64x(int64_t(PcgLanes::kMultiplier >> 32));
+  const U low = _mm256_set1_epi64x(int64_t(Pcg32::kMultiplier & 0xffffffffu));
+  const U high = _mm256_set1_epi64x(int64_t(Pcg32::kMultiplier >> 32));
   const U inc = _mm256_set1_epi64x(int64_t(lanes.inc));
   for (int k = 0; k < PcgLanes::N; k += 4) {
     U state = _mm256_load_si256(reinterpret_cast<const U*>(lanes.state + k));

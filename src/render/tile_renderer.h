@@ -639,6 +639,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   };
 
   // Every sample of the n pixels (xs[k], ys[k]), each lane handed to accumulate(k).
+  const bool blockStrata = BlockSampler::handles(spp);
   const auto sampleBlock = [&](const int* xs, const int* ys, int n, bool firstHits, auto&& accumulate)
       __attribute__((always_inline)) {
     if (spp == 1) {  // the pixel centre (PixelSampler's one sample), with no sampler to set up
@@ -646,7 +647,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       traceSample(xs, ys, n, 0, firstHits, centre, accumulate);
       return;
     }
-    if (BlockSampler::handles(spp)) {  // square strata: the lanes' generators step together
+    if (blockStrata) {  // square strata: the lanes' generators step together
       BlockSampler block(xs, ys, n, spp, scene.render.sampleSeed, integrator.avx2());
       alignas(32) float dx[kLanes], dy[kLanes];
       for (int s = 0; s < spp; ++s) {
