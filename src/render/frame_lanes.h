@@ -48,24 +48,6 @@ struct alignas(64) FrameLanes {
     lit[k] = mat.unlit ? 0 : -1;
     material[k] = index;
   }
-  // Lane k of an untextured hit back as a frame, for what reads frames (the branches of
-  // WhittedIntegrator::branches): every field set() reads, so the same bits, with
-  // sp.objectId and seed 0 (a plain packet's shading reads neither).
-  void frameOf(int k, const Scene& scene, LocalFrame& f) const {
-    f.sp.p = {px[k], py[k], pz[k]};
-    f.sp.ng = {ox[k], oy[k], oz[k]};
-    f.entering = entering[k] != 0;
-    f.nFacing = {nx[k], ny[k], nz[k]};
-    f.sp.n = f.entering ? f.nFacing : -f.nFacing;
-    f.sp.errorScale = errorScale[k];
-    f.sp.materialIndex = material[k];
-    f.sp.material = &scene.materials[material[k]];
-    f.sp.shading = f.sp.material;
-    f.sp.objectId = 0;
-    f.d = {-vx[k], -vy[k], -vz[k]};
-    f.ngFacing = {gx[k], gy[k], gz[k]};
-    f.seed = 0;
-  }
   // Every lane zero and unlit: the SIMD loops read unlit lanes too (masked out), so
   // they must never hold uninitialized memory.
   FrameLanes() {
@@ -117,5 +99,34 @@ struct alignas(64) BranchLanes {
   }
 };
 void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2);
+
+// Lane k of a packet resolved in lanes, as WhittedIntegrator::branches reads a frame
+// (integrator.h's shadingOf and the rest): the values set() took from the frame, read
+// where they lie, so the same bits without copying a frame back out of the lanes.
+struct LaneHit {
+  const FrameLanes& f;
+  const Scene& scene;
+  int k;
+};
+inline const ShadingValues& shadingOf(const LaneHit& h) {
+  return h.scene.materials[h.f.material[h.k]];
+}
+inline Vec3f directionOf(const LaneHit& h) {
+  return {-h.f.vx[h.k], -h.f.vy[h.k], -h.f.vz[h.k]};
+}
+inline Vec3f facingNormalOf(const LaneHit& h) {
+  return {h.f.nx[h.k], h.f.ny[h.k], h.f.nz[h.k]};
+}
+inline bool enteringOf(const LaneHit& h) {
+  return h.f.entering[h.k] != 0;
+}
+// Packets in lanes carry no emitter samples (shadesInLanes), so no seeds.
+inline uint32_t seedOf(const LaneHit&) {
+  return 0u;
+}
+[[gnu::always_inline]] inline void spawnFrom(const LaneHit& h, const Vec3f& dir, RayKind kind, Ray& r) {
+  const int k = h.k;
+  spawnRayAt({h.f.px[k], h.f.py[k], h.f.pz[k]}, {h.f.ox[k], h.f.oy[k], h.f.oz[k]}, h.f.errorScale[k], dir, kind, r);
+}
 
 }  // namespace lumina

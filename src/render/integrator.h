@@ -3,6 +3,7 @@
 // Snell refraction, over any intersector (see accel/intersector.h).
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "accel/intersector.h"
 #include "math/spawn.h"
@@ -104,12 +105,17 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
 
 // A secondary ray leaving sp in direction dir, offset by the one rule in math/spawn.h.
 // sp.ng is unit already (resolveSurfaceInto normalizes it).
-[[gnu::always_inline]] inline void spawnRayInto(const SurfacePoint& sp, const Vec3f& dir, RayKind kind, Ray& r) {
-  r.org = offsetRayOriginUnit(sp.p, sp.ng, dir, sp.errorScale);
+// spawnRayAt: the same from a point, its unit geometric normal and its error scale.
+[[gnu::always_inline]] inline void spawnRayAt(const Vec3f& p, const Vec3f& ng, float errorScale, const Vec3f& dir,
+                                              RayKind kind, Ray& r) {
+  r.org = offsetRayOriginUnit(p, ng, dir, errorScale);
   r.dir = dir;
   r.tnear = 0.f;
   r.tfar = INFINITY;
   r.kind = kind;
+}
+[[gnu::always_inline]] inline void spawnRayInto(const SurfacePoint& sp, const Vec3f& dir, RayKind kind, Ray& r) {
+  spawnRayAt(sp.p, sp.ng, sp.errorScale, dir, kind, r);
 }
 inline Ray spawnRay(const SurfacePoint& sp, const Vec3f& dir, RayKind kind) {
   Ray r;
@@ -132,6 +138,26 @@ struct LocalFrame {
   // with the branch for each bounce (childSeed). Set by the caller; frame() keeps it.
   uint32_t seed = 0;
 };
+
+// What WhittedIntegrator::branches (and the waves' spawn) read of a frame.
+inline const ShadingValues& shadingOf(const LocalFrame& f) {
+  return f.sp.values();
+}
+inline const Vec3f& directionOf(const LocalFrame& f) {
+  return f.d;
+}
+inline const Vec3f& facingNormalOf(const LocalFrame& f) {
+  return f.nFacing;
+}
+inline bool enteringOf(const LocalFrame& f) {
+  return f.entering;
+}
+inline uint32_t seedOf(const LocalFrame& f) {
+  return f.seed;
+}
+inline void spawnFrom(const LocalFrame& f, const Vec3f& dir, RayKind kind, Ray& r) {
+  spawnRayInto(f.sp, dir, kind, r);
+}
 
 // The seed of a pixel's sample, and of the k-th branch of a point with seed `parent`.
 inline uint32_t pixelSeed(int x, int y, int sample, uint32_t sceneSeed) {
@@ -324,11 +350,15 @@ class WhittedIntegrator {
   // allow; their radiance counts `coefficient` times.
   // With valid `sd`, each branch also gets its differentials (see specularDifferential).
   // `dirs`: the directions, when worked out ahead (the same bits).
-  [[gnu::always_inline]] int branches(const LocalFrame& f, int depth, float weight, Branch out[2],
+  // `Frame`: a LocalFrame, or anything with the same accessors (shadingOf, directionOf,
+  // facingNormalOf, enteringOf, spawnFrom): render/frame_lanes.h's LaneHit reads a lane
+  // of a packet's frames where it lies, so that packets shaded in lanes need no frame.
+  template <class Frame>
+  [[gnu::always_inline]] int branches(const Frame& f, int depth, float weight, Branch out[2],
                                       const SurfaceDifferentials* sd = nullptr,
                                       const BranchDirections* dirs = nullptr) const {
     if (depth >= scene_.render.maxDepth) return 0;
-    const ShadingValues& m = f.sp.values();
+    const ShadingValues& m = shadingOf(f);
     // The weights that decide the cutoff are shared out as if reflect + transmit were at
     // most 1. The format allows more (a material giving out more light than it gets), and
     // without the share a surface with both at 1 would double its rays at every bounce up
@@ -342,40 +372,44 @@ class WhittedIntegrator {
     }
     float kr = m.reflect, kt = m.transmit;
     if (m.fresnelF0 >= 0.f) {  // MTL illum 5 and 7: Schlick's weights at this angle
-      const float fr = schlick(m.fresnelF0, -dot(f.d, f.nFacing));
+      const float fr = schlick(m.fresnelF0, -dot(directionOf(f), facingNormalOf(f)));
       kr *= fr;
       kt *= 1.f - fr;
       reflectWeight *= fr;
       transmitWeight *= 1.f - fr;
     }
+    constexpr bool kFrame = std::is_same_v<Frame, LocalFrame>;  // only frames carry differentials
     int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
-      const Vec3f r = dirs ? dirs->reflect : normalize(reflect(f.d, f.nFacing));
-      spawnRayInto(f.sp, r, RayKind::Reflection, out[n].ray);
+      const Vec3f r = dirs ? dirs->reflect : normalize(reflect(directionOf(f), facingNormalOf(f)));
+      spawnFrom(f, r, RayKind::Reflection, out[n].ray);
       out[n].coefficient = Color(kr);
       out[n].hasDiff = sd && sd->valid;
-      if (out[n].hasDiff) specularDifferential(f, *sd, r, 1.f, false, out[n].diff);
+      if constexpr (kFrame)
+        if (out[n].hasDiff) specularDifferential(f, *sd, r, 1.f, false, out[n].diff);
       out[n++].weight = reflectWeight;
     }
     if (features_.refraction && m.transmit > 0.f && transmitWeight >= kMinBranchWeight) {
       // Entering goes from air into the material; leaving swaps the indices. The normal
       // passed to refract faces against the ray in both cases.
-      const float etaFrom = f.entering ? 1.f : m.ior;
-      const float etaTo = f.entering ? m.ior : 1.f;
+      const bool entering = enteringOf(f);
+      const float etaFrom = entering ? 1.f : m.ior;
+      const float etaTo = entering ? m.ior : 1.f;
       Vec3f dir;
       bool total;
       if (dirs) {
         dir = dirs->refract;
         total = dirs->total;
       } else {
-        const Refraction tr = refract(f.d, f.nFacing, etaFrom, etaTo);
+        const Refraction tr = refract(directionOf(f), facingNormalOf(f), etaFrom, etaTo);
         total = tr.total;
-        dir = tr.total ? normalize(reflect(f.d, f.nFacing)) : tr.dir;
+        dir = tr.total ? normalize(reflect(directionOf(f), facingNormalOf(f))) : tr.dir;
       }
-      spawnRayInto(f.sp, dir, RayKind::Refraction, out[n].ray);
+      spawnFrom(f, dir, RayKind::Refraction, out[n].ray);
       out[n].coefficient = m.filter * kt;
       out[n].hasDiff = sd && sd->valid;
-      if (out[n].hasDiff) specularDifferential(f, *sd, dir, etaFrom / etaTo, !total, out[n].diff);
+      if constexpr (kFrame)
+        if (out[n].hasDiff) specularDifferential(f, *sd, dir, etaFrom / etaTo, !total, out[n].diff);
       out[n++].weight = transmitWeight;
     }
     return n;

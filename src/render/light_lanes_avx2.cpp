@@ -12,41 +12,52 @@ namespace lumina {
 
 namespace {
 
-// specularPower4's rule over 8 lanes: where every asked lane shares one whole exponent,
-// the squaring in double, 4 lanes to a register, wholePower's products in its order;
-// otherwise specularPower4 four lanes at a time (lane for lane the same bits either way).
+// specularPower16's rule (light_lanes_avx512.cpp) over 8 lanes, one exponent at a time:
+// lanes that share a whole exponent squared together in double, 4 lanes to a register,
+// wholePower's products in its order; lanes of any other exponent one by one through
+// specularPower (lane for lane the same bits either way).
 [[gnu::target("avx2")]] void specularPower8(const float* nh, const float* shininess, const int* ok, float* power) {
   using namespace avx2;
-  const V ask = nonZero(ok);
-  const int asked = _mm256_movemask_ps(ask);
-  if (!asked) {
-    _mm256_store_ps(power, _mm256_setzero_ps());
-    return;
-  }
-  const float s = shininess[__builtin_ctz(unsigned(asked))];
-  const int same = _mm256_movemask_ps(_mm256_cmp_ps(load(shininess), splat(s), _CMP_EQ_OQ));
-  if ((same & asked) != asked || !(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
-    specularPower4(nh, shininess, ok, power);
-    specularPower4(nh + 4, shininess + 4, ok + 4, power + 4);
-    return;
-  }
-  const V x = load(nh);
-  __m256d base[2] = {_mm256_cvtps_pd(_mm256_castps256_ps128(x)), _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1))};
-  __m256d result[2] = {_mm256_set1_pd(1.0), _mm256_set1_pd(1.0)};
-  for (uint32_t n = uint32_t(s);;) {
-    if (n & 1) {
-      result[0] = _mm256_mul_pd(result[0], base[0]);
-      result[1] = _mm256_mul_pd(result[1], base[1]);
+  const V x = load(nh), exponents = load(shininess);
+  const __m256d base0[2] = {_mm256_cvtps_pd(_mm256_castps256_ps128(x)), _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1))};
+  V out = _mm256_setzero_ps();
+  int slow = 0;
+  for (int left = _mm256_movemask_ps(nonZero(ok)); left;) {
+    const int first = __builtin_ctz(unsigned(left));
+    const float s = shininess[first];
+    // The first lane always, so that a NaN exponent (equal to nothing) still leaves.
+    const V sameLanes = _mm256_cmp_ps(exponents, splat(s), _CMP_EQ_OQ);
+    const int same = (_mm256_movemask_ps(sameLanes) & left) | (1 << first);
+    left &= ~same;
+    if (!(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+      slow |= same;
+      continue;
     }
-    n >>= 1;
-    if (n == 0) break;
-    base[0] = _mm256_mul_pd(base[0], base[0]);
-    base[1] = _mm256_mul_pd(base[1], base[1]);
+    __m256d base[2] = {base0[0], base0[1]};
+    __m256d result[2] = {_mm256_set1_pd(1.0), _mm256_set1_pd(1.0)};
+    for (uint32_t n = uint32_t(s);;) {
+      if (n & 1) {
+        result[0] = _mm256_mul_pd(result[0], base[0]);
+        result[1] = _mm256_mul_pd(result[1], base[1]);
+      }
+      n >>= 1;
+      if (n == 0) break;
+      base[0] = _mm256_mul_pd(base[0], base[0]);
+      base[1] = _mm256_mul_pd(base[1], base[1]);
+    }
+    const V p = _mm256_set_m128(_mm256_cvtpd_ps(result[1]), _mm256_cvtpd_ps(result[0]));
+    // specularPower's cut, in float as there; the lanes of this exponent take p.
+    const V cut = _mm256_cmp_ps(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
+    const V mine = _mm256_castsi256_ps(
+        _mm256_cmpgt_epi32(_mm256_and_si256(_mm256_set1_epi32(same), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128)),
+                           _mm256_setzero_si256()));
+    out = _mm256_blendv_ps(out, _mm256_andnot_ps(cut, p), mine);
   }
-  const V p = _mm256_set_m128(_mm256_cvtpd_ps(result[1]), _mm256_cvtpd_ps(result[0]));
-  // specularPower's cut, in float as there; lanes not asked for are 0.
-  const V cut = _mm256_cmp_ps(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
-  _mm256_store_ps(power, _mm256_andnot_ps(cut, _mm256_and_ps(ask, p)));
+  _mm256_storeu_ps(power, out);
+  for (int m = slow; m; m &= m - 1) {
+    const int k = __builtin_ctz(unsigned(m));
+    power[k] = specularPower(nh[k], shininess[k]);
+  }
 }
 
 }  // namespace

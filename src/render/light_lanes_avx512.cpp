@@ -24,41 +24,53 @@ using M = __mmask16;
   return _mm512_set1_ps(x);
 }
 
-// specularPower4's rule over 16 lanes: where every asked lane shares one whole exponent,
-// the squaring in double, 8 lanes to a register, wholePower's products in its order;
-// otherwise specularPower4 four lanes at a time (lane for lane the same bits either way).
+// specularPower's rule over 16 lanes, one exponent at a time: the lanes that share a
+// whole exponent are squared together in double, 8 lanes to a register, wholePower's
+// products in its order; lanes of any other exponent go one by one through
+// specularPower (lane for lane the same bits either way). A packet mixes exponents where
+// it straddles materials (the ground and the bunny, a sphere's rim, most reflection
+// packets): taking each shared exponent in SIMD instead of sending the whole packet four
+// lanes at a time to specularPower4 took the showcase XXX of the time.
 [[gnu::target("avx512f")]] void specularPower16(const float* nh, const float* shininess, M ask, float* power) {
-  if (!ask) {
-    _mm512_storeu_ps(power, _mm512_setzero_ps());
-    return;
-  }
-  const float s = shininess[__builtin_ctz(unsigned(ask))];
-  const M same = _mm512_cmp_ps_mask(load(shininess), splat(s), _CMP_EQ_OQ);
-  if ((same & ask) != ask || !(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
-    alignas(64) int ok[kPacketLanes];
-    _mm512_store_si512(ok, _mm512_maskz_mov_epi32(ask, _mm512_set1_epi32(-1)));
-    for (int g = 0; g < kPacketLanes; g += 4) specularPower4(nh + g, shininess + g, ok + g, power + g);
-    return;
-  }
-  const V x = load(nh);
-  __m512d base[2] = {_mm512_cvtps_pd(_mm512_castps512_ps256(x)),
-                     _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(x), 1)))};
-  __m512d result[2] = {_mm512_set1_pd(1.0), _mm512_set1_pd(1.0)};
-  for (uint32_t n = uint32_t(s);;) {
-    if (n & 1) {
-      result[0] = _mm512_mul_pd(result[0], base[0]);
-      result[1] = _mm512_mul_pd(result[1], base[1]);
+  const V x = load(nh), exponents = load(shininess);
+  const __m512d base0[2] = {_mm512_cvtps_pd(_mm512_castps512_ps256(x)),
+                            _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(x), 1)))};
+  V out = _mm512_setzero_ps();
+  M slow = 0;
+  for (M left = ask; left;) {
+    const int first = __builtin_ctz(unsigned(left));
+    const float s = shininess[first];
+    // The first lane always, so that a NaN exponent (equal to nothing) still leaves.
+    const M same = M((_mm512_cmp_ps_mask(exponents, splat(s), _CMP_EQ_OQ) & left) | (1u << first));
+    left &= M(~same);
+    if (!(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+      slow |= same;
+      continue;
     }
-    n >>= 1;
-    if (n == 0) break;
-    base[0] = _mm512_mul_pd(base[0], base[0]);
-    base[1] = _mm512_mul_pd(base[1], base[1]);
+    __m512d base[2] = {base0[0], base0[1]};
+    __m512d result[2] = {_mm512_set1_pd(1.0), _mm512_set1_pd(1.0)};
+    for (uint32_t n = uint32_t(s);;) {
+      if (n & 1) {
+        result[0] = _mm512_mul_pd(result[0], base[0]);
+        result[1] = _mm512_mul_pd(result[1], base[1]);
+      }
+      n >>= 1;
+      if (n == 0) break;
+      base[0] = _mm512_mul_pd(base[0], base[0]);
+      base[1] = _mm512_mul_pd(base[1], base[1]);
+    }
+    const __m256 lo = _mm512_cvtpd_ps(result[0]), hi = _mm512_cvtpd_ps(result[1]);
+    const V p =
+        _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
+    // specularPower's cut, in float as there.
+    const M cut = _mm512_cmp_ps_mask(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
+    out = _mm512_mask_mov_ps(out, M(same & ~cut), p);
   }
-  const __m256 lo = _mm512_cvtpd_ps(result[0]), hi = _mm512_cvtpd_ps(result[1]);
-  const V p =
-      _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
-  const M cut = _mm512_cmp_ps_mask(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
-  _mm512_storeu_ps(power, _mm512_maskz_mov_ps(M(ask & ~cut), p));
+  _mm512_storeu_ps(power, out);
+  for (M m = slow; m; m &= M(m - 1)) {
+    const int k = __builtin_ctz(unsigned(m));
+    power[k] = specularPower(nh[k], shininess[k]);
+  }
 }
 
 }  // namespace

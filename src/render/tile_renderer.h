@@ -171,7 +171,7 @@ struct Packet {
   ScratchArray<LightTerms, kLanes> terms;        // light passes only: `direct` split (directLight's split)
   // The hits' frames in lanes: what the shadow tests read, and for packets resolved in
   // lanes (`inLanes`, see directLight) all that shading reads: `frames` and `hits` then
-  // hold only the lanes left to the scalar frame(), and frames about to branch.
+  // hold only the lanes left to the scalar frame().
   FrameLanes lanes;
   bool inLanes = false;
   // Packets in lanes: the hits that may branch (bit k for lane k), and their directions.
@@ -321,9 +321,10 @@ struct SecondaryWave {
   // Queues the branches of a surface at `depth`, reached with cutoff weight `weight` and
   // worth `scale` to pixel `lane`; a branch over the pixel's cap is traced at once.
   // `pass`: the parent ray's light pass (camera hits, depth 0: none, each branch starts its own).
-  template <class Accel>
-  [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const LocalFrame& f, int depth,
-                                    float weight, const Color& scale, int lane, Color* colour, RayCounts& counts,
+  // `f`: the surface's frame, or its lane (LaneHit) in a packet resolved in lanes.
+  template <class Accel, class Frame>
+  [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const Frame& f, int depth, float weight,
+                                    const Color& scale, int lane, Color* colour, RayCounts& counts,
                                     const SurfaceDifferentials* surface = nullptr, Pass pass = Pass::Count,
                                     LanePasses* passes = nullptr, const BranchDirections* dirs = nullptr) {
     Branch next[2];
@@ -351,11 +352,11 @@ struct SecondaryWave {
         item.weight = next[k].weight;
         item.lane = lane;
         item.depth = depth + 1;
-        item.seed = integrator.seeded() ? childSeed(f.seed, k) : 0u;
+        item.seed = integrator.seeded() ? childSeed(seedOf(f), k) : 0u;
         item.pass = branchPass;
       } else {
         const Color c = integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
-                                         next[k].hasDiff ? &next[k].diff : nullptr, childSeed(f.seed, k)) *
+                                         next[k].hasDiff ? &next[k].diff : nullptr, childSeed(seedOf(f), k)) *
                         (scale * next[k].coefficient);
         colour[lane] += c;
         if (passes) passes[lane][size_t(branchPass)] += c;
@@ -389,18 +390,26 @@ void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int 
   if (p.branching) branchDirections(p.lanes, ior, p.dirs, integrator.avx2());
 }
 
-// Whether the hit in lane k of a traced packet may branch; if so, p.frames[k] is its
-// frame and `dirs` its directions worked out ahead (null for packets with frames).
+// Queues the branches of the hit in lane k of a traced packet into `wave` (see
+// SecondaryWave::spawn for the rest): for a packet in lanes, only where prepareBranches
+// marked the lane, from the lane itself (LaneHit) and the directions worked out there;
+// otherwise from the lane's frame.
 template <class Accel>
-[[gnu::always_inline]] inline bool branchFrame(const WhittedIntegrator<Accel>& integrator, Packet& p, int k,
-                                               BranchDirections& scratch, const BranchDirections*& dirs) {
-  dirs = nullptr;
-  if (!p.inLanes) return true;
-  if (!((p.branching >> k) & 1)) return false;
-  p.lanes.frameOf(k, integrator.scene(), p.frames[k]);
-  p.dirs.at(k, scratch);
-  dirs = &scratch;
-  return true;
+[[gnu::always_inline]] inline void spawnBranches(const WhittedIntegrator<Accel>& integrator, const Packet& p, int k,
+                                                 SecondaryWave& wave, int depth, float weight, const Color& scale,
+                                                 int lane, Color* colour, RayCounts& counts, bool differentials,
+                                                 Pass pass, LanePasses* passes) {
+  if (!p.inLanes) {
+    wave.spawn(integrator, p.frames[k], depth, weight, scale, lane, colour, counts,
+               differentials ? &p.surface[k] : nullptr, pass, passes);
+    return;
+  }
+  if (!((p.branching >> k) & 1)) return;
+  BranchDirections dirs;
+  p.dirs.at(k, dirs);
+  // No differentials: packets in lanes have no maps (shadesInLanes).
+  wave.spawn(integrator, LaneHit{p.lanes, integrator.scene(), k}, depth, weight, scale, lane, colour, counts, nullptr,
+             pass, passes, &dirs);
 }
 
 constexpr int kWavePackets = SecondaryWave::kCapacity / kLanes;
@@ -461,11 +470,9 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       const Color c = miss ? scene.render.background * it.scale : localLight(integrator, p, k, nullptr) * it.scale;
       colour[it.lane] += c;
       if (passes) passes[it.lane][size_t(it.pass)] += c;
-      BranchDirections scratch;
-      const BranchDirections* dirs;
-      if (miss || !branchFrame(integrator, p, k, scratch, dirs)) continue;
-      next->spawn(integrator, p.frames[k], it.depth, it.weight, it.scale, it.lane, colour, counts,
-                  differentials ? &p.surface[k] : nullptr, it.pass, passes, dirs);
+      if (!miss)
+        spawnBranches(integrator, p, k, *next, it.depth, it.weight, it.scale, it.lane, colour, counts, differentials,
+                      it.pass, passes);
     }
     std::swap(wave, next);
   }
@@ -569,11 +576,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       }
       t.colour[k] = localLight(integrator, p, k, firstHits ? &t.first[k] : nullptr);
       if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
-      BranchDirections scratch;
-      const BranchDirections* dirs;
-      if (!branchFrame(integrator, p, k, scratch, dirs)) continue;
-      wave.spawn(integrator, p.frames[k], 0, 1.f, Color(1.f), k, t.colour, counts,
-                 differentials ? &p.surface[k] : nullptr, Pass::Count, lanePasses, dirs);
+      spawnBranches(integrator, p, k, wave, 0, 1.f, Color(1.f), k, t.colour, counts, differentials, Pass::Count,
+                    lanePasses);
     }
     traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
     for (int k = 0; k < nl; ++k) accumulate(k);

@@ -1,8 +1,8 @@
 // resolveFrameLanes must resolve every hit it takes exactly as WhittedIntegrator::frame
 // does, bit for bit in every field the shadow tests and shading read, in its AVX2 form and
 // lane by lane; it must leave exactly the instance hits to the caller, clear every other
-// lane, and give frames back (frameOf) that branch as the scalar frames do, with the
-// directions branchDirections works out ahead as well as without.
+// lane, and its lanes (LaneHit) must branch as the scalar frames do, with the directions
+// branchDirections works out ahead as well as without.
 #include "render/frame_lanes.h"
 
 #include <gtest/gtest.h>
@@ -131,21 +131,17 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
       spheres += h.geomId == s.sphereGeom();
       unlit += s.materials[f.sp.materialIndex].unlit;
       smooth += h.geomId != s.sphereGeom() && !s.meshes[h.geomId].normals.empty();
-      // Back as a frame: the same lanes again, and the same branches.
-      LocalFrame back;
-      lanes.frameOf(int(k), s, back);
-      FrameLanes again;
-      again.set(0, back);
-      differ += !sameLane(again, 0, expected, 0);
-      // The same branches from the frame given back, and from the directions worked out ahead.
+      // The same branches from the lane where it lies (LaneHit), with the directions
+      // worked out ahead and without.
       Branch fromScalar[2], fromLanes[2], fromDirections[2];
       const int depth = int(rng.next() % 3);
       const float weight = rng.uniform() < 0.1f ? 2e-4f : 1.f;  // near the cutoff, with Fresnel's weights
       const int nb = integrator.branches(f, depth, weight, fromScalar);
-      differ += integrator.branches(back, depth, weight, fromLanes) != nb || !sameBranches(fromScalar, fromLanes, nb);
+      const LaneHit lane{lanes, s, int(k)};
+      differ += integrator.branches(lane, depth, weight, fromLanes) != nb || !sameBranches(fromScalar, fromLanes, nb);
       BranchDirections d;
       dirs.at(k, d);
-      differ += integrator.branches(back, depth, weight, fromDirections, nullptr, &d) != nb ||
+      differ += integrator.branches(lane, depth, weight, fromDirections, nullptr, &d) != nb ||
                 !sameBranches(fromScalar, fromDirections, nb);
       branching += nb > 0;
       if (s.materials[lanes.material[k]].transmit > 0.f) {
