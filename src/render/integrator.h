@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <vector>
 
 #include "accel/intersector.h"
 #include "math/spawn.h"
@@ -206,6 +207,12 @@ inline float schlick(float f0, float cosi) {
   return f0 + (1.f - f0) * m2 * m2 * m;
 }
 
+// What WhittedIntegrator::branchMaterials keeps of a material.
+struct BranchMaterial {
+  float ior;
+  bool mayBranch;
+};
+
 template <class Accel>
 class WhittedIntegrator {
  public:
@@ -217,7 +224,11 @@ class WhittedIntegrator {
         textures_(textures && textures->any() ? textures : nullptr), steps_(steps),
         emitters_(emitters && !emitters->empty() && features.emitterTriangles > 0 ? emitters : nullptr),
         emitterSamples_(emitters_ ? size_t(std::max(1, scene.render.emitterSamples)) : 0),
-        pattern_(scene.render.emitterSamples) {}
+        pattern_(scene.render.emitterSamples) {
+    branchMaterials_.reserve(scene.materials.size());
+    for (size_t i = 0; i < scene.materials.size(); ++i)
+      branchMaterials_.push_back({scene.materials[i].ior, mayBranch(uint32_t(i))});
+  }
 
   // Shadow-ray slots per shading point: one per light, then the emitter samples.
   size_t lightSlots() const { return scene_.lights.size() + emitterSamples_; }
@@ -315,6 +326,10 @@ class WhittedIntegrator {
     const Material& m = scene_.materials[material];
     return (features_.reflection && m.reflect > 0.f) || (features_.refraction && m.transmit > 0.f);
   }
+  // mayBranch and the index of refraction of every material, by scene index, in one small
+  // table: what packets in lanes look up per hit (prepareBranches), instead of the
+  // features and each hit's whole material.
+  const BranchMaterial* branchMaterials() const { return branchMaterials_.data(); }
 
   // Whether hits can be resolved and shaded 16 lanes at a time (render/frame_lanes.h):
   // scenes without maps, whose frames need no textured values or differentials, and
@@ -614,6 +629,7 @@ class WhittedIntegrator {
   const Emitters* emitters_;
   size_t emitterSamples_;
   EmitterPattern pattern_;
+  std::vector<BranchMaterial> branchMaterials_;
 };
 
 }  // namespace lumina

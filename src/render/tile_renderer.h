@@ -380,12 +380,15 @@ template <class Accel>
 void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int n) {
   p.branching = 0;
   if (!p.inLanes) return;
+  const BranchMaterial* materials = integrator.branchMaterials();
   float ior[kLanes];
   for (int k = 0; k < kLanes; ++k) {
     ior[k] = 1.f;
-    if (k >= n || p.missed(k) || !integrator.mayBranch(p.lanes.material[k])) continue;
+    if (k >= n || p.missed(k)) continue;
+    const BranchMaterial& m = materials[p.lanes.material[k]];
+    if (!m.mayBranch) continue;
     p.branching |= 1u << k;
-    ior[k] = integrator.scene().materials[p.lanes.material[k]].ior;
+    ior[k] = m.ior;
   }
   if (p.branching) branchDirections(p.lanes, ior, p.dirs, integrator.avx2());
 }
