@@ -34,9 +34,16 @@ class FaceNormals {
   // The cached normal of mesh triangle (geomId, primId), or null when it is not cached:
   // not a mesh of the scene's own, no cache, or a triangle without a normal of its own.
   const Vec3f* of(uint32_t geomId, uint32_t primId) const {
-    if (geomId >= perMesh_.size()) return nullptr;
-    const Vec3f& n = perMesh_[geomId][primId];
-    return n.x == 0.f && n.y == 0.f && n.z == 0.f ? nullptr : &n;
+    const Vec3f* mesh = ofMesh(geomId);
+    return mesh ? cached(mesh[primId]) : nullptr;
+  }
+  // Mesh geomId's entries, one per triangle (null when it has none), for callers that
+  // look up many triangles of one mesh; an entry's normal is cached(entry).
+  const Vec3f* ofMesh(uint32_t geomId) const {
+    return geomId < perMesh_.size() && !perMesh_[geomId].empty() ? perMesh_[geomId].data() : nullptr;
+  }
+  static const Vec3f* cached(const Vec3f& entry) {
+    return entry.x == 0.f && entry.y == 0.f && entry.z == 0.f ? nullptr : &entry;
   }
 
  private:

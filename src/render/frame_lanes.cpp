@@ -29,37 +29,65 @@ struct alignas(64) Gathered {
   float t[N];
 };
 
-// Lane k's scene data (a hit on a sphere or on a mesh of the scene's own), as
-// resolveSurfaceInto reads it. Returns false for an instance.
-[[gnu::always_inline]] inline bool gather(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int k,
-                                          Gathered& g, FrameLanes& out) {
-  const uint32_t geom = rays.geomId[k], prim = rays.primId[k];
-  uint32_t material;
-  if (geom == scene.sphereGeom()) {
-    const Sphere& s = scene.spheres[prim];
-    g.sphere[k] = -1;
-    g.cx[k] = s.center.x, g.cy[k] = s.center.y, g.cz[k] = s.center.z;
-    material = s.material;
-  } else {
-    if (scene.isInstance(geom)) return false;
-    const Mesh& mesh = scene.meshes[geom];
-    const Vec3f ng = unitFaceNormal(scene, faces, geom, prim, Vec3f(rays.ngX[k], rays.ngY[k], rays.ngZ[k]),
-                                    Vec3f(rays.dirX[k], rays.dirY[k], rays.dirZ[k]));
-    g.fx[k] = ng.x, g.fy[k] = ng.y, g.fz[k] = ng.z;
-    if (!mesh.normals.empty()) {
-      const uint32_t* idx = &mesh.indices[3 * size_t(prim)];
-      const Vec3f &a = mesh.normals[idx[0]], &b = mesh.normals[idx[1]], &q = mesh.normals[idx[2]];
-      g.smooth[k] = -1;
-      g.ax[k] = a.x, g.ay[k] = a.y, g.az[k] = a.z;
-      g.bx[k] = b.x, g.by[k] = b.y, g.bz[k] = b.z;
-      g.qx[k] = q.x, g.qy[k] = q.y, g.qz[k] = q.z;
+// What a packet's lanes read of the scene, looked up once per packet, and of the mesh
+// last hit once per mesh: the lanes of a packet mostly hit one mesh, and finding the
+// mesh, its arrays and its cached normals again for every lane (the vectors' sizes, the
+// geometry's kind) was as much of the gather as the lane's own values.
+class SceneLookup {
+ public:
+  SceneLookup(const Scene& scene, const FaceNormals* faces)
+      : scene_(scene), faces_(faces), sphereGeom_(scene.sphereGeom()) {}
+
+  // Lane k's scene data (a hit on a sphere or on a mesh of the scene's own), as
+  // resolveSurfaceInto reads it. Returns false for an instance.
+  [[gnu::always_inline]] bool gather(const RayPacket& rays, int k, Gathered& g, FrameLanes& out) {
+    const uint32_t geom = rays.geomId[k], prim = rays.primId[k];
+    uint32_t material;
+    if (geom == sphereGeom_) {
+      const Sphere& s = scene_.spheres[prim];
+      g.sphere[k] = -1;
+      g.cx[k] = s.center.x, g.cy[k] = s.center.y, g.cz[k] = s.center.z;
+      material = s.material;
+    } else {
+      if (geom > sphereGeom_) return false;  // an instance (a hit's geomId is never UINT32_MAX)
+      if (geom != geom_) select(geom);
+      const Vec3f* cachedNormal = faceNormals_ ? FaceNormals::cached(faceNormals_[prim]) : nullptr;
+      const Vec3f ng = cachedNormal
+                           ? *cachedNormal
+                           : unitFaceNormal(scene_, nullptr, geom, prim, Vec3f(rays.ngX[k], rays.ngY[k], rays.ngZ[k]),
+                                            Vec3f(rays.dirX[k], rays.dirY[k], rays.dirZ[k]));
+      g.fx[k] = ng.x, g.fy[k] = ng.y, g.fz[k] = ng.z;
+      if (normals_) {
+        const uint32_t* idx = &mesh_->indices[3 * size_t(prim)];
+        const Vec3f &a = normals_[idx[0]], &b = normals_[idx[1]], &q = normals_[idx[2]];
+        g.smooth[k] = -1;
+        g.ax[k] = a.x, g.ay[k] = a.y, g.az[k] = a.z;
+        g.bx[k] = b.x, g.by[k] = b.y, g.bz[k] = b.z;
+        g.qx[k] = q.x, g.qy[k] = q.y, g.qz[k] = q.z;
+      }
+      material = mesh_->materialOf(prim);
     }
-    material = mesh.materialOf(prim);
+    const Material& m = scene_.materials[material];
+    out.setMaterial(k, material, m, m);
+    return true;
   }
-  const Material& m = scene.materials[material];
-  out.setMaterial(k, material, m, m);
-  return true;
-}
+
+ private:
+  void select(uint32_t geom) {
+    geom_ = geom;
+    mesh_ = &scene_.meshes[geom];
+    normals_ = mesh_->normals.empty() ? nullptr : mesh_->normals.data();
+    faceNormals_ = faces_ ? faces_->ofMesh(geom) : nullptr;
+  }
+
+  const Scene& scene_;
+  const FaceNormals* faces_;
+  const uint32_t sphereGeom_;
+  uint32_t geom_ = UINT32_MAX;  // the mesh last looked up
+  const Mesh* mesh_ = nullptr;
+  const Vec3f* normals_ = nullptr;      // its vertex normals, if any
+  const Vec3f* faceNormals_ = nullptr;  // its cached face normals, if any
+};
 
 // The arithmetic of resolveSurfaceInto and WhittedIntegrator::frame on every lane, with
 // selects for the branches; lanes without a hit (or left to the caller) compute values
@@ -219,13 +247,14 @@ ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, co
   }
   Gathered g;
   std::memset(static_cast<void*>(&g), 0, sizeof g);
+  SceneLookup lookup(scene, faces);
   for (int k = 0; k < N; ++k) {
     if (!((lanes.hit >> k) & 1)) {
       out.clear(k);
       continue;
     }
     g.t[k] = rays.tfar[k];
-    if (gather(scene, faces, rays, k, g, out)) continue;
+    if (lookup.gather(rays, k, g, out)) continue;
     lanes.left |= 1u << k;
     out.clear(k);
   }
