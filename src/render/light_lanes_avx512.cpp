@@ -28,9 +28,9 @@ using M = __mmask16;
 // whole exponent are squared together in double, 8 lanes to a register, wholePower's
 // products in its order; lanes of any other exponent go one by one through
 // specularPower (lane for lane the same bits either way). A packet mixes exponents where
-// it straddles materials (the ground and the bunny, a sphere's rim, most reflection
-// packets): taking each shared exponent in SIMD instead of sending the whole packet four
-// lanes at a time to specularPower4 took the showcase XXX of the time.
+// it straddles materials (the ground and the bunny, a sphere's rim, reflection packets);
+// the whole packet went four lanes at a time to specularPower4 then. Measured neutral on
+// the showcase (0.985 of the time, inside the noise), kept as the one rule for any mix.
 [[gnu::target("avx512f")]] void specularPower16(const float* nh, const float* shininess, M ask, float* power) {
   const V x = load(nh), exponents = load(shininess);
   const __m512d base0[2] = {_mm512_cvtps_pd(_mm512_castps512_ps256(x)),
