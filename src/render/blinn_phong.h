@@ -37,12 +37,17 @@ inline float wholePower(float x, uint32_t n) {
 }
 constexpr float kMaxWholeShininess = 65536.f;
 
+// Whether wholePower takes exponent s: a whole number in (0, kMaxWholeShininess] (the
+// bound comes first, so the conversion never overflows).
+inline bool wholeExponent(float s) {
+  return s > 0.f && s <= kMaxWholeShininess && float(uint32_t(s)) == s;
+}
+
 [[gnu::always_inline]] inline float specularPower(float nh, float shininess) {
   if (!(shininess > 0.f)) return 1.f;
   if (shininess * (1.f - nh) > kSpecularExponentCut) return 0.f;
   // Exponents are whole numbers in nearly every scene (MTL Ns, JSON shininess).
-  if (shininess <= kMaxWholeShininess && float(uint32_t(shininess)) == shininess)
-    return wholePower(nh, uint32_t(shininess));
+  if (wholeExponent(shininess)) return wholePower(nh, uint32_t(shininess));
   return std::pow(nh, shininess);
 }
 
@@ -64,7 +69,7 @@ constexpr float kMaxWholeShininess = 65536.f;
     return;
   }
   const float s = shininess[first];
-  if (!shared || !(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+  if (!shared || !wholeExponent(s)) {
     for (int k = 0; k < 4; ++k) power[k] = ok[k] ? specularPower(nh[k], shininess[k]) : 0.f;
     return;
   }

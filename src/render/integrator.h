@@ -393,13 +393,14 @@ class WhittedIntegrator {
       reflectWeight *= fr;
       transmitWeight *= 1.f - fr;
     }
-    constexpr bool kFrame = std::is_same_v<Frame, LocalFrame>;  // only frames carry differentials
+    // Only frames carry differentials: a branch from anything else never claims any.
+    constexpr bool kFrame = std::is_same_v<Frame, LocalFrame>;
     int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
       const Vec3f r = dirs ? dirs->reflect : normalize(reflect(directionOf(f), facingNormalOf(f)));
       spawnFrom(f, r, RayKind::Reflection, out[n].ray);
       out[n].coefficient = Color(kr);
-      out[n].hasDiff = sd && sd->valid;
+      out[n].hasDiff = kFrame && sd && sd->valid;
       if constexpr (kFrame)
         if (out[n].hasDiff) specularDifferential(f, *sd, r, 1.f, false, out[n].diff);
       out[n++].weight = reflectWeight;
@@ -422,7 +423,7 @@ class WhittedIntegrator {
       }
       spawnFrom(f, dir, RayKind::Refraction, out[n].ray);
       out[n].coefficient = m.filter * kt;
-      out[n].hasDiff = sd && sd->valid;
+      out[n].hasDiff = kFrame && sd && sd->valid;
       if constexpr (kFrame)
         if (out[n].hasDiff) specularDifferential(f, *sd, dir, etaFrom / etaTo, !total, out[n].diff);
       out[n++].weight = transmitWeight;

@@ -29,7 +29,7 @@ namespace {
     const V sameLanes = _mm256_cmp_ps(exponents, splat(s), _CMP_EQ_OQ);
     const int same = (_mm256_movemask_ps(sameLanes) & left) | (1 << first);
     left &= ~same;
-    if (!(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+    if (!wholeExponent(s)) {
       slow |= same;
       continue;
     }

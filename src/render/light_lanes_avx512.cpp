@@ -43,7 +43,7 @@ using M = __mmask16;
     // The first lane always, so that a NaN exponent (equal to nothing) still leaves.
     const M same = M((_mm512_cmp_ps_mask(exponents, splat(s), _CMP_EQ_OQ) & left) | (1u << first));
     left &= M(~same);
-    if (!(s > 0.f) || s > kMaxWholeShininess || float(uint32_t(s)) != s) {
+    if (!wholeExponent(s)) {
       slow |= same;
       continue;
     }

@@ -130,7 +130,10 @@ void pcgUniformPairs16(PcgLanes& lanes, float* u1, float* u2);
 // lane by lane, took the showcase 1.03-1.04 times as long (this layout alone: 1.025).
 class BlockSampler {
  public:
-  static bool handles(int spp) { return spp > 1 && squareGrid(spp) * squareGrid(spp) == spp; }
+  static bool handles(int spp) {
+    const int grid = squareGrid(spp);
+    return spp > 1 && grid * grid == spp;
+  }
   BlockSampler(const int* xs, const int* ys, int n, int spp, uint32_t seed, bool avx2)
       : grid_(squareGrid(spp)), inv_(1.f / float(grid_)), avx2_(avx2) {
     rng_.seed(xs, ys, n, seed);
