@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "output/image_writer.h"
 #include "util/stats.h"
@@ -127,8 +128,13 @@ void RenderSummary::print() const {
   std::printf("load         %.3f s\n", run.loadSeconds);
   std::printf("BVH build    %.3f s  (%s)\n", buildSeconds,
               bvhQuality == "reference" ? "the reference's BVH" : (bvhQuality + " quality").c_str());
-  std::printf("render       %.3f s  (%dx%d, %d spp, %zu tiles, %d threads)\n", renderSeconds, width, height, spp, tiles,
-              run.threads);
+  // The samples the image holds: an adaptive render's range (the samples line gives what
+  // the pixels took), a progressive render's last pass, else the scene's count.
+  const std::string samples = adaptive            ? std::to_string(minSpp) + "-" + std::to_string(spp) + " spp adaptive"
+                              : run.timeLimit > 0 ? std::to_string(passSpp) + " spp"
+                                                  : std::to_string(spp) + " spp";
+  std::printf("render       %.3f s  (%dx%d, %s, %zu tiles, %d threads)\n", renderSeconds, width, height,
+              samples.c_str(), tiles, run.threads);
   if (adaptive)
     std::printf("samples      adaptive to error %g: mean %.2f, max %u per pixel (min %d, cap %d)\n", targetError,
                 meanSamples, maxSamples, minSpp, spp);

@@ -53,6 +53,17 @@ TEST_F(Cli, RendersAnExrWithPreviewAovsAndStats) {
     EXPECT_NE(r.out.find(word), std::string::npos) << word;
 }
 
+// An adaptive render's summary gives its range of samples, not the cap as if every pixel
+// took it (the samples line below says what they took).
+TEST_F(Cli, TheSummaryOfAnAdaptiveRenderGivesItsRange) {
+  const auto r = runLumina("render scenes/fig3-blinn-phong.json --width 32 --height 24 --spp 64 --min-spp 4 "
+                           "--target-error 0.05 -o " +
+                           file("a.exr"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("(32x24, 4-64 spp adaptive,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("samples      adaptive to error 0.05"), std::string::npos) << r.out;
+}
+
 TEST_F(Cli, TheBvhQualityIsChosenByTheFrameAndReported) {
   const auto quality = [&](const std::string& args) {
     const auto r = runLumina("render scenes/models/bunny.obj -q -o " + file("q.exr") + " --stats-json " +
