@@ -10,7 +10,7 @@ bool isBlack(const Color& c) {
 }
 }  // namespace
 
-Features analyzeFeatures(const Scene& scene, const AovSet& aovs) {
+Features analyzeFeatures(const Scene& scene, const AovSet& aovs, const Emitters* emitters) {
   Features f;
   f.aovs = aovs;
   // Only materials some primitive uses count; an unused glass material costs nothing.
@@ -36,7 +36,7 @@ Features analyzeFeatures(const Scene& scene, const AovSet& aovs) {
     f.cutouts = f.cutouts || m.cutout();
     f.textures = f.textures || m.textured() || m.cutout();
   }
-  if (anyLit) f.emitterTriangles = Emitters(scene).triangles();
+  if (anyLit) f.emitterTriangles = emitters ? emitters->triangles() : Emitters(scene).triangles();
   for (const Light& l : scene.lights) {
     const bool active = anyLit && l.intensity > 0.f && !isBlack(l.color);
     f.lightActive.push_back(active);

@@ -8,6 +8,8 @@
 
 namespace lumina {
 
+class Emitters;
+
 struct Features {
   bool reflection = false;           // some material has reflect > 0 and max_depth > 0
   bool refraction = false;           // some material has transmit > 0 and max_depth > 0
@@ -23,6 +25,8 @@ struct Features {
   std::vector<std::string> describe(const Scene& scene) const;
 };
 
-Features analyzeFeatures(const Scene& scene, const AovSet& aovs);
+// `emitters`: the scene's, where the caller has found them already (render() shares them
+// with the render); null: found here for their count.
+Features analyzeFeatures(const Scene& scene, const AovSet& aovs, const Emitters* emitters = nullptr);
 
 }  // namespace lumina

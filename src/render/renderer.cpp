@@ -7,8 +7,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "accel/build_intersector.h"
+#include "render/emitters.h"
 #include "render/face_normals.h"
 #include "render/memory_estimate.h"
 #include "render/texture.h"
@@ -213,7 +215,10 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
   }
   // The film is allocated once the BVH is built: alive during the build, it would add
   // to the build's peak (Embree's temporary arrays) rather than to the render's.
-  RenderResult result{Film(frame.x1, frame.y1, PixelBounds{}, options.aovs), {}, analyzeFeatures(scene, options.aovs)};
+  std::optional<Emitters> ownEmitters;
+  if (!opts.emitters) opts.emitters = &ownEmitters.emplace(scene);
+  RenderResult result{
+      Film(frame.x1, frame.y1, PixelBounds{}, options.aovs), {}, analyzeFeatures(scene, options.aovs, opts.emitters)};
   result.bvhQuality = opts.accel.quality;
   // global_control caps TBB for Embree's build as well as for our tiles.
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));

@@ -19,6 +19,7 @@ struct RenderResult;
 class ProgressBar;
 class Textures;
 class FaceNormals;
+class Emitters;
 
 // The tiles covering a window of the frame, numbered row by row.
 struct TileGrid {
@@ -90,6 +91,9 @@ struct RenderOptions {
   // per render, after the BVH, and counts them in buildSeconds (progressive passes share
   // them); null: renderTiles makes its own.
   const FaceNormals* faces = nullptr;
+  // The scene's emitters (render/emitters.h): render() finds them once, for the features
+  // and every progressive pass; null: renderTiles finds its own.
+  const Emitters* emitters = nullptr;
   // Memory the render may use in all (bytes). 0: what the machine has available now,
   // checked against the BVH and film still to be allocated. UINT64_MAX: no check.
   uint64_t memoryLimit = 0;

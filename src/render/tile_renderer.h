@@ -773,11 +773,12 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   // Texture footprints for the samples a pixel takes: adaptive pixels take at least minSpp.
   const int spp = options.spp > 0 ? options.spp : scene.render.spp;
   const PixelSteps steps = camera.pixelSteps(scene.render.adaptive() ? scene.render.minSpp : spp);
-  const Emitters emitters(scene);
+  std::optional<Emitters> ownEmitters;
+  const Emitters* emitters = options.emitters ? options.emitters : &ownEmitters.emplace(scene);
   std::optional<FaceNormals> ownFaces;
   const FaceNormals* faces =
       options.faces ? options.faces : &ownFaces.emplace(scene, result.film.window().area() * size_t(spp));
-  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, &emitters, faces,
+  const WhittedIntegrator<Accel> integrator(scene, accel, result.features, options.textures, &steps, emitters, faces,
                                             options.accel.avx512 && cpuHasAvx512f(), avx2);
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
