@@ -33,6 +33,10 @@ int autoTileSize(const PixelBounds& window, int requested) {
   return 16;
 }
 
+int tileSizeFor(const Scene& scene, const RenderOptions& options, const PixelBounds& window) {
+  return autoTileSize(window, options.tileSize > 0 ? options.tileSize : scene.render.tileSize);
+}
+
 PixelBounds TileGrid::tile(size_t t) const {
   const int tx = int(t % size_t(tilesX)), ty = int(t / size_t(tilesX));
   const int x0 = window.x0 + tx * tileSize, y0 = window.y0 + ty * tileSize;
@@ -158,7 +162,7 @@ void renderProgressively(const Scene& scene, const Accel& accel, const RenderOpt
 // `threads`: the render's thread count (each holds a tile film while tiles render).
 void checkMemory(const Scene& scene, const RenderOptions& options, const PixelBounds& window, int threads) {
   if (options.memoryLimit == UINT64_MAX) return;
-  const uint64_t tile = uint64_t(autoTileSize(window, options.tileSize > 0 ? options.tileSize : scene.render.tileSize));
+  const uint64_t tile = uint64_t(tileSizeFor(scene, options, window));
   const MemoryEstimate e = estimateMemory(scene, options.aovs, window, options.accel, uint64_t(threads) * tile * tile);
   if (options.memoryLimit > 0) {
     if (e.total() > options.memoryLimit)

@@ -112,6 +112,10 @@ struct RenderOptions {
   std::function<void(const RenderResult& inProgress)> checkpoint;
 };
 
+// The tile edge of a render of `window` with `options`: its tileSize, else the scene's
+// tile_size, else autoTileSize's choice. The render and its memory check both use it.
+int tileSizeFor(const Scene& scene, const RenderOptions& options, const PixelBounds& window);
+
 struct RenderResult {
   Film film;
   RayCounts rays;

@@ -783,9 +783,7 @@ void renderTiles(const Scene& scene, const Accel& accel, const RenderOptions& op
   const bool crypto = result.film.aovs().cryptoRanks > 0;
   const CryptoIds cryptoIds = crypto ? CryptoIds(scene) : CryptoIds();
   tbb::enumerable_thread_specific<AdaptiveScratch> adaptive;
-  const TileGrid grid(
-      result.film.window(),
-      autoTileSize(result.film.window(), options.tileSize > 0 ? options.tileSize : scene.render.tileSize));
+  const TileGrid grid(result.film.window(), tileSizeFor(scene, options, result.film.window()));
   result.tiles = grid.count();
   result.grid = grid;
   result.ledger = std::make_shared<TileLedger>(grid.count());
