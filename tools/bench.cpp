@@ -357,6 +357,9 @@ struct PovFigures {
   bool ran = false;
   std::string why;  // why not, when it did not run
   double povTrace = 0, povWall = 0, luminaRender = 0, luminaWall = 0;
+  // Medians of each round's own ratio (the two renderers run back to back in a round), so
+  // that a change of the machine's load between rounds hits both sides of a ratio alike.
+  double renderRatio = 0, wallRatio = 0;
 };
 PovFigures measurePovray(const Args& args, int threads, int rounds) {
   PovFigures p;
@@ -372,7 +375,7 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
   if (const std::string why = povUnsupported(s); !why.empty()) return p.why = "the scene has " + why, p;
   writePovScene(s, pov);
   const std::string lumPng = "docs/images/povray-match-lumina.png", povPng = "docs/images/povray-match-povray.png";
-  std::vector<double> pt, pw, lr, lw;
+  std::vector<double> pt, pw, lr, lw, renderRatios, wallRatios;
   // Round 0 warms both (file cache, the first run's page faults) and is not counted.
   for (int k = 0; k <= rounds; ++k) {
     const ProcessResult r = runProcess({"povray", "+I" + pov, "+O" + povPng, "+W1024", "+H768", "-D", "-V", "+FN8",
@@ -389,12 +392,16 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
     pw.push_back(r.seconds);
     lr.push_back(j["render_seconds"].get<double>());
     lw.push_back(wall);
+    renderRatios.push_back(pt.back() / lr.back());
+    wallRatios.push_back(pw.back() / lw.back());
   }
   p.ran = true;
   p.povTrace = median(pt);
   p.povWall = median(pw);
   p.luminaRender = median(lr);
   p.luminaWall = median(lw);
+  p.renderRatio = median(renderRatios);
+  p.wallRatio = median(wallRatios);
   return p;
 }
 
@@ -486,8 +493,8 @@ int main(int argc, char** argv) {
   head["write_fraction_all_zip"] = writes.fractionAllZip;
   head["write_fraction_all60"] = writes.fractionEverything;
   const PovFigures pov = measurePovray(args, threads, args.quick ? 1 : 7);
-  head["povray_render_ratio"] = pov.ran ? pov.povTrace / pov.luminaRender : 0.0;
-  head["povray_wall_ratio"] = pov.ran ? pov.povWall / pov.luminaWall : 0.0;
+  head["povray_render_ratio"] = pov.ran ? pov.renderRatio : 0.0;
+  head["povray_wall_ratio"] = pov.ran ? pov.wallRatio : 0.0;
   head["povray_trace_seconds"] = pov.povTrace;
   head["povray_wall_seconds"] = pov.povWall;
 
@@ -613,8 +620,9 @@ int main(int argc, char** argv) {
         "on "
         "the showcase at 1024x768, 1 spp, depth 5, written by tools/bench for both (tools/bench_povray.h maps the "
         "models), with the same thread count: *povray_render_ratio* is POV-Ray's own Trace Time over Lumina's "
-        "render_seconds, *povray_wall_ratio* the whole processes' wall times; medians of 7 rounds (1 with --quick) "
-        "that alternate the two, after a warm-up round of each that is not counted.\n";
+        "render_seconds, *povray_wall_ratio* the whole processes' wall times, each the median of 7 rounds' own "
+        "ratios (1 with --quick; a round runs POV-Ray, then Lumina), after a warm-up round of each that is not "
+        "counted; *povray_trace_seconds* and *povray_wall_seconds* are POV-Ray's medians.\n";
   if (pov.ran)
     md << "\n| Lumina | POV-Ray 3.7 |\n|---|---|\n| ![Lumina](images/povray-match-lumina.png) | "
           "![POV-Ray](images/povray-match-povray.png) |\n";

@@ -53,6 +53,8 @@ RenderSummary summarize(const Scene& scene, const RenderResult& r, const Texture
   s.buildSeconds = r.buildSeconds;
   // Auto is left only where no Embree BVH was built (resolveBuildQuality).
   s.bvhQuality = r.bvhQuality == AccelOptions::Quality::Auto ? "reference" : buildQualityName(r.bvhQuality);
+  s.filmSeconds = r.filmSeconds;
+  s.filmMB = double(r.film.window().area() * r.film.floatsPerPixel() * sizeof(float)) / 1e6;
   s.renderSeconds = r.renderSeconds;
   s.run = std::move(run);
   s.textureMaps = textures.usableMaps();
@@ -94,6 +96,7 @@ nlohmann::json RenderSummary::toJson() const {
       {"load_seconds", run.loadSeconds},
       {"build_seconds", buildSeconds},
       {"bvh_quality", bvhQuality},
+      {"film_seconds", filmSeconds},
       {"render_seconds", renderSeconds},
       {"write_seconds", run.writeSeconds},
       {"preview_write_seconds", run.previewSeconds},
@@ -128,6 +131,7 @@ void RenderSummary::print() const {
   std::printf("load         %.3f s\n", run.loadSeconds);
   std::printf("BVH build    %.3f s  (%s)\n", buildSeconds,
               bvhQuality == "reference" ? "the reference's BVH" : (bvhQuality + " quality").c_str());
+  std::printf("film         %.3f s  (%.1f MB)\n", filmSeconds, filmMB);
   // The samples the image holds: an adaptive render's range (the samples line gives what
   // the pixels took), a progressive render's last pass, else the scene's count.
   const std::string samples = adaptive            ? std::to_string(minSpp) + "-" + std::to_string(spp) + " spp adaptive"

@@ -46,7 +46,8 @@ struct RenderSummary {
   int passes = 0, passSpp = 0;  // progressive rendering under a time limit
   bool stoppedByTime = false;
   size_t tiles = 0;
-  double buildSeconds = 0, renderSeconds = 0;
+  double buildSeconds = 0, filmSeconds = 0, renderSeconds = 0;
+  double filmMB = 0;       // the frame's film: its planes' size
   std::string bvhQuality;  // "low", "medium", "high": the Embree BVH's build quality; "reference": none
   RunFigures run;
   size_t textureMaps = 0;

@@ -247,7 +247,9 @@ RenderResult render(const Scene& scene, const RenderOptions& options) {
       const FaceNormals faces(scene, window.area() * size_t(opts.spp > 0 ? opts.spp : scene.render.spp));
       opts.faces = &faces;
       result.buildSeconds = build.seconds();
+      const Stopwatch filmClock;
       result.film = Film(frame.x1, frame.y1, window, options.aovs);
+      result.filmSeconds = filmClock.seconds();
       run(accel);
     });
   };

@@ -121,6 +121,9 @@ struct RenderResult {
   RayCounts rays;
   Features features;
   double buildSeconds = 0;
+  // render(): allocating and clearing the frame's film, between the build and the tiles
+  // (a fresh process pays for the first write of every page here, see docs/benchmarks.md).
+  double filmSeconds = 0;
   double renderSeconds = 0;
   size_t tiles = 0;
   bool cancelled = false;

@@ -42,15 +42,18 @@ TEST_F(Cli, RendersAnExrWithPreviewAovsAndStats) {
   EXPECT_EQ(in->spec().nchannels, 12);
   EXPECT_TRUE(fs::exists(file("a.png")));
   const nlohmann::json j = nlohmann::json::parse(test::slurp(file("s.json")));
-  for (const char* key :
-       {"load_seconds", "build_seconds", "render_seconds", "rays", "mrays_per_second", "peak_rss_bytes"})
+  for (const char* key : {"load_seconds", "build_seconds", "film_seconds", "render_seconds", "rays", "mrays_per_second",
+                          "peak_rss_bytes"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["rays"]["primary"].get<int>(), 64 * 48 * 4);
   for (const char* kind : {"shadow", "reflection", "refraction"}) EXPECT_TRUE(j["rays"].contains(kind)) << kind;
   EXPECT_GT(j["peak_rss_bytes"].get<double>(), 0);
   // The summary names the same figures.
-  for (const char* word : {"triangles", "load", "BVH build", "render", "primary", "shadow", "Mrays/s", "peak memory"})
+  for (const char* word :
+       {"triangles", "load", "BVH build", "film", "render", "primary", "shadow", "Mrays/s", "peak memory"})
     EXPECT_NE(r.out.find(word), std::string::npos) << word;
+  // The film line gives the planes' size: 64x48 pixels of 12 floats (RGBA and the AOVs).
+  EXPECT_NE(r.out.find("(0.1 MB)"), std::string::npos) << r.out;
 }
 
 // An adaptive render's summary gives its range of samples, not the cap as if every pixel
