@@ -69,6 +69,7 @@ struct Prepared {
   std::optional<Film> reference;
   double loadSeconds = 0;
   uint64_t memoryLimit = 0;
+  std::shared_ptr<const OcioView> view;  // the preview's view, resolved once (checkPreview)
 };
 
 Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
@@ -92,7 +93,7 @@ Prepared prepare(const RenderArgs& a, const Cluster& cluster) {
   if (!a.preview.empty() && formatForPath(a.preview) == ImageFormat::Exr)
     throw InputError(a.preview, "--preview must be .png or .jpg");
   const bool previews = !a.preview.empty() || format != ImageFormat::Exr;
-  if (previews) checkPreview(a.view, "--view");
+  if (previews) p.view = checkPreview(a.view, "--view").resolved;
   // Only rank 0 writes, so only its view of the output folder matters.
   if (cluster.isRoot()) {
     checkWritable(a.output);
@@ -187,6 +188,7 @@ Command addRenderCommand(CLI::App& app, const Cluster& cluster) {
       if (cluster.isRoot()) std::fprintf(stderr, "lumina: error: %s\n", failure.message.c_str());
       return failure.exitCode;
     }
+    a->view.resolved = p.view;  // every preview write applies the view checked above
     const bool talk = !a->quiet && cluster.isRoot();
     if (cluster.isRoot()) printWarnings(p.warnings);
     const Scene& scene = p.scene;

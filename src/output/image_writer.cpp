@@ -3,10 +3,12 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 
 #include "output/atomic_file.h"
 #include "output/cryptomatte.h"
@@ -193,14 +195,27 @@ std::vector<uint8_t> previewPixels(const Film& film, const PreviewOptions& o, co
     return px;
   }
   std::vector<float> rgb(n * 3);
-  rows([&](size_t i) {
-    for (int c = 0; c < 3; ++c) {
-      const float v = film.color[i][c] * scale;
-      rgb[3 * i + size_t(c)] = std::isfinite(v) ? v : 0.f;
-    }
-  });
+  const std::shared_ptr<const OcioView> view = o.resolved ? o.resolved : checkPreview(o, path).resolved;
+  const OcioApi& api = ocioFor(path);
+  // The view goes over the pixels in chunks on TBB's threads, each chunk right after its
+  // values are scaled: OpenColorIO's CPU processor is immutable and safe to share, and it
+  // treats each pixel alone (the same bits as one call for the whole image). In one call,
+  // ACES's filmic view took longer than the showcase's render (0.11 s).
+  std::atomic<bool> failed{false};
   std::string error;
-  if (!ocioFor(path).apply(viewRequest(o), rgb.data(), n, &error)) throw InputError(path, error);
+  std::mutex errorLock;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i)
+      for (int c = 0; c < 3; ++c) {
+        const float v = film.color[i][c] * scale;
+        rgb[3 * i + size_t(c)] = std::isfinite(v) ? v : 0.f;
+      }
+    std::string why;
+    if (api.apply(view.get(), rgb.data() + 3 * r.begin(), r.size(), &why)) return;
+    const std::lock_guard<std::mutex> hold(errorLock);
+    if (!failed.exchange(true)) error = why;
+  });
+  if (failed) throw InputError(path, error);
   // The view's output is display-encoded: quantized as it is, with rounding.
   rows([&](size_t i) {
     for (int c = 0; c < 3; ++c) {
@@ -230,13 +245,18 @@ void writeImage(const Film& film, const std::string& path, const WriteOptions& o
     writeRgb8(path, film.width(), film.height(), previewPixels(film, options.preview, path));
 }
 
-std::string checkPreview(const PreviewOptions& preview, const std::string& what) {
+CheckedPreview checkPreview(const PreviewOptions& preview, const std::string& what) {
   if (!std::isfinite(preview.exposure) || std::fabs(preview.exposure) > 64.f)
     throw InputError(what, "exposure must be a finite number of stops in [-64, 64]");
-  if (preview.plain()) return "clip (sRGB, values over 1 clip)";
-  std::string resolved, error;
-  if (!ocioFor(what).describe(viewRequest(preview), &resolved, &error)) throw InputError(what, error);
-  return resolved;
+  if (preview.plain()) return {"clip (sRGB, values over 1 clip)", nullptr};
+  const OcioApi& api = ocioFor(what);
+  CheckedPreview checked;
+  std::string error;
+  OcioView* view = api.resolve(viewRequest(preview), &checked.description, &error);
+  if (!view) throw InputError(what, error);
+  checked.resolved =
+      std::shared_ptr<const OcioView>(view, [&api](const OcioView* v) { api.release(const_cast<OcioView*>(v)); });
+  return checked;
 }
 
 Film readColorImage(const std::string& path) {

@@ -5,6 +5,7 @@
 // written to a temporary name in the destination folder and renamed into place, so a
 // failed or interrupted write never leaves a truncated file or clobbers a good one.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,11 +21,16 @@ enum class ImageFormat { Exr, Png, Jpeg };
 // "standard" and "filmic" are OpenColorIO's built-in sRGB encoding and the ACES 1.0 SDR
 // output transform (highlights roll off); with `config` (an .ocio file), `view` and
 // `display` name that config's view (empty: its defaults).
+struct OcioView;  // output/ocio_module.h
+
 struct PreviewOptions {
   float exposure = 0.f;  // stops
   std::string view = "clip";
   std::string display;
   std::string config;
+  // The view as checkPreview resolved it (the config read, its processor built), for
+  // the writes to apply; null: each write resolves it again.
+  std::shared_ptr<const OcioView> resolved;
   bool plain() const { return config.empty() && view == "clip"; }
 };
 
@@ -74,9 +80,14 @@ float srgbToLinear(float encoded);
 
 void writeImage(const Film& film, const std::string& path, const WriteOptions& options = {});
 // Checks before rendering that a preview view can be used (loads OpenColorIO's module and
-// resolves the config, display and view); returns what it resolved to, e.g. "built-in
-// filmic". Throws InputError naming `what`.
-std::string checkPreview(const PreviewOptions& preview, const std::string& what);
+// resolves the config, display and view): what it resolved to, e.g. "built-in filmic",
+// and the resolved view for PreviewOptions::resolved (null for the plain preview).
+// Throws InputError naming `what`.
+struct CheckedPreview {
+  std::string description;
+  std::shared_ptr<const OcioView> resolved;
+};
+CheckedPreview checkPreview(const PreviewOptions& preview, const std::string& what);
 // Writes interleaved 8-bit sRGB RGB pixels as PNG or JPEG (by extension), atomically.
 void writeRgb8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
 

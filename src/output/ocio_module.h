@@ -17,15 +17,21 @@ struct ViewRequest {
   std::string view;     // built-in: "standard" or "filmic"; config: its view (empty: default)
 };
 
+// A request resolved by the module: its config read and its processor built, once for
+// every image it is applied to. Defined in the module alone.
+struct OcioView;
+
 struct OcioApi {
-  static constexpr int kVersion = 1;
+  static constexpr int kVersion = 2;
   int version;
+  // Resolves a request, with *resolved naming the display and view it gives ("sRGB /
+  // ACES 1.0 SDR-video"); null, with *error, for a config, display or view that cannot
+  // be used. The caller releases it.
+  OcioView* (*resolve)(const ViewRequest& request, std::string* resolved, std::string* error);
   // Applies the view to `pixels` interleaved linear RGB values in place (the render's
   // scene-linear Rec.709, the config's scene_linear role), leaving display-encoded values.
-  // False, with *error, for a config, display or view that cannot be used.
-  bool (*apply)(const ViewRequest& request, float* rgb, size_t pixels, std::string* error);
-  // The display and view a request resolves to ("sRGB / ACES 1.0 SDR-video"), or false.
-  bool (*describe)(const ViewRequest& request, std::string* resolved, std::string* error);
+  bool (*apply)(const OcioView* view, float* rgb, size_t pixels, std::string* error);
+  void (*release)(OcioView* view);
 };
 
 // The module's table, loaded on first use; throws std::runtime_error when it cannot be.

@@ -1,6 +1,8 @@
 // lumina-ocio.so: the only code that includes OpenColorIO (see output/ocio_module.h).
 #include <OpenColorIO/OpenColorIO.h>
 
+#include <memory>
+
 #include "output/ocio_module.h"
 
 namespace {
@@ -94,12 +96,32 @@ bool resolve(const lumina::ViewRequest& r, Resolved& out, std::string* error) {
   }
 }
 
-bool apply(const lumina::ViewRequest& request, float* rgb, size_t pixels, std::string* error) {
+}  // namespace
+
+struct lumina::OcioView {
+  OCIO::ConstCPUProcessorRcPtr cpu;
+};
+
+namespace {
+
+lumina::OcioView* resolveView(const lumina::ViewRequest& request, std::string* resolved, std::string* error) {
   Resolved r;
-  if (!resolve(request, r, error)) return false;
+  if (!resolve(request, r, error)) return nullptr;
+  try {
+    auto view = std::make_unique<lumina::OcioView>();
+    view->cpu = r.processor->getDefaultCPUProcessor();
+    *resolved = r.description;
+    return view.release();
+  } catch (const OCIO::Exception& e) {
+    *error = std::string("OpenColorIO: ") + e.what();
+    return nullptr;
+  }
+}
+
+bool apply(const lumina::OcioView* view, float* rgb, size_t pixels, std::string* error) {
   try {
     OCIO::PackedImageDesc image(rgb, long(pixels), 1, 3);
-    r.processor->getDefaultCPUProcessor()->apply(image);
+    view->cpu->apply(image);
     return true;
   } catch (const OCIO::Exception& e) {
     *error = std::string("OpenColorIO: ") + e.what();
@@ -107,14 +129,11 @@ bool apply(const lumina::ViewRequest& request, float* rgb, size_t pixels, std::s
   }
 }
 
-bool describe(const lumina::ViewRequest& request, std::string* resolved, std::string* error) {
-  Resolved r;
-  if (!resolve(request, r, error)) return false;
-  *resolved = r.description;
-  return true;
+void release(lumina::OcioView* view) {
+  delete view;
 }
 
-constexpr lumina::OcioApi kApi{lumina::OcioApi::kVersion, apply, describe};
+constexpr lumina::OcioApi kApi{lumina::OcioApi::kVersion, resolveView, apply, release};
 
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include "output/image_writer.h"
 #include "support/run_cli.h"
 #include "support/temp_dir.h"
+#include "util/error.h"
 
 namespace lumina {
 namespace {
@@ -135,6 +136,31 @@ TEST_F(Preview, AUsersConfigGivesItsDefaultViewByOptionOrByEnvironment) {
     for (int i = 0; i < exr.width * exr.height; ++i)
       for (int c = 0; c < 3; ++c) ASSERT_EQ(png.at(i, c), std::lround(255.f * std::min(1.f, 0.5f * exr.at(i, c)))) << i;
   }
+}
+
+// The config is read once, when the view is checked before the render: a preview written
+// with the checked view applies it even after the file is gone, and one without it
+// reads the file again (and fails here).
+TEST_F(Preview, AConfigIsReadOnceWhenTheViewIsChecked) {
+  if (!haveOcio()) GTEST_SKIP() << "built without OpenColorIO";
+  const std::string config = write("half.ocio", kHalvingConfig);
+  WriteOptions wo;
+  wo.preview.config = config;
+  wo.preview.view.clear();  // the config's default view
+  wo.preview.resolved = checkPreview(wo.preview, "--view").resolved;
+  ASSERT_TRUE(wo.preview.resolved);
+  std::filesystem::remove(config);
+  Film film(2, 1, {});
+  film.color[0] = Color(1.f, 1.f, 1.f);
+  film.color[1] = Color(4.f, 0.5f, 0.f);
+  writeImage(film, file("p.png"), wo);
+  const Image png = read(file("p.png"), OIIO::TypeDesc::UINT8);
+  ASSERT_EQ(png.width, 2);
+  const float expected[2][3] = {{128, 128, 128}, {255, 64, 0}};  // round(255 min(1, v / 2))
+  for (int i = 0; i < 2; ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(png.at(i, c), expected[i][c]) << i << " " << c;
+  wo.preview.resolved = nullptr;
+  EXPECT_THROW(writeImage(film, file("q.png"), wo), InputError);
 }
 
 TEST_F(Preview, BadViewsAreOneLineBeforeRenderingAndWriteNothing) {
