@@ -16,13 +16,13 @@ namespace lumina {
 
 enum class ImageFormat { Exr, Png, Jpeg };
 
+struct OcioView;  // output/ocio_module.h
+
 // How the 8-bit preview shows the linear HDR values: scaled by 2^exposure, then through
 // a view. "clip" (the default) is the plain sRGB encoding below, over 1.0 clipping;
 // "standard" and "filmic" are OpenColorIO's built-in sRGB encoding and the ACES 1.0 SDR
 // output transform (highlights roll off); with `config` (an .ocio file), `view` and
 // `display` name that config's view (empty: its defaults).
-struct OcioView;  // output/ocio_module.h
-
 struct PreviewOptions {
   float exposure = 0.f;  // stops
   std::string view = "clip";
