@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <unistd.h>
 
@@ -410,23 +411,29 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
   std::vector<Chunk> chunks = splitChunks(file, size, options.chunkBytes);
   ProgressBar progress("parse ", chunks.size(), options.progress);
   std::atomic<bool> readFailed{false};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, chunks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-    // Not a std::vector: resizing one zero-fills (and so faults in) 8 MB before the read
-    // overwrites it.
+  // Each thread reads its chunks into one buffer of its own, kept from chunk to chunk: a
+  // buffer per chunk was a fresh mapping every 8 MB, so the kernel zeroed the whole
+  // file's size in new pages. Not a std::vector: resizing one zero-fills (and so faults
+  // in) 8 MB before the read overwrites it.
+  struct ReadBuffer {
     std::unique_ptr<char[]> text;
     size_t capacity = 0;
+  };
+  tbb::enumerable_thread_specific<ReadBuffer> buffers;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, chunks.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    ReadBuffer& b = buffers.local();
     for (size_t i = r.begin(); i != r.end(); ++i) {
       Chunk& c = chunks[i];
       const size_t n = c.end - c.begin;
-      if (n > capacity) {
-        text.reset(new char[capacity = n]);
-        populateForWrite(text.get(), n);  // pread would fault it in a page at a time
+      if (n > b.capacity) {
+        b.text.reset(new char[b.capacity = n]);
+        populateForWrite(b.text.get(), n);  // pread would fault it in a page at a time
       }
-      if (!file.read(c.begin, n, text.get())) {
+      if (!file.read(c.begin, n, b.text.get())) {
         readFailed = true;
         return;
       }
-      ChunkParser(c, anchor).parse(text.get(), n);
+      ChunkParser(c, anchor).parse(b.text.get(), n);
       progress.advance();
     }
   });
