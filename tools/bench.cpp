@@ -356,7 +356,7 @@ WriteFigures measureWrites(const Args& args, int rounds) {
 struct PovFigures {
   bool ran = false;
   std::string why;  // why not, when it did not run
-  double povTrace = 0, povWall = 0, luminaRender = 0, luminaWall = 0;
+  double povTrace = 0, povWall = 0;  // POV-Ray's medians
   // Medians of each round's own ratio (the two renderers run back to back in a round), so
   // that a change of the machine's load between rounds hits both sides of a ratio alike.
   double renderRatio = 0, wallRatio = 0;
@@ -375,7 +375,7 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
   if (const std::string why = povUnsupported(s); !why.empty()) return p.why = "the scene has " + why, p;
   writePovScene(s, pov);
   const std::string lumPng = "docs/images/povray-match-lumina.png", povPng = "docs/images/povray-match-povray.png";
-  std::vector<double> pt, pw, lr, lw, renderRatios, wallRatios;
+  std::vector<double> pt, pw, renderRatios, wallRatios;
   // Round 0 warms both (file cache, the first run's page faults) and is not counted.
   for (int k = 0; k <= rounds; ++k) {
     const ProcessResult r = runProcess({"povray", "+I" + pov, "+O" + povPng, "+W1024", "+H768", "-D", "-V", "+FN8",
@@ -390,16 +390,12 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
     if (k == 0) continue;
     pt.push_back(trace);
     pw.push_back(r.seconds);
-    lr.push_back(j["render_seconds"].get<double>());
-    lw.push_back(wall);
-    renderRatios.push_back(pt.back() / lr.back());
-    wallRatios.push_back(pw.back() / lw.back());
+    renderRatios.push_back(trace / j["render_seconds"].get<double>());
+    wallRatios.push_back(r.seconds / wall);
   }
   p.ran = true;
   p.povTrace = median(pt);
   p.povWall = median(pw);
-  p.luminaRender = median(lr);
-  p.luminaWall = median(lw);
   p.renderRatio = median(renderRatios);
   p.wallRatio = median(wallRatios);
   return p;

@@ -54,7 +54,7 @@ RenderSummary summarize(const Scene& scene, const RenderResult& r, const Texture
   // Auto is left only where no Embree BVH was built (resolveBuildQuality).
   s.bvhQuality = r.bvhQuality == AccelOptions::Quality::Auto ? "reference" : buildQualityName(r.bvhQuality);
   s.filmSeconds = r.filmSeconds;
-  s.filmMB = double(r.film.window().area() * r.film.floatsPerPixel() * sizeof(float)) / 1e6;
+  s.filmMB = double(r.film.planeBytes()) / 1e6;
   s.renderSeconds = r.renderSeconds;
   s.run = std::move(run);
   s.textureMaps = textures.usableMaps();

@@ -61,7 +61,7 @@ class Backoff {
 };
 
 std::vector<unsigned char> packTile(int64_t tile, const Film& film) {
-  std::vector<unsigned char> bytes(sizeof tile + film.window().area() * film.floatsPerPixel() * sizeof(float));
+  std::vector<unsigned char> bytes(sizeof tile + film.planeBytes());
   std::memcpy(bytes.data(), &tile, sizeof tile);
   size_t at = sizeof tile;
   film.forEachPlane([&](const float* p, size_t k) {
@@ -78,8 +78,7 @@ int64_t unpackTile(const std::vector<unsigned char>& bytes, const TileGrid& grid
   std::memcpy(&tile, bytes.data(), sizeof tile);
   if (tile < 0 || size_t(tile) >= grid.count()) throw std::runtime_error("mpi: tile number out of range");
   Film part(frame.frameWidth(), frame.frameHeight(), grid.tile(size_t(tile)), frame.aovs());
-  if (bytes.size() != sizeof tile + part.window().area() * part.floatsPerPixel() * sizeof(float))
-    throw std::runtime_error("mpi: tile message of the wrong size");
+  if (bytes.size() != sizeof tile + part.planeBytes()) throw std::runtime_error("mpi: tile message of the wrong size");
   size_t at = sizeof tile;
   part.forEachPlane([&](float* p, size_t k) {
     const size_t n = part.window().area() * k * sizeof(float);

@@ -96,6 +96,8 @@ class Film {
   static constexpr size_t kMaxPlanes = 2 + 5 + kPasses + 2 + 1;
   // Floats per pixel over all planes.
   size_t floatsPerPixel() const { return floatsPerPixelFor(aovs_); }
+  // The bytes of all planes over the window.
+  size_t planeBytes() const { return window_.area() * floatsPerPixel() * sizeof(float); }
   static size_t floatsPerPixelFor(const AovSet& aovs);
 
   // Moves the film to `window` of the same frame, every pixel as a new film's: a scratch

@@ -3,7 +3,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -201,8 +200,8 @@ std::vector<uint8_t> previewPixels(const Film& film, const PreviewOptions& o, co
   // values are scaled: OpenColorIO's CPU processor is immutable and safe to share, and it
   // treats each pixel alone (the same bits as one call for the whole image). In one call,
   // ACES's filmic view took longer than the showcase's render (0.11 s).
-  std::atomic<bool> failed{false};
-  std::string error;
+  bool failed = false;
+  std::string error;  // the first chunk's that failed
   std::mutex errorLock;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i)
@@ -213,7 +212,8 @@ std::vector<uint8_t> previewPixels(const Film& film, const PreviewOptions& o, co
     std::string why;
     if (api.apply(view.get(), rgb.data() + 3 * r.begin(), r.size(), &why)) return;
     const std::lock_guard<std::mutex> hold(errorLock);
-    if (!failed.exchange(true)) error = why;
+    if (!failed) error = why;
+    failed = true;
   });
   if (failed) throw InputError(path, error);
   // The view's output is display-encoded: quantized as it is, with rounding.
