@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <memory>
 #include <new>
 #include <optional>
@@ -299,23 +300,71 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
 using LanePasses = Color[kPasses];
 struct SecondaryWave {
   static constexpr int kPerLane = 4, kCapacity = kLanes * kPerLane;
+  // A ray's place: in `rays` (reflections, list 0) or `refractions` (list 1), at `index`.
   struct Item {
-    Ray ray;
     Color scale;
     float weight;
     int lane, depth;  // depth: of the surface the ray is about to hit
     uint32_t seed;    // the hit's emitter-sample seed (LocalFrame::seed)
     Pass pass;        // the light pass its light adds to
+    uint8_t list, index;
+  };
+  // The wave's rays in the form of a packet's first fields (RayPacket's org, tnear, dir,
+  // tfar), 64 lanes long: its packets copy them 16 lanes at a time, a field to a vector
+  // move. Item by item, sorting them by kind into their packets and storing each ray's
+  // fields lane by lane took a quarter of traceWaves (the sort's branches mispredicted,
+  // and each lane's count chained the next through memory).
+  struct alignas(64) Rays {
+    float orgX[kCapacity], orgY[kCapacity], orgZ[kCapacity], tnear[kCapacity];
+    float dirX[kCapacity], dirY[kCapacity], dirZ[kCapacity], tfar[kCapacity];
+    void set(int j, const Ray& r) {
+      orgX[j] = r.org.x, orgY[j] = r.org.y, orgZ[j] = r.org.z, tnear[j] = r.tnear;
+      dirX[j] = r.dir.x, dirY[j] = r.dir.y, dirZ[j] = r.dir.z, tfar[j] = r.tfar;
+    }
   };
   ScratchArray<Item, kCapacity> items;
   bool hasDiff[kCapacity];  // scenes with filtered maps only: the items' differentials
   ScratchArray<RayDifferential, kCapacity> diffs;
   int count = 0;
   int perLane[kLanes] = {};
+  // The reflections, then (joinLists) the refractions after them: the order the wave's
+  // rays are traced in, each kind in wave order, since packets that mixed the two (most
+  // of them, on the showcase) sent half their lanes one way through the BVH and half the
+  // other. Every lane holds a finite ray from the start (see RayPacket()): a packet copies
+  // all 16 lanes, its unused ones included.
+  Rays rays;
+  ScratchArray<Rays, 1> refractions;
+  int listCount[2] = {};
 
+  SecondaryWave() {
+    for (int j = 0; j < kCapacity; ++j) rays.set(j, Ray{{0.f, 0.f, 0.f}, {0.f, 0.f, 1.f}, 0.f, 0.f});
+  }
   void clear() {
     count = 0;
+    listCount[0] = listCount[1] = 0;
     std::fill(std::begin(perLane), std::end(perLane), 0);
+  }
+  // Item i's place in the tracing order (after joinLists).
+  int slotOf(const Item& it) const { return it.list ? listCount[0] + it.index : it.index; }
+  // Moves the refractions after the reflections, in `rays`.
+  void joinLists() {
+    const int m = listCount[0], n = listCount[1];
+    if (n == 0) return;
+    const Rays& from = refractions[0];
+    const size_t bytes = size_t(n) * sizeof(float);
+    std::memcpy(rays.orgX + m, from.orgX, bytes), std::memcpy(rays.orgY + m, from.orgY, bytes);
+    std::memcpy(rays.orgZ + m, from.orgZ, bytes), std::memcpy(rays.tnear + m, from.tnear, bytes);
+    std::memcpy(rays.dirX + m, from.dirX, bytes), std::memcpy(rays.dirY + m, from.dirY, bytes);
+    std::memcpy(rays.dirZ + m, from.dirZ, bytes), std::memcpy(rays.tfar + m, from.tfar, bytes);
+  }
+  // Lanes 16 b .. 16 b + 15 of the joined lists into packet `p`, with their kinds.
+  void fillPacket(int b, RayPacket& p) const {
+    const int base = b * kLanes;
+    std::memcpy(p.orgX, rays.orgX + base, sizeof p.orgX), std::memcpy(p.orgY, rays.orgY + base, sizeof p.orgY);
+    std::memcpy(p.orgZ, rays.orgZ + base, sizeof p.orgZ), std::memcpy(p.tnear, rays.tnear + base, sizeof p.tnear);
+    std::memcpy(p.dirX, rays.dirX + base, sizeof p.dirX), std::memcpy(p.dirY, rays.dirY + base, sizeof p.dirY);
+    std::memcpy(p.dirZ, rays.dirZ + base, sizeof p.dirZ), std::memcpy(p.tfar, rays.tfar + base, sizeof p.tfar);
+    for (int k = 0; k < kLanes; ++k) p.kind[k] = base + k < listCount[0] ? RayKind::Reflection : RayKind::Refraction;
   }
 
   // Queues the branches of a surface at `depth`, reached with cutoff weight `weight` and
@@ -342,12 +391,11 @@ struct SecondaryWave {
         // Field by field: an Item built whole on the stack and copied in stalled its
         // wide loads on the narrow stores just made (a quarter of traceWaves).
         Item& item = items[count++];
-        const Ray& ray = next[k].ray;
-        item.ray.org = ray.org;
-        item.ray.dir = ray.dir;
-        item.ray.tnear = ray.tnear;
-        item.ray.tfar = ray.tfar;
-        item.ray.kind = ray.kind;
+        const uint8_t list = next[k].ray.kind == RayKind::Reflection ? 0 : 1;
+        const int index = listCount[list]++;
+        (list ? refractions[0] : rays).set(index, next[k].ray);
+        item.list = list;
+        item.index = uint8_t(index);
         item.scale = scale * next[k].coefficient;
         item.weight = next[k].weight;
         item.lane = lane;
@@ -433,31 +481,27 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   SecondaryWave* wave = &waves[0];
   SecondaryWave* next = &waves[1];
-  int order[SecondaryWave::kCapacity];     // tracing order: reflections, then the rest, each in wave order
-  uint8_t slot[SecondaryWave::kCapacity];  // item i's place in that order
+  int order[SecondaryWave::kCapacity];  // seeds and differentials only: the item in each place of the tracing order
   while (wave->count > 0) {
     next->clear();
     const int count = wave->count;
-    int m = 0;
-    for (int i = 0; i < count; ++i)
-      if (wave->items[i].ray.kind == RayKind::Reflection) order[m++] = i;
-    for (int i = 0; i < count; ++i)
-      if (wave->items[i].ray.kind != RayKind::Reflection) order[m++] = i;
-    for (int j = 0; j < m; ++j) slot[order[j]] = uint8_t(j);
+    wave->joinLists();
+    counts.add(RayKind::Reflection, uint64_t(wave->listCount[0]));
+    counts.add(RayKind::Refraction, uint64_t(wave->listCount[1]));
+    if (seeded || differentials)
+      for (int i = 0; i < count; ++i) order[wave->slotOf(wave->items[i])] = i;
     for (int base = 0; base < count; base += kLanes) {
       Packet& p = ps[base / kLanes];
       const int n = std::min(kLanes, count - base);
-      for (int k = 0; k < n; ++k) {
-        const int i = order[base + k];
-        const SecondaryWave::Item& item = wave->items[i];
-        p.rays.setRay(k, item.ray);
-        if (seeded) p.frames[k].seed = item.seed;  // frame() keeps it: the shadow tests read it
-        counts.add(item.ray.kind);
-        if (differentials) {
-          p.hasDiff[k] = wave->hasDiff[i];
-          p.diffs[k] = wave->diffs[i];
+      wave->fillPacket(base / kLanes, p.rays);
+      if (seeded)
+        for (int k = 0; k < n; ++k)
+          p.frames[k].seed = wave->items[order[base + k]].seed;  // frame() keeps it: the shadow tests read it
+      if (differentials)
+        for (int k = 0; k < n; ++k) {
+          p.hasDiff[k] = wave->hasDiff[order[base + k]];
+          p.diffs[k] = wave->diffs[order[base + k]];
         }
-      }
       LaneMask valid;
       firstLanes(n, valid);
       intersectPacket(integrator.accel(), p.rays, valid);
@@ -466,9 +510,10 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       prepareBranches(integrator, p, n);
     }
     for (int i = 0; i < count; ++i) {
-      Packet& p = ps[slot[i] / kLanes];
-      const int k = slot[i] % kLanes;
       const SecondaryWave::Item& it = wave->items[i];
+      const int slot = wave->slotOf(it);
+      Packet& p = ps[slot / kLanes];
+      const int k = slot % kLanes;
       const bool miss = p.missed(k);
       const Color c = miss ? scene.render.background * it.scale : localLight(integrator, p, k, nullptr) * it.scale;
       colour[it.lane] += c;
