@@ -27,6 +27,7 @@ struct alignas(64) ColorLanes {
 
   Color at(int k) const { return {r[k], g[k], b[k]}; }
   void set(int k, const Color& c) { r[k] = c.x, g[k] = c.y, b[k] = c.z; }
+  void add(int k, const Color& c) { r[k] += c.x, g[k] += c.y, b[k] += c.z; }  // Color's +=, lane k
   void clear() {
     for (int k = 0; k < N; ++k) r[k] = g[k] = b[k] = 0.f;
   }

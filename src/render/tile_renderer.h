@@ -373,7 +373,7 @@ struct SecondaryWave {
   // `f`: the surface's frame, or its lane (LaneHit) in a packet resolved in lanes.
   template <class Accel, class Frame>
   [[gnu::always_inline]] void spawn(const WhittedIntegrator<Accel>& integrator, const Frame& f, int depth, float weight,
-                                    const Color& scale, int lane, Color* colour, RayCounts& counts,
+                                    const Color& scale, int lane, ColorLanes& colour, RayCounts& counts,
                                     const SurfaceDifferentials* surface = nullptr, Pass pass = Pass::Count,
                                     LanePasses* passes = nullptr, const BranchDirections* dirs = nullptr) {
     Branch next[2];
@@ -406,7 +406,7 @@ struct SecondaryWave {
         const Color c = integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
                                          next[k].hasDiff ? &next[k].diff : nullptr, childSeed(seedOf(f), k)) *
                         (scale * next[k].coefficient);
-        colour[lane] += c;
+        colour.add(lane, c);
         if (passes) passes[lane][size_t(branchPass)] += c;
       }
     }
@@ -448,7 +448,7 @@ void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int 
 template <class Accel>
 [[gnu::always_inline]] inline void spawnBranches(const WhittedIntegrator<Accel>& integrator, const Packet& p, int k,
                                                  SecondaryWave& wave, int depth, float weight, const Color& scale,
-                                                 int lane, Color* colour, RayCounts& counts, bool differentials,
+                                                 int lane, ColorLanes& colour, RayCounts& counts, bool differentials,
                                                  Pass pass, LanePasses* passes) {
   if (!p.inLanes) {
     wave.spawn(integrator, p.frames[k], depth, weight, scale, lane, colour, counts,
@@ -476,7 +476,7 @@ constexpr int kWavePackets = SecondaryWave::kCapacity / kLanes;
 // every pixel sums the same terms in the same order as before.
 template <class Accel>
 void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Packet (&ps)[kWavePackets],
-                ShadowPacket& sh, Color* colour, RayCounts& counts, LanePasses* passes) {
+                ShadowPacket& sh, ColorLanes& colour, RayCounts& counts, LanePasses* passes) {
   const Scene& scene = integrator.scene();
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   SecondaryWave* wave = &waves[0];
@@ -516,7 +516,7 @@ void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&wave
       const int k = slot % kLanes;
       const bool miss = p.missed(k);
       const Color c = miss ? scene.render.background * it.scale : localLight(integrator, p, k, nullptr) * it.scale;
-      colour[it.lane] += c;
+      colour.add(it.lane, c);
       if (passes) passes[it.lane][size_t(it.pass)] += c;
       if (!miss)
         spawnBranches(integrator, p, k, *next, it.depth, it.weight, it.scale, it.lane, colour, counts, differentials,
@@ -567,7 +567,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     SecondaryWave waves[2];
     PixelSample ps[kLanes];
     float px[kLanes], py[kLanes];
-    Color colour[kLanes];
+    ColorLanes colour;  // this sample's colour per lane
     FirstHit first[kLanes];
     LanePasses passes[kLanes];  // this sample's light passes (light passes only)
     PixelState block[kLanes];   // a 4x4 block's pixels (uniform sampling)
@@ -579,6 +579,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // enumerable_thread_specific, made a long-running process's memory creep: tools/soak
   // grew by up to 3.6 MB over 850 renders, against 0.2 MB.)
   Scratch t;
+  t.colour.clear();  // accumulating sums all 16 lanes (see beautyOnly), the unused ones too
   Packet& p = t.primary;
   camera.prime(p.rays);  // it carries camera rays only
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
@@ -588,14 +589,16 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   LanePasses* lanePasses = passes ? t.passes : nullptr;
 
   // Traces sample s of each of the nl pixels (xs[k], ys[k]) (at position(k) in its
-  // pixel), then hands each lane k to accumulate(k). With `firstHits`, t.first says what
-  // each camera ray hit (the AOVs need it); without, only whether it hit, p.missed(k) does.
+  // pixel), then hands lanes 0..nl-1 to accumulate(nl). With `firstHits`, t.first says
+  // what each camera ray hit and t.ps where it went in its pixel (the AOVs and the
+  // pixel states need them); without, only whether it hit, p.missed(k) does.
   const auto traceSample = [&](const int* xs, const int* ys, int nl, int s, bool firstHits, auto&& position,
                                auto&& accumulate) __attribute__((always_inline)) {
     for (int k = 0; k < nl; ++k) {
-      t.ps[k] = position(k);
-      t.px[k] = float(xs[k]) + t.ps[k].dx;
-      t.py[k] = float(ys[k]) + t.ps[k].dy;
+      const PixelSample at = position(k);
+      if (firstHits) t.ps[k] = at;
+      t.px[k] = float(xs[k]) + at.dx;
+      t.py[k] = float(ys[k]) + at.dy;
     }
     camera.generatePrimed(t.px, t.py, nl, p.rays);
     if (seeded)
@@ -606,8 +609,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     firstLanes(nl, valid);
     intersectPacket(integrator.accel(), p.rays, valid);
     if (!firstHits && !passes && !anyHit(p, nl)) {  // all sky (most of a bare OBJ's packets): the background
-      for (int k = 0; k < nl; ++k) t.colour[k] = scene.render.background;
-      for (int k = 0; k < nl; ++k) accumulate(k);
+      for (int k = 0; k < nl; ++k) t.colour.set(k, scene.render.background);
+      accumulate(nl);
       return;
     }
     directLight(integrator, p, nl, t.shadow, counts, passes, firstHits);
@@ -618,33 +621,35 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     for (int k = 0; k < nl; ++k) {
       if (firstHits) t.first[k].hit = false;
       if (p.missed(k)) {
-        t.colour[k] = scene.render.background;
+        t.colour.set(k, scene.render.background);
         if (passes) t.passes[k][size_t(Pass::Background)] = scene.render.background;
         continue;
       }
-      t.colour[k] = localLight(integrator, p, k, firstHits ? &t.first[k] : nullptr);
+      t.colour.set(k, localLight(integrator, p, k, firstHits ? &t.first[k] : nullptr));
       if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
       spawnBranches(integrator, p, k, wave, 0, 1.f, Color(1.f), k, t.colour, counts, differentials, Pass::Count,
                     lanePasses);
     }
     traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
-    for (int k = 0; k < nl; ++k) accumulate(k);
+    accumulate(nl);
   };
-  // Adds lane k's sample to pixel *lanes[k]: colour, coverage, AOVs, passes, Cryptomatte.
+  // Adds lane k's sample to pixel px: colour, coverage, AOVs, passes, Cryptomatte.
+  const auto addToPixel = [&](PixelState & px, int k) __attribute__((always_inline)) {
+    const FirstHit& first = t.first[k];
+    px.acc.add(t.colour.at(k), first,
+               first.hit ? first.t * dot(Vec3f(p.rays.dirX[k], p.rays.dirY[k], p.rays.dirZ[k]), camera.forward()) : 0.f,
+               t.ps[k]);
+    if (passes)
+      for (size_t q = 0; q < kPasses; ++q) px.passSum[q] += t.passes[k][q];
+    if (ranks > 0 && first.hit) {
+      px.cryptoObject->add(crypto->object(scene.nameOf(first.geomId, first.primId)), 1.f);
+      px.cryptoMaterial->add(crypto->material(first.materialIndex), 1.f);
+    }
+  };
+  // Adds each lane k's sample to pixel *lanes[k].
   const auto intoPixelStates = [&](PixelState* const* lanes) __attribute__((always_inline)) {
-    return [&, lanes ](int k) __attribute__((always_inline)) {
-      PixelState& px = *lanes[k];
-      const FirstHit& first = t.first[k];
-      px.acc.add(
-          t.colour[k], first,
-          first.hit ? first.t * dot(Vec3f(p.rays.dirX[k], p.rays.dirY[k], p.rays.dirZ[k]), camera.forward()) : 0.f,
-          t.ps[k]);
-      if (passes)
-        for (size_t q = 0; q < kPasses; ++q) px.passSum[q] += t.passes[k][q];
-      if (ranks > 0 && first.hit) {
-        px.cryptoObject->add(crypto->object(scene.nameOf(first.geomId, first.primId)), 1.f);
-        px.cryptoMaterial->add(crypto->material(first.materialIndex), 1.f);
-      }
+    return [&, lanes ](int nl) __attribute__((always_inline)) {
+      for (int k = 0; k < nl; ++k) addToPixel(*lanes[k], k);
     };
   };
   // Samples of the pixels lanes[0..nl), into their states.
@@ -743,11 +748,15 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
           // cleared by rep stos, whose start-up stalled the block).
           float r[kLanes], g[kLanes], b[kLanes], cover[kLanes];
           for (int k = 0; k < kLanes; ++k) r[k] = g[k] = b[k] = cover[k] = 0.f;
-          const auto add = [&](int k) __attribute__((always_inline)) {
-            r[k] += t.colour[k].x;
-            g[k] += t.colour[k].y;
-            b[k] += t.colour[k].z;
-            if (!p.missed(k)) cover[k] += 1.f;
+          // All 16 lanes, a fixed count that vectorizes (only the first n are stored);
+          // a hit adds 1 to the coverage, a miss 0, which leaves it as it was.
+          const auto add = [&](int) __attribute__((always_inline)) {
+            for (int k = 0; k < kLanes; ++k) {
+              r[k] += t.colour.r[k];
+              g[k] += t.colour.g[k];
+              b[k] += t.colour.b[k];
+              cover[k] += p.missed(k) ? 0.f : 1.f;
+            }
           };
           sampleBlock(xs, ys, n, false, add);
           const float inv = 1.f / float(spp);

@@ -175,17 +175,36 @@ TEST(Renderer, AWaveTakesAtMostFourRaysAPixelAndTracesTheRestAtOnce) {
 
   detail::SecondaryWave wave;
   wave.clear();
-  Color colour[detail::kLanes] = {};
+  ColorLanes colour;
+  colour.clear();
   RayCounts counts;
   for (int k = 0; k < 3; ++k) wave.spawn(integrator, glass, 0, 1.f, Color(1.f), 5, colour, counts);  // 6 branches
   EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane);
   EXPECT_EQ(wave.perLane[5], detail::SecondaryWave::kPerLane);
-  EXPECT_GT(counts.total(), 0u);                            // the two over the cap were traced...
-  EXPECT_GT(colour[5].x + colour[5].y + colour[5].z, 0.f);  // ...and their light added
-  EXPECT_EQ(colour[4], Color(0.f));
+  EXPECT_GT(counts.total(), 0u);                                     // the two over the cap were traced...
+  EXPECT_GT(colour.at(5).x + colour.at(5).y + colour.at(5).z, 0.f);  // ...and their light added
+  EXPECT_EQ(colour.at(4), Color(0.f));
   wave.spawn(integrator, glass, 0, 1.f, Color(1.f), 6, colour, counts);
   EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane + 2);
   for (int k = 0; k < wave.count; ++k) EXPECT_EQ(wave.items[k].depth, 1);
+
+  // The rays by kind, each kind in wave order, and (joined) the reflections first.
+  EXPECT_EQ(wave.listCount[0], 3);
+  EXPECT_EQ(wave.listCount[1], 3);
+  wave.joinLists();
+  const int order[] = {0, 3, 1, 4, 2, 5};  // the items' places: reflect, transmit, ...
+  for (int i = 0; i < wave.count; ++i) {
+    EXPECT_EQ(wave.slotOf(wave.items[i]), order[i]) << i;
+    const Ray& want = both[i % 2].ray;
+    const int j = order[i];
+    EXPECT_EQ(Vec3f(wave.rays.dirX[j], wave.rays.dirY[j], wave.rays.dirZ[j]), want.dir) << i;
+    EXPECT_EQ(Vec3f(wave.rays.orgX[j], wave.rays.orgY[j], wave.rays.orgZ[j]), want.org) << i;
+  }
+  RayPacket packet;
+  wave.fillPacket(0, packet);
+  for (int k = 0; k < detail::kLanes; ++k)
+    EXPECT_EQ(packet.kind[k], k < 3 ? RayKind::Reflection : RayKind::Refraction) << k;
+  EXPECT_EQ(packet.dirX[3], both[1].ray.dir.x);
 }
 
 // The tile loop traces reflection and refraction breadth-first; the integrator's trace()
