@@ -190,10 +190,27 @@ void branchDirections1(const FrameLanes& __restrict f, const float* __restrict i
     const bool entering = f.entering[k] != 0;
     const Refraction t = refract(d, n, entering ? 1.f : ior[k], entering ? ior[k] : 1.f);
     const Vec3f dir = t.total ? r : t.dir;
+    const Vec3f p(f.px[k], f.py[k], f.pz[k]), o(f.ox[k], f.oy[k], f.oz[k]);
+    const Vec3f ro = offsetRayOriginUnit(p, o, r, f.errorScale[k]),
+                to = offsetRayOriginUnit(p, o, dir, f.errorScale[k]);
     out.rx[k] = r.x, out.ry[k] = r.y, out.rz[k] = r.z;
     out.tx[k] = dir.x, out.ty[k] = dir.y, out.tz[k] = dir.z;
+    out.rox[k] = ro.x, out.roy[k] = ro.y, out.roz[k] = ro.z;
+    out.tox[k] = to.x, out.toy[k] = to.y, out.toz[k] = to.z;
     out.total[k] = t.total ? -1 : 0;
   }
+}
+
+// offsetRayOriginUnit for lanes h..h+7 of `f` and the directions (x, y, z): p + o (d.o >= 0
+// ? eps : -eps), f.eps being its spawnOffsetSize.
+[[gnu::target("avx2"), gnu::always_inline]] inline void spawnOrigins8(const FrameLanes& f, int h, __m256 x, __m256 y,
+                                                                      __m256 z, float* outX, float* outY, float* outZ) {
+  using namespace avx2;
+  const V ox = load(f.ox + h), oy = load(f.oy + h), oz = load(f.oz + h), eps = load(f.eps + h);
+  const V e = pick(_mm256_cmp_ps(dot3(x, y, z, ox, oy, oz), _mm256_setzero_ps(), _CMP_GE_OQ), eps, neg(eps));
+  _mm256_store_ps(outX, add(load(f.px + h), mul(ox, e)));
+  _mm256_store_ps(outY, add(load(f.py + h), mul(oy, e)));
+  _mm256_store_ps(outZ, add(load(f.pz + h), mul(oz, e)));
 }
 
 // branchDirections1 in AVX2, 8 lanes to a register, every operation in its order.
@@ -220,11 +237,14 @@ void branchDirections1(const FrameLanes& __restrict f, const float* __restrict i
     const V c = sub(mul(eta, cosI), sqrt(k));
     const V qx = add(mul(dx, eta), mul(nx, c)), qy = add(mul(dy, eta), mul(ny, c)), qz = add(mul(dz, eta), mul(nz, c));
     const V ql = sqrt(dot3(qx, qy, qz, qx, qy, qz));
+    const V tx = pick(total, rx, div(qx, ql)), ty = pick(total, ry, div(qy, ql)), tz = pick(total, rz, div(qz, ql));
     _mm256_store_ps(out.rx + h, rx), _mm256_store_ps(out.ry + h, ry), _mm256_store_ps(out.rz + h, rz);
-    _mm256_store_ps(out.tx + h, pick(total, rx, div(qx, ql)));
-    _mm256_store_ps(out.ty + h, pick(total, ry, div(qy, ql)));
-    _mm256_store_ps(out.tz + h, pick(total, rz, div(qz, ql)));
+    _mm256_store_ps(out.tx + h, tx), _mm256_store_ps(out.ty + h, ty), _mm256_store_ps(out.tz + h, tz);
     _mm256_store_ps(reinterpret_cast<float*>(out.total + h), total);
+    // The origins: p + o (d.o >= 0 ? eps : -eps), offsetRayOriginUnit's (f.eps is its
+    // spawnOffsetSize).
+    spawnOrigins8(f, h, rx, ry, rz, out.rox + h, out.roy + h, out.roz + h);
+    spawnOrigins8(f, h, tx, ty, tz, out.tox + h, out.toy + h, out.toz + h);
   }
 }
 

@@ -107,13 +107,17 @@ inline SurfacePoint resolveSurface(const Scene& scene, const Ray& ray, const Hit
 // A secondary ray leaving sp in direction dir, offset by the one rule in math/spawn.h.
 // sp.ng is unit already (resolveSurfaceInto normalizes it).
 // spawnRayAt: the same from a point, its unit geometric normal and its error scale.
-[[gnu::always_inline]] inline void spawnRayAt(const Vec3f& p, const Vec3f& ng, float errorScale, const Vec3f& dir,
-                                              RayKind kind, Ray& r) {
-  r.org = offsetRayOriginUnit(p, ng, dir, errorScale);
+// spawnedAt: the same from an origin worked out ahead (offsetRayOriginUnit's).
+[[gnu::always_inline]] inline void spawnedAt(const Vec3f& origin, const Vec3f& dir, RayKind kind, Ray& r) {
+  r.org = origin;
   r.dir = dir;
   r.tnear = 0.f;
   r.tfar = INFINITY;
   r.kind = kind;
+}
+[[gnu::always_inline]] inline void spawnRayAt(const Vec3f& p, const Vec3f& ng, float errorScale, const Vec3f& dir,
+                                              RayKind kind, Ray& r) {
+  spawnedAt(offsetRayOriginUnit(p, ng, dir, errorScale), dir, kind, r);
 }
 [[gnu::always_inline]] inline void spawnRayInto(const SurfacePoint& sp, const Vec3f& dir, RayKind kind, Ray& r) {
   spawnRayAt(sp.p, sp.ng, sp.errorScale, dir, kind, r);
@@ -198,6 +202,9 @@ struct BranchDirections {
   Vec3f reflect;  // normalize(reflect(d, nFacing))
   Vec3f refract;  // the transmitted direction; `reflect` under total internal reflection
   bool total;     // total internal reflection
+  // Where rays in those directions start (spawnRayAt's origins): worked out ahead with
+  // the directions, 16 lanes at a time.
+  Vec3f reflectOrigin, refractOrigin;
 };
 
 // Schlick's approximation of the Fresnel reflectance at cosine `cosi` for F0.
@@ -398,7 +405,10 @@ class WhittedIntegrator {
     int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
       const Vec3f r = dirs ? dirs->reflect : normalize(reflect(directionOf(f), facingNormalOf(f)));
-      spawnFrom(f, r, RayKind::Reflection, out[n].ray);
+      if (dirs)
+        spawnedAt(dirs->reflectOrigin, r, RayKind::Reflection, out[n].ray);
+      else
+        spawnFrom(f, r, RayKind::Reflection, out[n].ray);
       out[n].coefficient = Color(kr);
       out[n].hasDiff = kFrame && sd && sd->valid;
       if constexpr (kFrame)
@@ -421,7 +431,10 @@ class WhittedIntegrator {
         total = tr.total;
         dir = tr.total ? normalize(reflect(directionOf(f), facingNormalOf(f))) : tr.dir;
       }
-      spawnFrom(f, dir, RayKind::Refraction, out[n].ray);
+      if (dirs)
+        spawnedAt(dirs->refractOrigin, dir, RayKind::Refraction, out[n].ray);
+      else
+        spawnFrom(f, dir, RayKind::Refraction, out[n].ray);
       out[n].coefficient = m.filter * kt;
       out[n].hasDiff = kFrame && sd && sd->valid;
       if constexpr (kFrame)
