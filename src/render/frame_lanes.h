@@ -87,22 +87,7 @@ ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, co
 // refract and normalize, and the rays' origins, as spawnRayAt's offsetRayOriginUnit.
 // Lanes that do not branch compute values nobody reads; their ior must still be a
 // number. `avx2`: as for resolveFrameLanes.
-struct alignas(64) BranchLanes {
-  static constexpr int N = kPacketLanes;
-  float rx[N], ry[N], rz[N];     // BranchDirections::reflect
-  float tx[N], ty[N], tz[N];     // BranchDirections::refract
-  float rox[N], roy[N], roz[N];  // BranchDirections::reflectOrigin
-  float tox[N], toy[N], toz[N];  // BranchDirections::refractOrigin
-  int32_t total[N];              // -1: total internal reflection
-
-  void at(int k, BranchDirections& d) const {
-    d.reflect = {rx[k], ry[k], rz[k]};
-    d.refract = {tx[k], ty[k], tz[k]};
-    d.total = total[k] != 0;
-    d.reflectOrigin = {rox[k], roy[k], roz[k]};
-    d.refractOrigin = {tox[k], toy[k], toz[k]};
-  }
-};
+static_assert(BranchLanes::N == kPacketLanes);
 void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2);
 
 // Lane k of a packet resolved in lanes, as WhittedIntegrator::branches reads a frame

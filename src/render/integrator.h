@@ -198,13 +198,25 @@ struct Branch {
 
 // A hit's mirror and transmitted directions worked out ahead, as branches() would (16
 // lanes at a time: render/frame_lanes.h's branchDirections).
+// Sixteen lanes' branch rays, worked out ahead (render/frame_lanes.h's branchDirections).
+struct alignas(64) BranchLanes {
+  static constexpr int N = 16;   // a packet's lanes
+  float rx[N], ry[N], rz[N];     // normalize(reflect(d, nFacing))
+  float tx[N], ty[N], tz[N];     // the transmitted direction; the reflected one under total internal reflection
+  float rox[N], roy[N], roz[N];  // where the reflected ray starts (spawnRayAt's origin)
+  float tox[N], toy[N], toz[N];  // where the transmitted ray starts
+  int32_t total[N];              // -1: total internal reflection
+};
+// Lane k of them, read where it lies: copied out into a struct of vectors first, the
+// copy's 8-byte loads of the fields' 4-byte stores missed store forwarding.
 struct BranchDirections {
-  Vec3f reflect;  // normalize(reflect(d, nFacing))
-  Vec3f refract;  // the transmitted direction; `reflect` under total internal reflection
-  bool total;     // total internal reflection
-  // Where rays in those directions start (spawnRayAt's origins): worked out ahead with
-  // the directions, 16 lanes at a time.
-  Vec3f reflectOrigin, refractOrigin;
+  const BranchLanes& lanes;
+  int k;
+  Vec3f reflect() const { return {lanes.rx[k], lanes.ry[k], lanes.rz[k]}; }
+  Vec3f refract() const { return {lanes.tx[k], lanes.ty[k], lanes.tz[k]}; }
+  Vec3f reflectOrigin() const { return {lanes.rox[k], lanes.roy[k], lanes.roz[k]}; }
+  Vec3f refractOrigin() const { return {lanes.tox[k], lanes.toy[k], lanes.toz[k]}; }
+  bool total() const { return lanes.total[k] != 0; }
 };
 
 // Schlick's approximation of the Fresnel reflectance at cosine `cosi` for F0.
@@ -404,9 +416,9 @@ class WhittedIntegrator {
     constexpr bool kFrame = std::is_same_v<Frame, LocalFrame>;
     int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
-      const Vec3f r = dirs ? dirs->reflect : normalize(reflect(directionOf(f), facingNormalOf(f)));
+      const Vec3f r = dirs ? dirs->reflect() : normalize(reflect(directionOf(f), facingNormalOf(f)));
       if (dirs)
-        spawnedAt(dirs->reflectOrigin, r, RayKind::Reflection, out[n].ray);
+        spawnedAt(dirs->reflectOrigin(), r, RayKind::Reflection, out[n].ray);
       else
         spawnFrom(f, r, RayKind::Reflection, out[n].ray);
       out[n].coefficient = Color(kr);
@@ -424,15 +436,15 @@ class WhittedIntegrator {
       Vec3f dir;
       bool total;
       if (dirs) {
-        dir = dirs->refract;
-        total = dirs->total;
+        dir = dirs->refract();
+        total = dirs->total();
       } else {
         const Refraction tr = refract(directionOf(f), facingNormalOf(f), etaFrom, etaTo);
         total = tr.total;
         dir = tr.total ? normalize(reflect(directionOf(f), facingNormalOf(f))) : tr.dir;
       }
       if (dirs)
-        spawnedAt(dirs->refractOrigin, dir, RayKind::Refraction, out[n].ray);
+        spawnedAt(dirs->refractOrigin(), dir, RayKind::Refraction, out[n].ray);
       else
         spawnFrom(f, dir, RayKind::Refraction, out[n].ray);
       out[n].coefficient = m.filter * kt;

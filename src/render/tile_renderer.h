@@ -456,8 +456,7 @@ template <class Accel>
     return;
   }
   if (!((p.branching >> k) & 1)) return;
-  BranchDirections dirs;
-  p.dirs.at(k, dirs);
+  const BranchDirections dirs{p.dirs, k};
   // No differentials: packets in lanes have no maps (shadesInLanes).
   wave.spawn(integrator, LaneHit{p.lanes, integrator.scene(), k}, depth, weight, scale, lane, colour, counts, nullptr,
              pass, passes, &dirs);

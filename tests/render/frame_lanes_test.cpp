@@ -139,14 +139,13 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
       const int nb = integrator.branches(f, depth, weight, fromScalar);
       const LaneHit lane{lanes, s, int(k)};
       differ += integrator.branches(lane, depth, weight, fromLanes) != nb || !sameBranches(fromScalar, fromLanes, nb);
-      BranchDirections d;
-      dirs.at(k, d);
+      const BranchDirections d{dirs, int(k)};
       differ += integrator.branches(lane, depth, weight, fromDirections, nullptr, &d) != nb ||
                 !sameBranches(fromScalar, fromDirections, nb);
       branching += nb > 0;
       if (s.materials[lanes.material[k]].transmit > 0.f) {
         const bool total = refract(f.d, f.nFacing, f.entering ? 1.f : ior[k], f.entering ? ior[k] : 1.f).total;
-        differ += total != d.total;
+        differ += total != d.total();
         totals += total;
       }
     }
