@@ -96,10 +96,11 @@ inline PixelSample PixelSampler::sample(int i) {
 
 // PCG32 for the 16 lanes of a block of pixels at once: lane k's outputs are exactly those
 // of Pcg32((y[k] << 32) | x[k], stream). The AVX2 form (sampler_avx2.cpp) runs 4 lanes to a
-// register; the plain loop is the form for CPUs without AVX2 and what it is held to.
+// register, the AVX-512 form (sampler_avx512.cpp) 8; the plain loop is the form for CPUs
+// without them and what they are held to.
 struct PcgLanes {
   static constexpr int N = 16;
-  alignas(32) uint64_t state[N];
+  alignas(64) uint64_t state[N];
   uint64_t inc = 1;
 
   // Each lane's generator as Pcg32 seeds it for its pixel; lanes n..15 repeat the last.
@@ -122,6 +123,8 @@ struct PcgLanes {
 
 // PcgLanes::uniformPairs in AVX2 (sampler_avx2.cpp), the same bits; only where cpuHasAvx2().
 void pcgUniformPairs16(PcgLanes& lanes, float* u1, float* u2);
+// The same in AVX-512 Foundation (sampler_avx512.cpp); only where cpuHasAvx512f().
+void pcgUniformPairs16Avx512(PcgLanes& lanes, float* u1, float* u2);
 
 // The samples of a block of pixels whose sample count is a perfect square above 1 (grid x
 // grid strata), all lanes at once: lane k's sample i is exactly
@@ -134,14 +137,17 @@ class BlockSampler {
     const int grid = squareGrid(spp);
     return spp > 1 && grid * grid == spp;
   }
-  BlockSampler(const int* xs, const int* ys, int n, int spp, uint32_t seed, bool avx2)
-      : grid_(squareGrid(spp)), inv_(1.f / float(grid_)), avx2_(avx2) {
+  // `avx2`, `avx512`: the generator's form (only where util/cpu.h says the CPU has it).
+  BlockSampler(const int* xs, const int* ys, int n, int spp, uint32_t seed, bool avx2, bool avx512 = false)
+      : grid_(squareGrid(spp)), inv_(1.f / float(grid_)), avx2_(avx2), avx512_(avx512) {
     rng_.seed(xs, ys, n, seed);
   }
   // Sample i of every lane: offsets dx[k], dy[k] inside lane k's pixel.
   void sample(int i, float* dx, float* dy) {
     alignas(32) float u1[PcgLanes::N], u2[PcgLanes::N];
-    if (avx2_)
+    if (avx512_)
+      pcgUniformPairs16Avx512(rng_, u1, u2);
+    else if (avx2_)
       pcgUniformPairs16(rng_, u1, u2);
     else
       rng_.uniformPairs(u1, u2);
@@ -156,7 +162,7 @@ class BlockSampler {
   PcgLanes rng_;
   int grid_;
   float inv_;
-  bool avx2_;
+  bool avx2_, avx512_;
 };
 
 // Adaptive and progressive sampling (docs/adaptive.md) need a sequence whose every prefix

@@ -704,7 +704,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       return;
     }
     if (blockStrata) {  // square strata: the lanes' generators step together
-      BlockSampler block(xs, ys, n, spp, scene.render.sampleSeed, integrator.avx2());
+      BlockSampler block(xs, ys, n, spp, scene.render.sampleSeed, integrator.avx2(), integrator.avx512());
       alignas(32) float dx[kLanes], dy[kLanes];
       for (int s = 0; s < spp; ++s) {
         block.sample(s, dx, dy);

@@ -78,17 +78,19 @@ TEST(BlockSampler, HandlesExactlyThePerfectSquaresAboveOne) {
   for (int spp : {1, 2, 3, 5, 8, 15, 17, 1023, 4095}) EXPECT_FALSE(BlockSampler::handles(spp)) << spp;
 }
 
-// Every lane of a block, in the plain form and in AVX2, takes exactly the samples its
+// Every lane of a block, in the plain form, AVX2 and AVX-512, takes exactly the samples its
 // pixel's own PixelSampler gives, bit for bit: pixels far apart (coordinates past 2^16, so
 // that the seed's high word matters), blocks of 1 to 16 lanes, several streams (seeds), and
 // counts up to 4096 samples (the 64-bit state wraps many times).
 TEST(BlockSampler, EveryLaneIsItsPixelsSamplerBitForBit) {
   std::mt19937 gen(11);
   std::uniform_int_distribution<int> coordinate(0, 200000), lanes(1, 16);
-  std::vector<bool> forms = {false};
-  if (cpuHasAvx2()) forms.push_back(true);
+  enum class Form { Plain, Avx2, Avx512 };
+  std::vector<Form> forms = {Form::Plain};
+  if (cpuHasAvx2()) forms.push_back(Form::Avx2);
+  if (cpuHasAvx512f()) forms.push_back(Form::Avx512);
   int compared = 0;
-  for (const bool avx2 : forms)
+  for (const Form form : forms)
     for (const int spp : {4, 9, 64, 4096})
       for (const uint32_t seed : {0u, 12345u, 0xffffffffu})
         for (int block = 0; block < (spp > 64 ? 3 : 40); ++block) {
@@ -98,7 +100,7 @@ TEST(BlockSampler, EveryLaneIsItsPixelsSamplerBitForBit) {
             xs[k] = coordinate(gen);
             ys[k] = coordinate(gen);
           }
-          BlockSampler lanesSampler(xs, ys, n, spp, seed, avx2);
+          BlockSampler lanesSampler(xs, ys, n, spp, seed, form == Form::Avx2, form == Form::Avx512);
           std::vector<PixelSampler> own;
           for (int k = 0; k < n; ++k) own.emplace_back(xs[k], ys[k], spp, seed);
           for (int i = 0; i < spp; ++i) {
@@ -107,9 +109,9 @@ TEST(BlockSampler, EveryLaneIsItsPixelsSamplerBitForBit) {
             for (int k = 0; k < n; ++k) {
               const PixelSample want = own[size_t(k)].sample(i);
               ASSERT_EQ(std::memcmp(&dx[k], &want.dx, sizeof(float)), 0)
-                  << "avx2 " << avx2 << " spp " << spp << " seed " << seed << " lane " << k << " sample " << i;
+                  << "form " << int(form) << " spp " << spp << " seed " << seed << " lane " << k << " sample " << i;
               ASSERT_EQ(std::memcmp(&dy[k], &want.dy, sizeof(float)), 0)
-                  << "avx2 " << avx2 << " spp " << spp << " seed " << seed << " lane " << k << " sample " << i;
+                  << "form " << int(form) << " spp " << spp << " seed " << seed << " lane " << k << " sample " << i;
               ++compared;
             }
           }
