@@ -196,9 +196,8 @@ struct Branch {
   RayDifferential diff;
 };
 
-// A hit's mirror and transmitted directions worked out ahead, as branches() would (16
-// lanes at a time: render/frame_lanes.h's branchDirections).
-// Sixteen lanes' branch rays, worked out ahead (render/frame_lanes.h's branchDirections).
+// Sixteen hits' mirror and transmitted rays worked out ahead, as branches() would
+// (render/frame_lanes.h's branchDirections).
 struct alignas(64) BranchLanes {
   static constexpr int N = 16;   // a packet's lanes
   float rx[N], ry[N], rz[N];     // normalize(reflect(d, nFacing))
@@ -416,11 +415,14 @@ class WhittedIntegrator {
     constexpr bool kFrame = std::is_same_v<Frame, LocalFrame>;
     int n = 0;
     if (features_.reflection && m.reflect > 0.f && reflectWeight >= kMinBranchWeight) {
-      const Vec3f r = dirs ? dirs->reflect() : normalize(reflect(directionOf(f), facingNormalOf(f)));
-      if (dirs)
+      Vec3f r;
+      if (dirs) {
+        r = dirs->reflect();
         spawnedAt(dirs->reflectOrigin(), r, RayKind::Reflection, out[n].ray);
-      else
+      } else {
+        r = normalize(reflect(directionOf(f), facingNormalOf(f)));
         spawnFrom(f, r, RayKind::Reflection, out[n].ray);
+      }
       out[n].coefficient = Color(kr);
       out[n].hasDiff = kFrame && sd && sd->valid;
       if constexpr (kFrame)
@@ -438,15 +440,13 @@ class WhittedIntegrator {
       if (dirs) {
         dir = dirs->refract();
         total = dirs->total();
+        spawnedAt(dirs->refractOrigin(), dir, RayKind::Refraction, out[n].ray);
       } else {
         const Refraction tr = refract(directionOf(f), facingNormalOf(f), etaFrom, etaTo);
         total = tr.total;
         dir = tr.total ? normalize(reflect(directionOf(f), facingNormalOf(f))) : tr.dir;
-      }
-      if (dirs)
-        spawnedAt(dirs->refractOrigin(), dir, RayKind::Refraction, out[n].ray);
-      else
         spawnFrom(f, dir, RayKind::Refraction, out[n].ray);
+      }
       out[n].coefficient = m.filter * kt;
       out[n].hasDiff = kFrame && sd && sd->valid;
       if constexpr (kFrame)

@@ -346,24 +346,24 @@ struct SecondaryWave {
   }
   // Item i's place in the tracing order (after joinLists).
   int slotOf(const Item& it) const { return it.list ? listCount[0] + it.index : it.index; }
+  // Calls f(to, from) with each of the ray fields of `to` and `from` (a Rays or a
+  // RayPacket, whose fields have the same names).
+  template <class To, class From, class F>
+  [[gnu::always_inline]] static void eachField(To& to, const From& from, F&& f) {
+    f(to.orgX, from.orgX), f(to.orgY, from.orgY), f(to.orgZ, from.orgZ), f(to.tnear, from.tnear);
+    f(to.dirX, from.dirX), f(to.dirY, from.dirY), f(to.dirZ, from.dirZ), f(to.tfar, from.tfar);
+  }
   // Moves the refractions after the reflections, in `rays`.
   void joinLists() {
-    const int m = listCount[0], n = listCount[1];
-    if (n == 0) return;
-    const Rays& from = refractions[0];
-    const size_t bytes = size_t(n) * sizeof(float);
-    std::memcpy(rays.orgX + m, from.orgX, bytes), std::memcpy(rays.orgY + m, from.orgY, bytes);
-    std::memcpy(rays.orgZ + m, from.orgZ, bytes), std::memcpy(rays.tnear + m, from.tnear, bytes);
-    std::memcpy(rays.dirX + m, from.dirX, bytes), std::memcpy(rays.dirY + m, from.dirY, bytes);
-    std::memcpy(rays.dirZ + m, from.dirZ, bytes), std::memcpy(rays.tfar + m, from.tfar, bytes);
+    const int m = listCount[0];
+    const size_t bytes = size_t(listCount[1]) * sizeof(float);
+    if (bytes == 0) return;
+    eachField(rays, refractions[0], [&](float* to, const float* from) { std::memcpy(to + m, from, bytes); });
   }
   // Lanes 16 b .. 16 b + 15 of the joined lists into packet `p`, with their kinds.
   void fillPacket(int b, RayPacket& p) const {
     const int base = b * kLanes;
-    std::memcpy(p.orgX, rays.orgX + base, sizeof p.orgX), std::memcpy(p.orgY, rays.orgY + base, sizeof p.orgY);
-    std::memcpy(p.orgZ, rays.orgZ + base, sizeof p.orgZ), std::memcpy(p.tnear, rays.tnear + base, sizeof p.tnear);
-    std::memcpy(p.dirX, rays.dirX + base, sizeof p.dirX), std::memcpy(p.dirY, rays.dirY + base, sizeof p.dirY);
-    std::memcpy(p.dirZ, rays.dirZ + base, sizeof p.dirZ), std::memcpy(p.tfar, rays.tfar + base, sizeof p.tfar);
+    eachField(p, rays, [&](float* to, const float* from) { std::memcpy(to, from + base, kLanes * sizeof(float)); });
     for (int k = 0; k < kLanes; ++k) p.kind[k] = base + k < listCount[0] ? RayKind::Reflection : RayKind::Refraction;
   }
 
