@@ -36,10 +36,19 @@ struct ObjCorners {
   Runs materialRuns, partRuns;
 };
 
+// Appends a, b and c to `out`, one push_back each: insert(end, {a, b, c}) copied its
+// initializer list with a call to memmove, a fifth of the 10M-triangle OBJ's parse.
+template <class T>
+inline void append3(std::vector<T>& out, T a, T b, T c) {
+  out.push_back(a);
+  out.push_back(b);
+  out.push_back(c);
+}
+
 // Appends polygon `corners[0..n)` as the fan (0, k, k+1), the triangulation both parsers
 // and tinyobjloader use; `out` may be empty to skip (a missing vn or vt array).
 inline void fanTriangles(const uint32_t* corners, size_t n, std::vector<uint32_t>& out) {
-  for (size_t k = 1; k + 1 < n; ++k) out.insert(out.end(), {corners[0], corners[k], corners[k + 1]});
+  for (size_t k = 1; k + 1 < n; ++k) append3(out, corners[0], corners[k], corners[k + 1]);
 }
 
 // The mtllib lines of an OBJ, with their 1-based line numbers (for errors).

@@ -94,17 +94,19 @@ class ChunkParser {
   template <typename Real>
   bool number(const char*& p, const char* end, Real& out, const char* key) {
     p = skipSpace(p, end);
-    const char* te = tokenEnd(p, end);
-    if (p == te) {
+    if (p == end) {
       fail(std::string("'") + key + "' line has too few coordinates");
       return false;
     }
     if constexpr (std::is_same_v<Real, double>) {
-      if (parseSimpleDecimal(p, te, out)) {  // finite: at most 15 digits
-        p = te;
+      // Finite, at most 15 digits, and the whole token: what a space (or the line's end) follows.
+      const char* q = simpleDecimalPrefix(p, end, out);
+      if (q && (q == end || *q == ' ' || *q == '\t' || *q == '\r')) {
+        p = q;
         return true;
       }
     }
+    const char* te = tokenEnd(p, end);
     const auto r = std::from_chars(p, te, out);
     if (r.ec == std::errc::result_out_of_range) {
       fail(std::string("'") + key + "' coordinate \"" + std::string(p, te) + "\" is not a finite number");
@@ -125,7 +127,7 @@ class ChunkParser {
     // reallocation of a multi-megabyte buffer faults every page in again).
     if (out.capacity() == 0) out.reserve(bytes_ * 3 / 8 + 3);
     float x, y, z;
-    if (number(p, end, x, key) && number(p, end, y, key) && number(p, end, z, key)) out.insert(out.end(), {x, y, z});
+    if (number(p, end, x, key) && number(p, end, y, key) && number(p, end, z, key)) append3(out, x, y, z);
     ahead(out);
   }
 
@@ -140,7 +142,7 @@ class ChunkParser {
         fail("'v' coordinate out of single-precision range from the file's first vertex");
         return;
       }
-      out.insert(out.end(), {d[0], d[1], d[2]});
+      append3(out, d[0], d[1], d[2]);
     }
     aheadPositions_(out);
   }
@@ -151,7 +153,8 @@ class ChunkParser {
     if (!number(p, end, u, "vt")) return;
     if (skipSpace(p, end) < end && !number(p, end, v, "vt")) return;
     if (skipSpace(p, end) < end && !number(p, end, w, "vt")) return;
-    c_.uvs.insert(c_.uvs.end(), {u, v});
+    c_.uvs.push_back(u);
+    c_.uvs.push_back(v);
   }
 
   // One index field of a corner; count is the number of elements seen so far in this chunk.
@@ -159,8 +162,9 @@ class ChunkParser {
     // Up to 9 plain digits (nearly every index) in a loop of their own: what from_chars
     // gives them, without its sign and overflow handling, which the rest go through.
     const char* q = p;
+    const char* stop = end - p > 9 ? p + 9 : end;
     uint32_t digits = 0;
-    while (q < end && q - p < 9 && unsigned(*q - '0') < 10u) digits = digits * 10u + uint32_t(*q++ - '0');
+    while (q < stop && unsigned(*q - '0') < 10u) digits = digits * 10u + uint32_t(*q++ - '0');
     if (q > p && (q == end || unsigned(*q - '0') >= 10u)) {
       p = q;
       if (digits == 0) {

@@ -80,5 +80,28 @@ TEST(SimpleDecimal, ReadsTheEdgesExactlyAndLeavesTheRestToFromChars) {
   }
 }
 
+// The prefix form stops at the first character that cannot continue the number and says
+// where; the caller (the OBJ parser) decides whether what follows ends the token.
+TEST(SimpleDecimal, PrefixStopsAtTheNumbersEndAndRefusesWhatIsNotOne) {
+  const struct {
+    const char* text;
+    size_t length;  // of the number at its start
+  } stops[] = {
+      {"-0.107847 0.091387", 9}, {"12\t3", 2}, {"1.5e3", 3}, {"1.2.3", 3}, {"7/8/9", 1}, {"0.3\r", 3}, {"42", 2},
+      {"123456789012345 ", 15}};
+  for (const auto& c : stops) {
+    const char* end = c.text + std::strlen(c.text);
+    double v = 7;
+    const char* q = simpleDecimalPrefix(c.text, end, v);
+    ASSERT_EQ(q, c.text + c.length) << c.text;
+    EXPECT_TRUE(sameBits(v, fromChars(std::string(c.text, c.length)))) << c.text;
+  }
+  for (const char* s : {"", "-", " 1", ".5", "5. ", "+1", "x1", "1234567890123456 "}) {
+    double v = 7;
+    EXPECT_EQ(simpleDecimalPrefix(s, s + std::strlen(s), v), nullptr) << s;
+    EXPECT_EQ(v, 7) << s;  // left alone
+  }
+}
+
 }  // namespace
 }  // namespace lumina
