@@ -4,6 +4,7 @@ add_executable(lumina_tests
   math/spawn_test.cpp
   util/cpu_test.cpp
   util/decimal_test.cpp
+  util/memory_test.cpp
   accel/embree_accel_test.cpp
   accel/sphere_math_test.cpp
   accel/reference_accel_test.cpp

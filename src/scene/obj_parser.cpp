@@ -29,6 +29,10 @@ constexpr uint32_t kRelative = 0x80000000u;
 // relative one, -1 included, has kRelative set).
 constexpr uint32_t kNone = kRelative - 1;
 
+// Zero bytes after each chunk's text, so that numbers can be read 8 bytes at a time up to
+// its last byte (util/decimal.h's digitRun8).
+constexpr size_t kChunkPadding = 8;
+
 struct ChunkError {
   size_t line = 0;  // within the chunk, 1-based
   std::string message;
@@ -64,6 +68,9 @@ class ChunkParser {
  public:
   ChunkParser(Chunk& c, const Vec3d& anchor) : c_(c), anchor_(anchor) {}
 
+  // text[size, size + kChunkPadding) must be readable and text[size] not a digit: the
+  // numbers are read 8 bytes at a time (digitRun8), and a line's last number may end at
+  // the chunk's end.
   void parse(const char* text, size_t size) {
     bytes_ = size;
     const char* p = text;
@@ -100,7 +107,7 @@ class ChunkParser {
     }
     if constexpr (std::is_same_v<Real, double>) {
       // Finite, at most 15 digits, and the whole token: what a space (or the line's end) follows.
-      const char* q = simpleDecimalPrefix(p, end, out);
+      const char* q = paddedDecimalPrefix(p, end, out);
       if (q && (q == end || *q == ' ' || *q == '\t' || *q == '\r')) {
         p = q;
         return true;
@@ -161,10 +168,14 @@ class ChunkParser {
   bool index(const char*& p, const char* end, size_t count, uint32_t& out) {
     // Up to 9 plain digits (nearly every index) in a loop of their own: what from_chars
     // gives them, without its sign and overflow handling, which the rest go through.
-    const char* q = p;
-    const char* stop = end - p > 9 ? p + 9 : end;
+    // Under 8 digits at once (digitRun8: the text is padded, see parse()), 8 or 9 in a loop.
     uint32_t digits = 0;
-    while (q < stop && unsigned(*q - '0') < 10u) digits = digits * 10u + uint32_t(*q++ - '0');
+    const int run = digitRun8(p, digits);
+    const char* q = p + run;
+    if (run == 8) {
+      const char* stop = end - p > 9 ? p + 9 : end;
+      for (q = p, digits = 0; q < stop && unsigned(*q - '0') < 10u;) digits = digits * 10u + uint32_t(*q++ - '0');
+    }
     if (q > p && (q == end || unsigned(*q - '0') >= 10u)) {
       p = q;
       if (digits == 0) {
@@ -429,14 +440,15 @@ ObjData parseObjParallel(const std::string& path, Warnings& warnings, const ObjP
     for (size_t i = r.begin(); i != r.end(); ++i) {
       Chunk& c = chunks[i];
       const size_t n = c.end - c.begin;
-      if (n > b.capacity) {
-        b.text.reset(new char[b.capacity = n]);
+      if (!b.text || n > b.capacity) {  // an empty chunk still takes its padding
+        b.text.reset(new char[(b.capacity = n) + kChunkPadding]);
         populateForWrite(b.text.get(), n);  // pread would fault it in a page at a time
       }
       if (!file.read(c.begin, n, b.text.get())) {
         readFailed = true;
         return;
       }
+      std::memset(b.text.get() + n, 0, kChunkPadding);
       ChunkParser(c, anchor).parse(b.text.get(), n);
       progress.advance();
     }

@@ -8,6 +8,7 @@
 // first write (a 1024x768 film with four AOVs took 60 ms to fill, 10 ms in 2 MB pages).
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace lumina {
@@ -26,12 +27,18 @@ void reservePopulated(std::vector<T>& v, size_t n) {
 }
 
 // For a vector that grows into storage reserved ahead of time (an upper bound, mostly
-// never touched): keeps the next kWindow bytes past its end populated, so that it
-// faults in a megabyte at a time instead of a page at a time, and never more than a
-// megabyte past what it holds.
+// never touched): whenever its end comes within kEarly of what is populated, populates on to the first
+// 2 MB boundary at least a window further, so that it faults in a window at a time
+// instead of a page at a time, and never more than two windows past what it holds
+// (tests/util/memory_test.cpp). The windows after the first are
+// whole 2 MB pages, which populateForWrite takes as transparent huge pages: populated
+// in 4 KB pages (1 MB windows), each page still cost the hypervisor a fault on its first
+// write, and the 10M-triangle OBJ's parse spent a third of its time in the stores that
+// took them.
 class PopulateAhead {
  public:
-  static constexpr size_t kWindow = 1 << 20;
+  static constexpr size_t kWindow = size_t(2) << 20;
+  static constexpr size_t kEarly = 4096;
 
   template <class T>
   void operator()(std::vector<T>& v) {
@@ -41,9 +48,14 @@ class PopulateAhead {
       base_ = base;
       populatedTo_ = size_t(end - base);
     }
-    if (size_t(end - base) < populatedTo_) return;
+    // A page early: a caller appends a few elements between calls, and a store into the
+    // next window before it is populated would fault its first page in alone, which
+    // keeps the kernel from making that window a huge page.
+    if (size_t(end - base) + kEarly < populatedTo_) return;
     const size_t capacityBytes = v.capacity() * sizeof(T);
-    const size_t bytes = std::min(kWindow, capacityBytes - populatedTo_);
+    const uintptr_t from = uintptr_t(base) + populatedTo_;
+    const uintptr_t to = (from + 2 * kWindow - 1) & ~uintptr_t(kWindow - 1);  // a 2 MB boundary, >= a window on
+    const size_t bytes = std::min(size_t(to - from), capacityBytes - populatedTo_);
     populateForWrite(const_cast<char*>(base) + populatedTo_, bytes);
     populatedTo_ += std::max<size_t>(bytes, 1);
   }

@@ -103,5 +103,61 @@ TEST(SimpleDecimal, PrefixStopsAtTheNumbersEndAndRefusesWhatIsNotOne) {
   }
 }
 
+// Every run length from 0 to 8, with every byte that is not a digit ending it (and
+// digits past that byte, which must not count), against a loop over the digits.
+TEST(DigitRun, GivesTheRunsLengthAndValueForEveryLengthAndTerminator) {
+  std::mt19937_64 rng(20261223);
+  for (int length = 0; length <= 8; ++length)
+    for (int stop = 0; stop < 256; ++stop) {
+      if (stop >= '0' && stop <= '9') continue;
+      for (int trial = 0; trial < 20; ++trial) {
+        char text[16];
+        uint32_t expected = 0;
+        for (int k = 0; k < length; ++k) {
+          text[k] = char('0' + rng() % 10);
+          expected = expected * 10u + uint32_t(text[k] - '0');
+        }
+        text[length] = char(stop);
+        for (int k = length + 1; k < 16; ++k) text[k] = char('0' + rng() % 10);
+        uint32_t value = 12345;
+        const int run = digitRun8(text, value);
+        if (length == 8) {
+          ASSERT_EQ(run, 8);
+          continue;
+        }
+        ASSERT_EQ(run, length) << "stop byte " << stop;
+        if (length > 0) {
+          ASSERT_EQ(value, expected) << std::string(text, size_t(length));
+        }
+      }
+    }
+}
+
+// The padded form against the loop's on random numbers of up to 15 digits, each followed
+// by a space and then digits (what the next coordinate of a line may hold).
+TEST(SimpleDecimal, PaddedPrefixGivesTheLoopsEndAndBits) {
+  std::mt19937_64 rng(20261224);
+  for (int i = 0; i < 400000; ++i) {
+    const int digits = 1 + int(rng() % 15), point = int(rng() % uint64_t(digits));
+    std::string s = rng() % 2 ? "-" : "";
+    for (int d = 0; d < digits; ++d) {
+      if (d == point + 1) s += '.';
+      s += char('0' + rng() % 10);
+    }
+    if (rng() % 8 == 0) s += '.';  // "5." and "1.2." forms
+    const size_t length = s.size();
+    s += rng() % 2 ? ' ' : '\n';
+    for (int k = 0; k < 8; ++k) s += char('0' + rng() % 10);
+    const char* end = s.data() + length;
+    double loop = -1, padded = -2;
+    const char* expected = simpleDecimalPrefix(s.data(), end, loop);
+    const char* got = paddedDecimalPrefix(s.data(), end, padded);
+    ASSERT_EQ(got, expected) << s;
+    if (got) {
+      ASSERT_TRUE(sameBits(padded, loop)) << s;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lumina
