@@ -260,7 +260,9 @@ void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, b
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
                                 FrameLanes& out, bool avx2) {
   ResolvedLanes lanes;
-  for (int k = 0; k < n; ++k) lanes.hit |= uint32_t(rays.geomId[k] != UINT32_MAX) << k;
+  // All N lanes, a fixed count (n <= N): GCC's sanitizer builds warned of reads past the
+  // lanes for the loop to n.
+  for (int k = 0; k < N; ++k) lanes.hit |= uint32_t(k < n && rays.geomId[k] != UINT32_MAX) << k;
   if (!lanes.hit) {  // a packet of misses (most of a bare OBJ's sky): nothing to gather or work out
     for (int k = 0; k < N; ++k) out.clear(k);
     return lanes;
