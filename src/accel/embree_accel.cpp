@@ -230,7 +230,11 @@ RTCRay toRtc(const Ray& r) {
 }  // namespace
 
 EmbreeAccel::EmbreeAccel(const Scene& scene, const AccelOptions& options) : scene_(scene), cutout_(options.cutout) {
-  device_ = rtcNewDevice(nullptr);
+  // Embree's large blocks (the BVH's nodes and primitives) in transparent huge pages: on
+  // the VMs Lumina is measured on, a 4 KB page costs a hypervisor fault on its first
+  // write (util/memory.h), and the 10M-triangle OBJ's build took 0.62-0.69 s with them
+  // against 0.44-0.45 s (alternated processes); renders trace as fast either way.
+  device_ = rtcNewDevice("hugepages=1");
   if (!device_) throw std::runtime_error("Embree: cannot create device");
   rtcSetDeviceErrorFunction(device_, recordDeviceError, &deviceError_);
   rtcScene_ = rtcNewScene(device_);
