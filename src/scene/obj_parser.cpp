@@ -55,12 +55,16 @@ struct Chunk {
   bool failed = false;
 };
 
+// What separates a line's tokens (a CR is trailing whitespace; see parse()).
+inline bool blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
 inline const char* skipSpace(const char* p, const char* end) {
-  while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+  while (p < end && blank(*p)) ++p;
   return p;
 }
 inline const char* tokenEnd(const char* p, const char* end) {
-  while (p < end && *p != ' ' && *p != '\t' && *p != '\r') ++p;
+  while (p < end && !blank(*p)) ++p;
   return p;
 }
 
@@ -108,7 +112,7 @@ class ChunkParser {
     if constexpr (std::is_same_v<Real, double>) {
       // Finite, at most 15 digits, and the whole token: what a space (or the line's end) follows.
       const char* q = paddedDecimalPrefix(p, end, out);
-      if (q && (q == end || *q == ' ' || *q == '\t' || *q == '\r')) {
+      if (q && (q == end || blank(*q))) {
         p = q;
         return true;
       }
@@ -238,7 +242,7 @@ class ChunkParser {
           if (!index(p, end, c_.normals.size() / 3, ni)) return;
         }
       }
-      if (p < end && *p != ' ' && *p != '\t' && *p != '\r') {
+      if (p < end && !blank(*p)) {
         fail("face has a malformed index");
         return;
       }

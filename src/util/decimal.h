@@ -6,6 +6,10 @@
 
 namespace lumina {
 
+// 10^k, exact in double, for the decimal readers' one division.
+inline constexpr double kDecimalPow10[15] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6, 1e7,
+                                             1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14};
+
 // Reads the number at the start of [p, end), [-]digits.digits with 1 to 15 digits in all
 // (at least one each side of the point, the point optional), into `out`, and returns
 // where it ends; returns nullptr, leaving `out` alone, where the start is not of that
@@ -17,7 +21,6 @@ namespace lumina {
 // m / 10^k is one correctly rounded division, and a correctly rounded result is the one
 // from_chars gives.
 inline const char* simpleDecimalPrefix(const char* p, const char* end, double& out) {
-  static constexpr double kPow10[15] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14};
   const bool negative = p < end && *p == '-';
   if (negative) ++p;
   uint64_t m = 0;
@@ -32,7 +35,7 @@ inline const char* simpleDecimalPrefix(const char* p, const char* end, double& o
     if (fraction == 0) return nullptr;  // "5."
   }
   if (digits > 15) return nullptr;
-  const double v = double(m) / kPow10[fraction];
+  const double v = double(m) / kDecimalPow10[fraction];
   out = negative ? -v : v;
   return q;
 }
@@ -71,7 +74,6 @@ inline int digitRun8(const char* p, uint32_t& value) {
 // digits long, and their integer m = integer 10^f + fraction is the one the digit loop
 // makes, so the same division gives the same double; longer runs take the loop.
 inline const char* paddedDecimalPrefix(const char* p, const char* end, double& out) {
-  static constexpr double kPow10[8] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7};
   static constexpr uint64_t kTen[8] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000};
   const char* q = p;
   const bool negative = q < end && *q == '-';
@@ -90,20 +92,9 @@ inline const char* paddedDecimalPrefix(const char* p, const char* end, double& o
     q += 1 + nf;
   }
   // At most 7 + 7 digits: under simpleDecimalPrefix's 15.
-  const double v = double(uint64_t(whole) * kTen[nf] + part) / kPow10[nf];
+  const double v = double(uint64_t(whole) * kTen[nf] + part) / kDecimalPow10[nf];
   out = negative ? -v : v;
   return q;
-}
-
-// Reads all of [p, end) as simpleDecimalPrefix reads its start, and returns true; returns
-// false, leaving `out` alone, for anything else (exponents, more digits, a leading '+' or
-// '.', inf, nan), which the caller reads with from_chars.
-inline bool parseSimpleDecimal(const char* p, const char* end, double& out) {
-  double v = 0;  // set wherever the prefix is all of it (GCC cannot see that)
-  const char* q = simpleDecimalPrefix(p, end, v);
-  if (!q || q != end) return false;
-  out = v;
-  return true;
 }
 
 }  // namespace lumina

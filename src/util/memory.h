@@ -27,14 +27,13 @@ void reservePopulated(std::vector<T>& v, size_t n) {
 }
 
 // For a vector that grows into storage reserved ahead of time (an upper bound, mostly
-// never touched): whenever its end comes within kEarly of what is populated, populates on to the first
-// 2 MB boundary at least a window further, so that it faults in a window at a time
-// instead of a page at a time, and never more than two windows past what it holds
-// (tests/util/memory_test.cpp). The windows after the first are
-// whole 2 MB pages, which populateForWrite takes as transparent huge pages: populated
-// in 4 KB pages (1 MB windows), each page still cost the hypervisor a fault on its first
-// write, and the 10M-triangle OBJ's parse spent a third of its time in the stores that
-// took them.
+// never touched): whenever its end comes within kEarly of what is populated, populates
+// on to the first 2 MB boundary at least a window further, so that it faults in a window
+// at a time instead of a page at a time, and never more than two windows past what it
+// holds (tests/util/memory_test.cpp). The windows after the first are whole 2 MB pages,
+// which populateForWrite takes as transparent huge pages: populated in 4 KB pages (1 MB
+// windows), each page still cost the hypervisor a fault on its first write, and the
+// 10M-triangle OBJ's parse spent a third of its time in the stores that took them.
 class PopulateAhead {
  public:
   static constexpr size_t kWindow = size_t(2) << 20;

@@ -19,6 +19,16 @@ double fromChars(const std::string& s) {
   return v;
 }
 
+// All of [p, end) read as simpleDecimalPrefix reads its start: true where the prefix is
+// the whole text, `out` left alone otherwise (the form the first tests hold it to).
+bool parseSimpleDecimal(const char* p, const char* end, double& out) {
+  double v = 0;
+  const char* q = simpleDecimalPrefix(p, end, v);
+  if (!q || q != end) return false;
+  out = v;
+  return true;
+}
+
 bool sameBits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0;
 }

@@ -46,6 +46,7 @@ TEST(PopulateAhead, PopulatesAheadOfTheStoresToA2MBBoundaryAndNoFurtherThanTwoWi
   std::vector<uint32_t> v;
   v.reserve(kReserve / sizeof(uint32_t));
   PopulateAhead ahead;
+  const uintptr_t page = uintptr_t(sysconf(_SC_PAGESIZE));
   int checks = 0;
   for (size_t i = 0; i < kFill / sizeof(uint32_t); ++i) {
     v.push_back(uint32_t(i));
@@ -53,7 +54,7 @@ TEST(PopulateAhead, PopulatesAheadOfTheStoresToA2MBBoundaryAndNoFurtherThanTwoWi
     if (i % 997 != 0) continue;  // prime: the end comes up at every offset within a page
     const char* end = reinterpret_cast<const char*>(v.data() + v.size());
     // The page after the one the end is in: not written yet.
-    const char* next = reinterpret_cast<const char*>((uintptr_t(end) + 4095) & ~uintptr_t(4095));
+    const char* next = reinterpret_cast<const char*>((uintptr_t(end) + page - 1) & ~(page - 1));
     const char* absent = firstAbsent(next, 3 * PopulateAhead::kWindow);
     ASSERT_NE(absent, nullptr) << "more than two windows populated past the end";
     EXPECT_GT(absent, next) << "the next page was not populated ahead of the stores";
