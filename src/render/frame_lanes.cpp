@@ -13,22 +13,6 @@ namespace {
 
 constexpr int N = FrameLanes::N;
 
-// What each lane's hit brings from the scene, gathered lane by lane before the arithmetic
-// runs on all lanes at once. Zeroed whole first, so that lanes that do not use a field
-// hold zeros in it.
-struct alignas(64) Gathered {
-  float cx[N], cy[N], cz[N];  // sphere lanes: the centre
-  float fx[N], fy[N], fz[N];  // triangle lanes: the unit face normal
-  float ax[N], ay[N], az[N];  // smooth triangle lanes: the corners' normals
-  float bx[N], by[N], bz[N];
-  float qx[N], qy[N], qz[N];
-  int32_t sphere[N], smooth[N];  // -1 where the lane is a sphere, has vertex normals
-  // The hit distance; 0 on lanes without a hit, so that their points stay finite: the
-  // shadow tests compute rays for every lane of a lit group, and Embree's packet code
-  // asserts on rays it is not asked to trace when they hold NaN.
-  float t[N];
-};
-
 // What a packet's lanes read of the scene, looked up once per packet, and of the mesh
 // last hit once per mesh: the lanes of a packet mostly hit one mesh, and finding the
 // mesh, its arrays and its cached normals again for every lane (the vectors' sizes, the
@@ -40,7 +24,7 @@ class SceneLookup {
 
   // Lane k's scene data (a hit on a sphere or on a mesh of the scene's own), as
   // resolveSurfaceInto reads it. Returns false for an instance.
-  [[gnu::always_inline]] bool gather(const RayPacket& rays, int k, Gathered& g, FrameLanes& out) {
+  [[gnu::always_inline]] bool gather(const RayPacket& rays, int k, LaneGather& g, FrameLanes& out) {
     const uint32_t geom = rays.geomId[k], prim = rays.primId[k];
     uint32_t material;
     if (geom == sphereGeom_) {
@@ -95,7 +79,7 @@ class SceneLookup {
 // dot's x + y + z, std::max's comparison), and -ffp-contract=off keeps every product
 // apart from its sum, so each lane gets the scalar's bits. This is the form for CPUs
 // without AVX2, and what resolveArithmetic8 is held to.
-void resolveArithmetic1(const RayPacket& __restrict r, const Gathered& __restrict g, FrameLanes& __restrict f) {
+void resolveArithmetic1(const RayPacket& __restrict r, const LaneGather& __restrict g, FrameLanes& __restrict f) {
   for (int k = 0; k < N; ++k) {
     const float t = g.t[k], dx = r.dirX[k], dy = r.dirY[k], dz = r.dirZ[k];
     const float px = r.orgX[k] + dx * t, py = r.orgY[k] + dy * t, pz = r.orgZ[k] + dz * t;
@@ -136,7 +120,7 @@ void resolveArithmetic1(const RayPacket& __restrict r, const Gathered& __restric
 // resolveArithmetic1 in AVX2, 8 lanes to a register: every operation of it in its order,
 // the branches as blends. std::max(a, b) is (a < b ? b : a), which is MAXPS(b, a) for
 // every input, NaN included; -x flips the sign bit; the comparisons are ordered, as C++'s.
-[[gnu::target("avx2")]] void resolveArithmetic8(const RayPacket& __restrict r, const Gathered& __restrict g,
+[[gnu::target("avx2")]] void resolveArithmetic8(const RayPacket& __restrict r, const LaneGather& __restrict g,
                                                 FrameLanes& __restrict f) {
   using namespace avx2;
   const V zero = _mm256_setzero_ps();
@@ -258,7 +242,7 @@ void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, b
 }
 
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
-                                FrameLanes& out, bool avx2) {
+                                FrameLanes& out, LaneGather& g, bool avx2) {
   ResolvedLanes lanes;
   // All N lanes, a fixed count (n <= N): GCC's sanitizer builds warned of reads past the
   // lanes for the loop to n.
@@ -267,11 +251,11 @@ ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, co
     for (int k = 0; k < N; ++k) out.clear(k);
     return lanes;
   }
-  Gathered g;
-  std::memset(static_cast<void*>(&g), 0, sizeof g);
   SceneLookup lookup(scene, faces);
   for (int k = 0; k < N; ++k) {
+    g.sphere[k] = g.smooth[k] = 0;
     if (!((lanes.hit >> k) & 1)) {
+      g.t[k] = 0.f;
       out.clear(k);
       continue;
     }

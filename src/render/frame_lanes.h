@@ -6,6 +6,7 @@
 // of the hit points' normals and directions go through SIMD instead of one lane after
 // another (docs/benchmarks.md, round 8).
 #include <cstdint>
+#include <cstring>
 
 #include "accel/ray_packet.h"
 #include "math/spawn.h"
@@ -65,6 +66,26 @@ struct alignas(64) FrameLanes {
   void clear(int k) { lit[k] = 0; }
 };
 
+// What each lane's hit brings from the scene, gathered lane by lane before the arithmetic
+// runs on all lanes at once: resolveFrameLanes' scratch. Zeroed once, then kept from
+// packet to packet: each lane writes its flags and its hit distance, and the fields its
+// kind uses; the others keep an earlier lane's values, finite and selected away, so that
+// no packet pays for clearing 1 KB (its rep stos was a tenth of the resolve).
+struct alignas(64) LaneGather {
+  static constexpr int N = kPacketLanes;
+  float cx[N], cy[N], cz[N];  // sphere lanes: the centre
+  float fx[N], fy[N], fz[N];  // triangle lanes: the unit face normal
+  float ax[N], ay[N], az[N];  // smooth triangle lanes: the corners' normals
+  float bx[N], by[N], bz[N];
+  float qx[N], qy[N], qz[N];
+  int32_t sphere[N], smooth[N];  // -1 where the lane is a sphere, has vertex normals
+  // The hit distance; 0 on lanes without a hit, so that their points stay finite: the
+  // shadow tests compute rays for every lane of a lit group, and Embree's packet code
+  // asserts on rays it is not asked to trace when they hold NaN.
+  float t[N];
+  LaneGather() { std::memset(static_cast<void*>(this), 0, sizeof *this); }
+};
+
 // Which lanes of a packet resolveFrameLanes resolved, and which it left: bit k for lane k.
 struct ResolvedLanes {
   uint32_t hit = 0;   // the lanes among the first n whose ray hit something
@@ -79,7 +100,7 @@ struct ResolvedLanes {
 // any. `avx2`: in AVX2, 8 lanes to a register (only where cpuHasAvx2(), util/cpu.h);
 // otherwise lane by lane, the same bits.
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
-                                FrameLanes& out, bool avx2);
+                                FrameLanes& out, LaneGather& scratch, bool avx2);
 
 // WhittedIntegrator::branches()'s directions for every lane of `f`, 16 at a time: the
 // mirror direction and the transmitted one (from air into a material of index ior[k]

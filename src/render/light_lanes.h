@@ -28,8 +28,14 @@ struct alignas(64) ColorLanes {
   Color at(int k) const { return {r[k], g[k], b[k]}; }
   void set(int k, const Color& c) { r[k] = c.x, g[k] = c.y, b[k] = c.z; }
   void add(int k, const Color& c) { r[k] += c.x, g[k] += c.y, b[k] += c.z; }  // Color's +=, lane k
+  // In SSE2 stores: GCC made the loop a rep stos, whose start-up cost every packet's
+  // direct light more than the stores themselves.
   void clear() {
-    for (int k = 0; k < N; ++k) r[k] = g[k] = b[k] = 0.f;
+    for (int k = 0; k < N; k += 4) {
+      _mm_store_ps(r + k, _mm_setzero_ps());
+      _mm_store_ps(g + k, _mm_setzero_ps());
+      _mm_store_ps(b + k, _mm_setzero_ps());
+    }
   }
   // Lane k += add's lane k where on[k] is all ones (-1), else 0; the other lanes keep
   // their bits. In SSE2 selects: GCC left the plain loop scalar, a branch per lane and

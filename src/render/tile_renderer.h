@@ -174,6 +174,7 @@ struct Packet {
   // lanes (`inLanes`, see directLight) all that shading reads: `frames` and `hits` then
   // hold only the lanes left to the scalar frame().
   FrameLanes lanes;
+  LaneGather gather;  // resolveFrameLanes' scratch
   bool inLanes = false;
   // Packets in lanes: the hits that may branch (bit k for lane k), and their directions.
   uint32_t branching = 0;
@@ -220,7 +221,7 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
   p.inLanes = integrator.shadesInLanes() && !split && !needFrames;
   if (p.inLanes) {
     const ResolvedLanes r =
-        resolveFrameLanes(integrator.scene(), integrator.faces(), p.rays, n, p.lanes, integrator.avx2());
+        resolveFrameLanes(integrator.scene(), integrator.faces(), p.rays, n, p.lanes, p.gather, integrator.avx2());
     nh = __builtin_popcount(r.hit);
     for (uint32_t left = r.left; left != 0; left &= left - 1) {  // instances
       const int i = __builtin_ctz(left);

@@ -83,6 +83,7 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
   };
   long hits = 0, spheres = 0, smooth = 0, instances = 0, unlit = 0, branching = 0, totals = 0, differ = 0;
   RayPacket rays;  // one for all packets: lanes past n keep the last packet's hits
+  LaneGather gather;  // one for all packets too, as a tile's: its lanes keep earlier packets' values
   for (int packet = 0; packet < 4000; ++packet) {
     const int n = packet % 5 == 0 ? 1 + int(rng.next() % 16) : 16;
     for (int k = 0; k < 16; ++k) {
@@ -99,7 +100,7 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
     intersectPacket(accel, rays, valid);
     FrameLanes lanes;
     for (int k = 0; k < 16; ++k) lanes.lit[k] = -1;  // stale values the call must clear
-    const ResolvedLanes r = resolveFrameLanes(s, cache, rays, n, lanes, avx2);
+    const ResolvedLanes r = resolveFrameLanes(s, cache, rays, n, lanes, gather, avx2);
     float ior[16];
     for (int k = 0; k < 16; ++k) ior[k] = s.materials[lanes.material[k]].ior;
     BranchLanes dirs;
