@@ -234,15 +234,17 @@ void branchDirections1(const FrameLanes& __restrict f, const float* __restrict i
 
 }  // namespace
 
-void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2) {
-  if (avx2)
+void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2, bool avx512) {
+  if (avx512)
+    branchDirections16(f, ior, out);
+  else if (avx2)
     branchDirections8(f, ior, out);
   else
     branchDirections1(f, ior, out);
 }
 
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
-                                FrameLanes& out, LaneGather& g, bool avx2) {
+                                FrameLanes& out, LaneGather& g, bool avx2, bool avx512) {
   ResolvedLanes lanes;
   // All N lanes, a fixed count (n <= N): GCC's sanitizer builds warned of reads past the
   // lanes for the loop to n.
@@ -264,7 +266,9 @@ ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, co
     lanes.left |= 1u << k;
     out.clear(k);
   }
-  if (avx2)
+  if (avx512)
+    resolveArithmetic16(rays, g, out);
+  else if (avx2)
     resolveArithmetic8(rays, g, out);
   else
     resolveArithmetic1(rays, g, out);

@@ -97,19 +97,25 @@ struct ResolvedLanes {
 // bits (tests/render/frame_lanes_test.cpp): the same operations in the same order, each
 // correctly rounded at any SIMD width. Misses and lanes from n on are cleared, and so
 // are the lanes it leaves to the caller. `faces`: the render's cached triangle normals, if
-// any. `avx2`: in AVX2, 8 lanes to a register (only where cpuHasAvx2(), util/cpu.h);
+// any. `avx512`: in AVX-512, all 16 lanes in a register (only where cpuHasAvx512f(),
+// util/cpu.h); else `avx2`: in AVX2, 8 lanes to a register (only where cpuHasAvx2());
 // otherwise lane by lane, the same bits.
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
-                                FrameLanes& out, LaneGather& scratch, bool avx2);
+                                FrameLanes& out, LaneGather& scratch, bool avx2, bool avx512);
 
 // WhittedIntegrator::branches()'s directions for every lane of `f`, 16 at a time: the
 // mirror direction and the transmitted one (from air into a material of index ior[k]
 // where the lane enters, back out where it leaves), the same bits as optics.h's reflect,
 // refract and normalize, and the rays' origins, as spawnRayAt's offsetRayOriginUnit.
 // Lanes that do not branch compute values nobody reads; their ior must still be a
-// number. `avx2`: as for resolveFrameLanes.
+// number. `avx2`, `avx512`: as for resolveFrameLanes.
 static_assert(BranchLanes::N == kPacketLanes);
-void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2);
+void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2, bool avx512);
+
+// The two kernels in AVX-512 (frame_lanes_avx512.cpp), the AVX2 forms' operations in their
+// order: resolveFrameLanes' arithmetic on the gathered lanes, and branchDirections.
+void resolveArithmetic16(const RayPacket& rays, const LaneGather& g, FrameLanes& out);
+void branchDirections16(const FrameLanes& f, const float* ior, BranchLanes& out);
 
 // Lane k of a packet resolved in lanes, as WhittedIntegrator::branches reads a frame
 // (integrator.h's shadingOf and the rest): the values set() took from the frame, read

@@ -220,8 +220,8 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
   const bool differentials = integrator.differentials(), textured = integrator.textured();
   p.inLanes = integrator.shadesInLanes() && !split && !needFrames;
   if (p.inLanes) {
-    const ResolvedLanes r =
-        resolveFrameLanes(integrator.scene(), integrator.faces(), p.rays, n, p.lanes, p.gather, integrator.avx2());
+    const ResolvedLanes r = resolveFrameLanes(integrator.scene(), integrator.faces(), p.rays, n, p.lanes, p.gather,
+                                              integrator.avx2(), integrator.avx512());
     nh = __builtin_popcount(r.hit);
     for (uint32_t left = r.left; left != 0; left &= left - 1) {  // instances
       const int i = __builtin_ctz(left);
@@ -439,7 +439,7 @@ void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int 
     p.branching |= 1u << k;
     ior[k] = m.ior;
   }
-  if (p.branching) branchDirections(p.lanes, ior, p.dirs, integrator.avx2());
+  if (p.branching) branchDirections(p.lanes, ior, p.dirs, integrator.avx2(), integrator.avx512());
 }
 
 // Queues the branches of the hit in lane k of a traced packet into `wave` (see

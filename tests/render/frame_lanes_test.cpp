@@ -1,6 +1,6 @@
 // resolveFrameLanes must resolve every hit it takes exactly as WhittedIntegrator::frame
-// does, bit for bit in every field the shadow tests and shading read, in its AVX2 form and
-// lane by lane; it must leave exactly the instance hits to the caller, clear every other
+// does, bit for bit in every field the shadow tests and shading read, in its AVX-512 and
+// AVX2 forms and lane by lane; it must leave exactly the instance hits to the caller, clear every other
 // lane, and its lanes (LaneHit) must branch as the scalar frames do, with the directions
 // branchDirections works out ahead as well as without.
 #include "render/frame_lanes.h"
@@ -67,7 +67,7 @@ bool sameBranches(const Branch (&a)[2], const Branch (&b)[2], int n) {
   return true;
 }
 
-void expectScalarFrames(bool avx2, bool cachedNormals) {
+void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
   const Scene s = mixedScene();
   const EmbreeAccel accel(s);
   const Features features = analyzeFeatures(s, {});
@@ -100,11 +100,11 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
     intersectPacket(accel, rays, valid);
     FrameLanes lanes;
     for (int k = 0; k < 16; ++k) lanes.lit[k] = -1;  // stale values the call must clear
-    const ResolvedLanes r = resolveFrameLanes(s, cache, rays, n, lanes, gather, avx2);
+    const ResolvedLanes r = resolveFrameLanes(s, cache, rays, n, lanes, gather, avx2, avx512);
     float ior[16];
     for (int k = 0; k < 16; ++k) ior[k] = s.materials[lanes.material[k]].ior;
     BranchLanes dirs;
-    branchDirections(lanes, ior, dirs, avx2);
+    branchDirections(lanes, ior, dirs, avx2, avx512);
     for (int k = 0; k < 16; ++k) {
       const bool hit = k < n && rays.hit(k);
       EXPECT_EQ(((r.hit >> k) & 1) != 0, hit) << "lane " << k;
@@ -163,17 +163,23 @@ void expectScalarFrames(bool avx2, bool cachedNormals) {
 }
 
 TEST(FrameLanes, ResolveHitsAsTheScalarFrameBitForBit) {
-  expectScalarFrames(false, true);
+  expectScalarFrames(false, false, true);
 }
 
 TEST(FrameLanes, AndWithoutCachedNormals) {
-  expectScalarFrames(false, false);
+  expectScalarFrames(false, false, false);
 }
 
 TEST(FrameLanes, AndSoDoesTheAvx2Form) {
   if (!cpuHasAvx2()) GTEST_SKIP() << "this CPU has no AVX2";
-  expectScalarFrames(true, true);
-  expectScalarFrames(true, false);
+  expectScalarFrames(true, false, true);
+  expectScalarFrames(true, false, false);
+}
+
+TEST(FrameLanes, AndSoDoesTheAvx512Form) {
+  if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
+  expectScalarFrames(false, true, true);
+  expectScalarFrames(false, true, false);
 }
 
 }  // namespace
