@@ -246,6 +246,8 @@ void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, b
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
                                 FrameLanes& out, LaneGather& g, bool avx2, bool avx512) {
   ResolvedLanes lanes;
+  if (avx512 && resolveLanes16(scene, faces, rays, n, out, lanes)) return lanes;
+  lanes = ResolvedLanes{};
   // All N lanes, a fixed count (n <= N): GCC's sanitizer builds warned of reads past the
   // lanes for the loop to n.
   for (int k = 0; k < N; ++k) lanes.hit |= uint32_t(k < n && rays.geomId[k] != UINT32_MAX) << k;
@@ -266,9 +268,7 @@ ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, co
     lanes.left |= 1u << k;
     out.clear(k);
   }
-  if (avx512)
-    resolveArithmetic16(rays, g, out);
-  else if (avx2)
+  if (avx2)
     resolveArithmetic8(rays, g, out);
   else
     resolveArithmetic1(rays, g, out);

@@ -97,9 +97,10 @@ struct ResolvedLanes {
 // bits (tests/render/frame_lanes_test.cpp): the same operations in the same order, each
 // correctly rounded at any SIMD width. Misses and lanes from n on are cleared, and so
 // are the lanes it leaves to the caller. `faces`: the render's cached triangle normals, if
-// any. `avx512`: in AVX-512, all 16 lanes in a register (only where cpuHasAvx512f(),
-// util/cpu.h); else `avx2`: in AVX2, 8 lanes to a register (only where cpuHasAvx2());
-// otherwise lane by lane, the same bits.
+// any; `scratch`: what the lanes gather into, but for the AVX-512 form. `avx512`: in
+// AVX-512, all 16 lanes in a register (only where cpuHasAvx512f(), util/cpu.h); else
+// `avx2`: in AVX2, 8 lanes to a register (only where cpuHasAvx2()); otherwise lane by
+// lane, the same bits.
 ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n,
                                 FrameLanes& out, LaneGather& scratch, bool avx2, bool avx512);
 
@@ -112,9 +113,12 @@ ResolvedLanes resolveFrameLanes(const Scene& scene, const FaceNormals* faces, co
 static_assert(BranchLanes::N == kPacketLanes);
 void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, bool avx2, bool avx512);
 
-// The two kernels in AVX-512 (frame_lanes_avx512.cpp), the AVX2 forms' operations in their
-// order: resolveFrameLanes' arithmetic on the gathered lanes, and branchDirections.
-void resolveArithmetic16(const RayPacket& rays, const LaneGather& g, FrameLanes& out);
+// resolveFrameLanes and branchDirections in AVX-512 (frame_lanes_avx512.cpp), the AVX2
+// forms' arithmetic in its order. The former gathers the lanes' scene data itself, into
+// registers (no LaneGather); it returns false, having written nothing, for a packet that
+// hits a mesh too large for 32-bit gather indices (over 715 million triangles or vertices).
+bool resolveLanes16(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n, FrameLanes& out,
+                    ResolvedLanes& lanes);
 void branchDirections16(const FrameLanes& f, const float* ior, BranchLanes& out);
 
 // Lane k of a packet resolved in lanes, as WhittedIntegrator::branches reads a frame

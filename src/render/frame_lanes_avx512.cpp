@@ -1,6 +1,6 @@
-// resolveFrameLanes' arithmetic and branchDirections (frame_lanes.h) in AVX-512: one
-// register holds a packet's 16 lanes. Each step is the AVX2 form's (frame_lanes.cpp), in
-// its order, with its comparisons: IEEE sums, products, quotients and square roots give
+// resolveFrameLanes and branchDirections (frame_lanes.h) in AVX-512: one register holds
+// a packet's 16 lanes. Each arithmetic step is the AVX2 form's (frame_lanes.cpp), in its
+// order, with its comparisons: IEEE sums, products, quotients and square roots give
 // the same bits at any width, and -ffp-contract=off keeps every product out of a fused
 // addition, so every lane gets the scalar's bits (tests/render/frame_lanes_test.cpp).
 // Its 64-byte stores are what the AVX-512 shadow test loads back at once: the AVX2
@@ -68,29 +68,43 @@ LUMINA_AVX512 void storeMask(int32_t* to, M m) {
 
 }  // namespace
 
-[[gnu::target("avx512f")]] void resolveArithmetic16(const RayPacket& __restrict r, const LaneGather& __restrict g,
-                                                    FrameLanes& __restrict f) {
+namespace {
+
+// What resolveArithmetic16 reads of the scene per lane, in registers: LaneGather's
+// fields (frame_lanes.h), gathered by resolveLanes16 straight from the scene's arrays.
+struct Gathered16 {
+  V cx, cy, cz;                          // sphere lanes: the centre
+  V fx, fy, fz;                          // triangle lanes: the unit face normal
+  V ax, ay, az, bx, by, bz, qx, qy, qz;  // smooth triangle lanes: the corners' normals
+  V t;                                   // the hit distance, 0 without a hit
+  M sphere, smooth;
+};
+
+// The AVX2 form's arithmetic (resolveArithmetic8, frame_lanes.cpp) on all 16 lanes, each
+// operation in its order, from registers.
+[[gnu::target("avx512f"), gnu::always_inline]] inline void resolveArithmetic16(const RayPacket& __restrict r,
+                                                                               const Gathered16& g,
+                                                                               FrameLanes& __restrict f) {
   const V zero = _mm512_setzero_ps();
-  const V t = load(g.t), dx = load(r.dirX), dy = load(r.dirY), dz = load(r.dirZ);
+  const V t = g.t, dx = load(r.dirX), dy = load(r.dirY), dz = load(r.dirZ);
   const V ox = load(r.orgX), oy = load(r.orgY), oz = load(r.orgZ);
   const V px = add(ox, mul(dx, t)), py = add(oy, mul(dy, t)), pz = add(oz, mul(dz, t));
   const V dl = root(dot3(dx, dy, dz, dx, dy, dz));
   const V pm = greater(magnitude(px), greater(magnitude(py), magnitude(pz)));
   const V om = greater(magnitude(ox), greater(magnitude(oy), magnitude(oz)));
   const V es = greater(pm, greater(om, mul(t, dl)));
-  const V sx = sub(px, load(g.cx)), sy = sub(py, load(g.cy)), sz = sub(pz, load(g.cz));
+  const V sx = sub(px, g.cx), sy = sub(py, g.cy), sz = sub(pz, g.cz);
   const V sl = root(dot3(sx, sy, sz, sx, sy, sz));
-  const M sphere = nonZero(g.sphere);
-  const V ngx = pick(sphere, div(sx, sl), load(g.fx));
-  const V ngy = pick(sphere, div(sy, sl), load(g.fy));
-  const V ngz = pick(sphere, div(sz, sl), load(g.fz));
+  const V ngx = pick(g.sphere, div(sx, sl), g.fx);
+  const V ngy = pick(g.sphere, div(sy, sl), g.fy);
+  const V ngz = pick(g.sphere, div(sz, sl), g.fz);
   const V u = load(r.u), v = load(r.v), w = sub(sub(splat(1.f), u), v);
-  const V ix = add(add(mul(load(g.ax), w), mul(load(g.bx), u)), mul(load(g.qx), v));
-  const V iy = add(add(mul(load(g.ay), w), mul(load(g.by), u)), mul(load(g.qy), v));
-  const V iz = add(add(mul(load(g.az), w), mul(load(g.bz), u)), mul(load(g.qz), v));
+  const V ix = add(add(mul(g.ax, w), mul(g.bx, u)), mul(g.qx, v));
+  const V iy = add(add(mul(g.ay, w), mul(g.by, u)), mul(g.qy, v));
+  const V iz = add(add(mul(g.az, w), mul(g.bz, u)), mul(g.qz, v));
   const V il = root(dot3(ix, iy, iz, ix, iy, iz));
-  const M smooth = M(nonZero(g.smooth) & _mm512_cmp_ps_mask(il, zero, _CMP_GT_OQ) &
-                     _mm512_cmp_ps_mask(il, splat(FLT_MAX), _CMP_LE_OQ));
+  const M smooth =
+      M(g.smooth & _mm512_cmp_ps_mask(il, zero, _CMP_GT_OQ) & _mm512_cmp_ps_mask(il, splat(FLT_MAX), _CMP_LE_OQ));
   const M sameSide = _mm512_cmp_ps_mask(dot3(ix, iy, iz, ngx, ngy, ngz), zero, _CMP_GE_OQ);
   const V jx = div(ix, il), jy = div(iy, il), jz = div(iz, il);
   const V snx = pick(smooth, pick(sameSide, jx, neg(jx)), ngx);
@@ -108,6 +122,134 @@ LUMINA_AVX512 void storeMask(int32_t* to, M m) {
   _mm512_store_ps(f.errorScale, es);
   _mm512_store_ps(f.eps, add(mul(splat(SpawnOffset::kRelative), es), splat(SpawnOffset::kAbsolute)));
   storeMask(f.entering, entering);
+}
+
+// index times k, lane by lane: gather indices into arrays of k-float elements.
+[[gnu::target("avx512f"), gnu::always_inline]] inline __m512i times(__m512i index, int k) {
+  return _mm512_mullo_epi32(index, _mm512_set1_epi32(k));
+}
+// Float `field` of element index[k] of an array of `stride`-float elements starting at
+// `base`, in lanes `m`; `src` elsewhere.
+[[gnu::target("avx512f"), gnu::always_inline]] inline V gatherField(V src, M m, __m512i scaled, int field,
+                                                                    const float* base) {
+  return _mm512_mask_i32gather_ps(src, m, _mm512_add_epi32(scaled, _mm512_set1_epi32(field)), base, 4);
+}
+// The value of the first lane of `m` in `v`.
+[[gnu::target("avx512f"), gnu::always_inline]] inline uint32_t firstOf(M m, __m512i v) {
+  return uint32_t(_mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_maskz_compress_epi32(m, v))));
+}
+
+}  // namespace
+
+// The lanes' scene data are gathered with AVX-512 gathers, a mesh at a time (a packet's
+// lanes mostly hit one or two), into registers: lane by lane, each value went through a
+// scalar store that the arithmetic's wide loads then waited for (the store buffer
+// drained first: a third of the arithmetic's samples sat on its first load). The
+// materials' values are set a material at a time, by broadcast.
+[[gnu::target("avx512f")]] bool resolveLanes16(const Scene& scene, const FaceNormals* faces, const RayPacket& rays,
+                                               int n, FrameLanes& out, ResolvedLanes& lanes) {
+  const __m512i geom = _mm512_load_si512(rays.geomId), prim = _mm512_load_si512(rays.primId);
+  const M first = M(_mm512_cmplt_epi32_mask(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                            _mm512_set1_epi32(n)));
+  const M hit = M(first & _mm512_cmpneq_epu32_mask(geom, _mm512_set1_epi32(-1)));
+  lanes.hit = hit;
+  lanes.left = 0;
+  if (!hit) {  // a packet of misses (most of a bare OBJ's sky): nothing to gather or work out
+    _mm512_store_si512(out.lit, _mm512_setzero_si512());
+    return true;
+  }
+  const __m512i sphereGeom = _mm512_set1_epi32(int(scene.sphereGeom()));
+  const M sphere = M(hit & _mm512_cmpeq_epi32_mask(geom, sphereGeom));
+  const M instance = M(hit & _mm512_cmpgt_epu32_mask(geom, sphereGeom));  // left to the caller
+  lanes.left = instance;
+  const V zero = _mm512_setzero_ps();
+  Gathered16 g{zero,   zero, zero, zero, zero, zero, zero, zero,
+               zero,   zero, zero, zero, zero, zero, zero, _mm512_maskz_mov_ps(hit, load(rays.tfar)),
+               sphere, 0};
+  __m512i material = _mm512_setzero_si512();
+  if (sphere) {
+    static_assert(sizeof(Sphere) % sizeof(float) == 0);
+    const float* base = &scene.spheres[0].center.x;
+    const __m512i at = times(prim, int(sizeof(Sphere) / sizeof(float)));
+    g.cx = gatherField(zero, sphere, at, 0, base);
+    g.cy = gatherField(zero, sphere, at, 1, base);
+    g.cz = gatherField(zero, sphere, at, 2, base);
+    const int* materials = reinterpret_cast<const int*>(&scene.spheres[0].material);
+    material = _mm512_mask_i32gather_epi32(material, sphere, at, materials, 4);
+  }
+  for (M left = M(hit & ~sphere & ~instance); left;) {
+    const uint32_t id = rays.geomId[__builtin_ctz(left)];
+    const M same = M(left & _mm512_cmpeq_epi32_mask(geom, _mm512_set1_epi32(int(id))));
+    left = M(left & ~same);
+    const Mesh& mesh = scene.meshes[id];
+    // A gather's indices are 32-bit: 3 x a triangle's or a vertex's index must fit.
+    constexpr size_t kGatherable = size_t(INT32_MAX) / 3;
+    if (mesh.triangleCount() > kGatherable || mesh.normals.size() > kGatherable) return false;
+    const __m512i at3 = times(prim, 3);
+    // The cached unit face normals; lanes without one (no cache, or a triangle without a
+    // normal of its own, a zero entry) take unitFaceNormal's, lane by lane.
+    M uncached = same;
+    if (const Vec3f* cache = faces ? faces->ofMesh(id) : nullptr) {
+      g.fx = gatherField(g.fx, same, at3, 0, &cache->x);
+      g.fy = gatherField(g.fy, same, at3, 1, &cache->x);
+      g.fz = gatherField(g.fz, same, at3, 2, &cache->x);
+      uncached = M(same & _mm512_cmp_ps_mask(g.fx, zero, _CMP_EQ_OQ) & _mm512_cmp_ps_mask(g.fy, zero, _CMP_EQ_OQ) &
+                   _mm512_cmp_ps_mask(g.fz, zero, _CMP_EQ_OQ));
+    }
+    for (M m = uncached; m; m = M(m & (m - 1))) {
+      const int k = __builtin_ctz(m);
+      const Vec3f ng = unitFaceNormal(scene, nullptr, id, rays.primId[k], Vec3f(rays.ngX[k], rays.ngY[k], rays.ngZ[k]),
+                                      Vec3f(rays.dirX[k], rays.dirY[k], rays.dirZ[k]));
+      const M lane = M(1u << k);
+      g.fx = _mm512_mask_mov_ps(g.fx, lane, splat(ng.x));
+      g.fy = _mm512_mask_mov_ps(g.fy, lane, splat(ng.y));
+      g.fz = _mm512_mask_mov_ps(g.fz, lane, splat(ng.z));
+    }
+    if (!mesh.normals.empty()) {
+      const int* indices = reinterpret_cast<const int*>(mesh.indices.data());
+      const float* normals = &mesh.normals[0].x;
+      const __m512i a = times(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), same, at3, indices, 4), 3);
+      const __m512i b = times(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), same,
+                                                          _mm512_add_epi32(at3, _mm512_set1_epi32(1)), indices, 4),
+                              3);
+      const __m512i q = times(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), same,
+                                                          _mm512_add_epi32(at3, _mm512_set1_epi32(2)), indices, 4),
+                              3);
+      g.ax = gatherField(g.ax, same, a, 0, normals), g.ay = gatherField(g.ay, same, a, 1, normals);
+      g.az = gatherField(g.az, same, a, 2, normals);
+      g.bx = gatherField(g.bx, same, b, 0, normals), g.by = gatherField(g.by, same, b, 1, normals);
+      g.bz = gatherField(g.bz, same, b, 2, normals);
+      g.qx = gatherField(g.qx, same, q, 0, normals), g.qy = gatherField(g.qy, same, q, 1, normals);
+      g.qz = gatherField(g.qz, same, q, 2, normals);
+      g.smooth = M(g.smooth | same);
+    }
+    material = mesh.triangleMaterials.empty()
+                   ? _mm512_mask_mov_epi32(material, same, _mm512_set1_epi32(int(mesh.material)))
+                   : _mm512_mask_i32gather_epi32(material, same, prim,
+                                                 reinterpret_cast<const int*>(mesh.triangleMaterials.data()), 4);
+  }
+  // FrameLanes::setMaterial, a material at a time.
+  V kdR = zero, kdG = zero, kdB = zero, ksR = zero, ksG = zero, ksB = zero, shininess = zero;
+  M lit = 0;
+  for (M left = M(hit & ~instance); left;) {
+    const uint32_t index = firstOf(left, material);
+    const M same = M(left & _mm512_cmpeq_epi32_mask(material, _mm512_set1_epi32(int(index))));
+    left = M(left & ~same);
+    const Material& m = scene.materials[index];
+    kdR = _mm512_mask_mov_ps(kdR, same, splat(m.diffuse.x)), kdG = _mm512_mask_mov_ps(kdG, same, splat(m.diffuse.y));
+    kdB = _mm512_mask_mov_ps(kdB, same, splat(m.diffuse.z));
+    ksR = _mm512_mask_mov_ps(ksR, same, splat(m.specular.x)), ksG = _mm512_mask_mov_ps(ksG, same, splat(m.specular.y));
+    ksB = _mm512_mask_mov_ps(ksB, same, splat(m.specular.z));
+    shininess = _mm512_mask_mov_ps(shininess, same, splat(m.shininess));
+    if (!m.unlit) lit = M(lit | same);
+  }
+  _mm512_store_ps(out.kdR, kdR), _mm512_store_ps(out.kdG, kdG), _mm512_store_ps(out.kdB, kdB);
+  _mm512_store_ps(out.ksR, ksR), _mm512_store_ps(out.ksG, ksG), _mm512_store_ps(out.ksB, ksB);
+  _mm512_store_ps(out.shininess, shininess);
+  storeMask(out.lit, lit);
+  _mm512_store_si512(out.material, material);
+  resolveArithmetic16(rays, g, out);
+  return true;
 }
 
 [[gnu::target("avx512f")]] void branchDirections16(const FrameLanes& __restrict f, const float* __restrict ior,
