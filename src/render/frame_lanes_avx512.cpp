@@ -9,6 +9,7 @@
 #include <cfloat>
 
 #include "render/frame_lanes.h"
+#include "render/light_lanes.h"
 #include "util/avx512.h"
 
 namespace lumina {
@@ -280,6 +281,38 @@ struct Gathered16 {
   storeMask(out.total, total);
   spawnOrigins16(f, rx, ry, rz, out.rox, out.roy, out.roz);
   spawnOrigins16(f, tx, ty, tz, out.tox, out.toy, out.toz);
+}
+
+[[gnu::target("avx512f")]] void surfaceLightLanes16(const Scene& scene, const FrameLanes& f, uint32_t hits,
+                                                    const ColorLanes& direct, ColorLanes& out) {
+  const Color& bg = scene.render.background;
+  V r = _mm512_set1_ps(bg.x), g = _mm512_set1_ps(bg.y), b = _mm512_set1_ps(bg.z);
+  const __m512i material = _mm512_load_si512(f.material);
+  const M entering = nonZero(f.entering);
+  const V zero = _mm512_setzero_ps();
+  const V dR = load(direct.r), dG = load(direct.g), dB = load(direct.b);
+  for (M left = M(hits); left;) {
+    const uint32_t index = firstOf(left, material);
+    const M same = M(left & _mm512_cmpeq_epi32_mask(material, _mm512_set1_epi32(int(index))));
+    left = M(left & ~same);
+    const Material& m = scene.materials[index];
+    // surfaceLight's terms, in its order: emitted (front side only), then either the
+    // diffuse colour (unlit) or the ambient term and the traced direct light.
+    const M front = M(same & entering);
+    const V eR = _mm512_mask_mov_ps(zero, front, splat(m.emission.x));
+    const V eG = _mm512_mask_mov_ps(zero, front, splat(m.emission.y));
+    const V eB = _mm512_mask_mov_ps(zero, front, splat(m.emission.z));
+    if (m.unlit) {
+      r = _mm512_mask_mov_ps(r, same, add(splat(m.diffuse.x), eR));
+      g = _mm512_mask_mov_ps(g, same, add(splat(m.diffuse.y), eG));
+      b = _mm512_mask_mov_ps(b, same, add(splat(m.diffuse.z), eB));
+      continue;
+    }
+    r = _mm512_mask_mov_ps(r, same, add(add(eR, splat(m.ambient.x * scene.ambient.x)), dR));
+    g = _mm512_mask_mov_ps(g, same, add(add(eG, splat(m.ambient.y * scene.ambient.y)), dG));
+    b = _mm512_mask_mov_ps(b, same, add(add(eB, splat(m.ambient.z * scene.ambient.z)), dB));
+  }
+  _mm512_store_ps(out.r, r), _mm512_store_ps(out.g, g), _mm512_store_ps(out.b, b);
 }
 
 }  // namespace lumina

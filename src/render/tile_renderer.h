@@ -202,6 +202,13 @@ inline bool anyHit(const Packet& p, int n) {
   return hits != 0;
 }
 
+// The hits among the first n rays of a traced packet, bit k for lane k.
+inline uint32_t hitMask(const Packet& p, int n) {
+  uint32_t hits = 0;
+  for (int k = 0; k < kLanes; ++k) hits |= uint32_t(k < n && !p.missed(k)) << k;
+  return hits;
+}
+
 // Lanes 0..n-1 of a packet.
 inline void firstLanes(int n, LaneMask& mask) {
   for (int k = 0; k < kLanes; ++k) mask[k] = k < n ? -1 : 0;
@@ -618,6 +625,15 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + size_t(nl) * kPasses, Color(0.f));
     SecondaryWave& wave = t.waves[0];
     wave.clear();
+    if (p.inLanes && !passes && integrator.avx512()) {  // the local terms 16 lanes at a time; then the branches
+      surfaceLightLanes16(scene, p.lanes, hitMask(p, nl), p.direct, t.colour);
+      for (uint32_t b = p.branching; b != 0; b &= b - 1)
+        spawnBranches(integrator, p, __builtin_ctz(b), wave, 0, 1.f, Color(1.f), __builtin_ctz(b), t.colour, counts,
+                      differentials, Pass::Count, lanePasses);
+      traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
+      accumulate(nl);
+      return;
+    }
     for (int k = 0; k < nl; ++k) {
       if (firstHits) t.first[k].hit = false;
       if (p.missed(k)) {

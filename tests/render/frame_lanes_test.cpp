@@ -2,7 +2,8 @@
 // does, bit for bit in every field the shadow tests and shading read, in its AVX-512 and
 // AVX2 forms and lane by lane; it must leave exactly the instance hits to the caller, clear every other
 // lane, and its lanes (LaneHit) must branch as the scalar frames do, with the directions
-// branchDirections works out ahead as well as without.
+// branchDirections works out ahead as well as without; and the local terms worked out in
+// lanes (surfaceLightLanes16) must be localOf's.
 #include "render/frame_lanes.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 
 #include "accel/embree_accel.h"
 #include "render/features.h"
+#include "render/light_lanes.h"
 #include "render/optics.h"
 #include "render/sampler.h"
 #include "scene/scene_json.h"
@@ -28,6 +30,7 @@ using namespace test;
 Scene mixedScene() {
   Warnings w;
   const std::string json = R"({"camera":{"position":[0,1,7],"width":16,"height":16},
+      "render":{"background":[0.2,0.3,0.4]},
       "materials":{"mirror":{"reflect":0.9,"shininess":300},
                    "glass":{"transmit":0.9,"reflect":0.1,"ior":1.5},
                    "ground":{"diffuse":[0.5,0.5,0.5]}},
@@ -42,6 +45,7 @@ Scene mixedScene() {
   for (Material& m : s.materials) {
     if (m.name == "ground") m.unlit = true;
     if (m.name == "glass") m.fresnelF0 = 0.04f;
+    if (m.name == "ground" || m.name == "mirror") m.emission = Color(0.25f, 0.5f, 0.75f);  // unlit and lit emitters
   }
   return s;
 }
@@ -82,6 +86,7 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
            Vec3f(rng.uniform() * e.x, rng.uniform() * e.y, rng.uniform() * e.z) * (1.f + 2.f * grow);
   };
   long hits = 0, spheres = 0, smooth = 0, instances = 0, unlit = 0, branching = 0, totals = 0, differ = 0;
+  long emitting = 0;  // AVX-512 only: front-side hits on emitters among the local terms compared
   RayPacket rays;  // one for all packets: lanes past n keep the last packet's hits
   LaneGather gather;  // one for all packets too, as a tile's: its lanes keep earlier packets' values
   for (int packet = 0; packet < 4000; ++packet) {
@@ -105,6 +110,20 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
     for (int k = 0; k < 16; ++k) ior[k] = s.materials[lanes.material[k]].ior;
     BranchLanes dirs;
     branchDirections(lanes, ior, dirs, avx2, avx512);
+    if (avx512) {  // the local terms in lanes: each resolved hit's localOf, the background elsewhere
+      ColorLanes direct, local;
+      for (int k = 0; k < 16; ++k) direct.set(k, Color(rng.uniform(), rng.uniform(), rng.uniform()));
+      const uint32_t resolved = r.hit & ~r.left;
+      surfaceLightLanes16(s, lanes, resolved, direct, local);
+      for (int k = 0; k < 16; ++k) {
+        const bool on = (resolved >> k) & 1;
+        const Color want =
+            on ? integrator.localOf(lanes.material[k], lanes.entering[k] != 0, direct.at(k)) : s.render.background;
+        const Color got = local.at(k);
+        differ += std::memcmp(&want, &got, sizeof want) != 0;
+        emitting += on && lanes.entering[k] != 0 && s.materials[lanes.material[k]].emits();
+      }
+    }
     for (int k = 0; k < 16; ++k) {
       const bool hit = k < n && rays.hit(k);
       EXPECT_EQ(((r.hit >> k) & 1) != 0, hit) << "lane " << k;
@@ -160,6 +179,9 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
   EXPECT_GT(hits - spheres - smooth - instances, 5000);  // flat triangles
   EXPECT_GT(branching, 1000);
   EXPECT_GT(totals, 20);  // total internal reflection inside the glass, both ways compared
+  if (avx512) {
+    EXPECT_GT(emitting, 1000);
+  }
 }
 
 TEST(FrameLanes, ResolveHitsAsTheScalarFrameBitForBit) {
