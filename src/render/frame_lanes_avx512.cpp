@@ -20,42 +20,6 @@ using namespace avx512;
 using V = __m512;
 using M = __mmask16;
 
-#define LUMINA_AVX512 [[gnu::target("avx512f"), gnu::always_inline]] inline
-LUMINA_AVX512 V load(const float* p) {
-  return _mm512_load_ps(p);
-}
-LUMINA_AVX512 V splat(float x) {
-  return _mm512_set1_ps(x);
-}
-LUMINA_AVX512 V root(V a) {
-  return _mm512_sqrt_ps(a);
-}
-// -a, the sign bit flipped (AVX-512F has no float xor).
-LUMINA_AVX512 V neg(V a) {
-  return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a), _mm512_set1_epi32(INT32_MIN)));
-}
-LUMINA_AVX512 V magnitude(V a) {  // std::fabs
-  return _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(a), _mm512_set1_epi32(INT32_MAX)));
-}
-// std::max(a, b), which is (a < b ? b : a): VMAXPS(b, a) for every input, NaN included.
-LUMINA_AVX512 V greater(V a, V b) {
-  return _mm512_max_ps(b, a);
-}
-// where ? a : b, lane by lane.
-LUMINA_AVX512 V pick(M where, V a, V b) {
-  return _mm512_mask_blend_ps(where, b, a);
-}
-// The lanes whose int is non-zero.
-LUMINA_AVX512 M nonZero(const int32_t* p) {
-  const __m512i m = _mm512_load_si512(p);
-  return _mm512_test_epi32_mask(m, m);
-}
-// -1 where `m` holds, 0 elsewhere, into an int lane array.
-LUMINA_AVX512 void storeMask(int32_t* to, M m) {
-  _mm512_store_si512(to, _mm512_maskz_mov_epi32(m, _mm512_set1_epi32(-1)));
-}
-#undef LUMINA_AVX512
-
 // offsetRayOriginUnit for every lane of `f` and the directions (x, y, z): p + o (d.o >= 0
 // ? eps : -eps), f.eps being its spawnOffsetSize.
 [[gnu::target("avx512f"), gnu::always_inline]] inline void spawnOrigins16(const FrameLanes& f, V x, V y, V z,
@@ -90,12 +54,12 @@ struct Gathered16 {
   const V t = g.t, dx = load(r.dirX), dy = load(r.dirY), dz = load(r.dirZ);
   const V ox = load(r.orgX), oy = load(r.orgY), oz = load(r.orgZ);
   const V px = add(ox, mul(dx, t)), py = add(oy, mul(dy, t)), pz = add(oz, mul(dz, t));
-  const V dl = root(dot3(dx, dy, dz, dx, dy, dz));
-  const V pm = greater(magnitude(px), greater(magnitude(py), magnitude(pz)));
-  const V om = greater(magnitude(ox), greater(magnitude(oy), magnitude(oz)));
-  const V es = greater(pm, greater(om, mul(t, dl)));
+  const V dl = sqrt(dot3(dx, dy, dz, dx, dy, dz));
+  const V pm = max(abs(px), max(abs(py), abs(pz)));
+  const V om = max(abs(ox), max(abs(oy), abs(oz)));
+  const V es = max(pm, max(om, mul(t, dl)));
   const V sx = sub(px, g.cx), sy = sub(py, g.cy), sz = sub(pz, g.cz);
-  const V sl = root(dot3(sx, sy, sz, sx, sy, sz));
+  const V sl = sqrt(dot3(sx, sy, sz, sx, sy, sz));
   const V ngx = pick(g.sphere, div(sx, sl), g.fx);
   const V ngy = pick(g.sphere, div(sy, sl), g.fy);
   const V ngz = pick(g.sphere, div(sz, sl), g.fz);
@@ -103,7 +67,7 @@ struct Gathered16 {
   const V ix = add(add(mul(g.ax, w), mul(g.bx, u)), mul(g.qx, v));
   const V iy = add(add(mul(g.ay, w), mul(g.by, u)), mul(g.qy, v));
   const V iz = add(add(mul(g.az, w), mul(g.bz, u)), mul(g.qz, v));
-  const V il = root(dot3(ix, iy, iz, ix, iy, iz));
+  const V il = sqrt(dot3(ix, iy, iz, ix, iy, iz));
   const M smooth =
       M(g.smooth & _mm512_cmp_ps_mask(il, zero, _CMP_GT_OQ) & _mm512_cmp_ps_mask(il, splat(FLT_MAX), _CMP_LE_OQ));
   const M sameSide = _mm512_cmp_ps_mask(dot3(ix, iy, iz, ngx, ngy, ngz), zero, _CMP_GE_OQ);
@@ -262,7 +226,7 @@ struct Gathered16 {
   const V dn = dot3(dx, dy, dz, nx, ny, nz);
   const V twice = mul(two, dn);
   const V mx = sub(dx, mul(nx, twice)), my = sub(dy, mul(ny, twice)), mz = sub(dz, mul(nz, twice));
-  const V ml = root(dot3(mx, my, mz, mx, my, mz));
+  const V ml = sqrt(dot3(mx, my, mz, mx, my, mz));
   const V rx = div(mx, ml), ry = div(my, ml), rz = div(mz, ml);
   // refract: eta = from / to, cos_i = -d.n, k = 1 - eta^2 (1 - cos_i^2),
   // t = normalize(d eta + n (eta cos_i - sqrt(k))), total where k < 0.
@@ -272,9 +236,9 @@ struct Gathered16 {
   const V cosI = neg(dn);
   const V k = sub(one, mul(mul(eta, eta), sub(one, mul(cosI, cosI))));
   const M total = _mm512_cmp_ps_mask(k, _mm512_setzero_ps(), _CMP_LT_OS);
-  const V c = sub(mul(eta, cosI), root(k));
+  const V c = sub(mul(eta, cosI), sqrt(k));
   const V qx = add(mul(dx, eta), mul(nx, c)), qy = add(mul(dy, eta), mul(ny, c)), qz = add(mul(dz, eta), mul(nz, c));
-  const V ql = root(dot3(qx, qy, qz, qx, qy, qz));
+  const V ql = sqrt(dot3(qx, qy, qz, qx, qy, qz));
   const V tx = pick(total, rx, div(qx, ql)), ty = pick(total, ry, div(qy, ql)), tz = pick(total, rz, div(qz, ql));
   _mm512_store_ps(out.rx, rx), _mm512_store_ps(out.ry, ry), _mm512_store_ps(out.rz, rz);
   _mm512_store_ps(out.tx, tx), _mm512_store_ps(out.ty, ty), _mm512_store_ps(out.tz, tz);

@@ -17,13 +17,6 @@ using namespace avx512;
 using V = __m512;
 using M = __mmask16;
 
-[[gnu::target("avx512f"), gnu::always_inline]] inline V load(const float* p) {
-  return _mm512_loadu_ps(p);
-}
-[[gnu::target("avx512f"), gnu::always_inline]] inline V splat(float x) {
-  return _mm512_set1_ps(x);
-}
-
 // specularPower's rule over 16 lanes, one exponent at a time: the lanes that share a
 // whole exponent are squared together in double, 8 lanes to a register, wholePower's
 // products in its order; lanes of any other exponent go one by one through
@@ -127,8 +120,7 @@ using M = __mmask16;
   // The shadow ray, as spawnRayInto: offset along sp.ng toward the light's side.
   const V ox = load(f.ox), oy = load(f.oy), oz = load(f.oz), eps = load(f.eps);
   const M up = _mm512_cmp_ps_mask(dot3(x, y, z, ox, oy, oz), zero, _CMP_GE_OS);
-  const V minusEps = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(eps), _mm512_set1_epi32(INT32_MIN)));
-  const V e = _mm512_mask_mov_ps(minusEps, up, eps);
+  const V e = pick(up, eps, neg(eps));
   _mm512_store_ps(rays.orgX, add(px, mul(ox, e)));
   _mm512_store_ps(rays.orgY, add(py, mul(oy, e)));
   _mm512_store_ps(rays.orgZ, add(pz, mul(oz, e)));

@@ -10,6 +10,7 @@
 #endif
 #include <immintrin.h>
 
+#include <cstdint>
 #include <type_traits>
 
 namespace lumina::avx512 {
@@ -50,5 +51,42 @@ template <class V>
 [[gnu::target("avx512f"), gnu::always_inline]] inline V dot3(V ax, V ay, V az, V bx, V by, V bz) {
   return add(add(mul(ax, bx), mul(ay, by)), mul(az, bz));
 }
+
+// Sixteen floats, and the C++ forms the kernels must match bit for bit (as util/avx2.h's).
+#define LUMINA_AVX512 [[gnu::target("avx512f"), gnu::always_inline]] inline
+LUMINA_AVX512 __m512 load(const float* p) {
+  return _mm512_loadu_ps(p);
+}
+LUMINA_AVX512 __m512 splat(float x) {
+  return _mm512_set1_ps(x);
+}
+LUMINA_AVX512 __m512 sqrt(__m512 a) {
+  return _mm512_sqrt_ps(a);
+}
+// -a, the sign bit flipped (AVX-512F has no float xor).
+LUMINA_AVX512 __m512 neg(__m512 a) {
+  return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a), _mm512_set1_epi32(INT32_MIN)));
+}
+LUMINA_AVX512 __m512 abs(__m512 a) {  // std::fabs
+  return _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(a), _mm512_set1_epi32(INT32_MAX)));
+}
+// std::max(a, b), which is (a < b ? b : a): VMAXPS(b, a) for every input, NaN included.
+LUMINA_AVX512 __m512 max(__m512 a, __m512 b) {
+  return _mm512_max_ps(b, a);
+}
+// where ? a : b, lane by lane.
+LUMINA_AVX512 __m512 pick(__mmask16 where, __m512 a, __m512 b) {
+  return _mm512_mask_blend_ps(where, b, a);
+}
+// The lanes whose int is non-zero.
+LUMINA_AVX512 __mmask16 nonZero(const int32_t* p) {
+  const __m512i m = _mm512_loadu_si512(p);
+  return _mm512_test_epi32_mask(m, m);
+}
+// -1 where `m` holds, 0 elsewhere, into 16 ints.
+LUMINA_AVX512 void storeMask(int32_t* to, __mmask16 m) {
+  _mm512_storeu_si512(to, _mm512_maskz_mov_epi32(m, _mm512_set1_epi32(-1)));
+}
+#undef LUMINA_AVX512
 
 }  // namespace lumina::avx512
