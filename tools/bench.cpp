@@ -170,6 +170,14 @@ std::string tempFile(const std::string& name) {
   return (fs::temp_directory_path() / name).string();
 }
 
+// An image the report shows, in images/ beside the report (`--out`), which links it
+// there: a report written elsewhere leaves docs/images as it is.
+std::string reportImage(const Args& args, const std::string& name) {
+  const fs::path dir = fs::path(args.out).parent_path() / "images";
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
 // A whole lumina process (the command plus -q and --stats-json): its summary, and its
 // wall time in `wall` when asked.
 json runLuminaStats(const std::vector<std::string>& cmd, double* wall = nullptr) {
@@ -374,7 +382,8 @@ PovFigures measurePovray(const Args& args, int threads, int rounds) {
   s.render.maxDepth = 5;
   if (const std::string why = povUnsupported(s); !why.empty()) return p.why = "the scene has " + why, p;
   writePovScene(s, pov);
-  const std::string lumPng = "docs/images/povray-match-lumina.png", povPng = "docs/images/povray-match-povray.png";
+  const std::string lumPng = reportImage(args, "povray-match-lumina.png"),
+                    povPng = reportImage(args, "povray-match-povray.png");
   std::vector<double> pt, pw, renderRatios, wallRatios;
   // Round 0 warms both (file cache, the first run's page faults) and is not counted.
   for (int k = 0; k <= rounds; ++k) {
@@ -628,8 +637,8 @@ int main(int argc, char** argv) {
   if (!sh("command -v gnuplot").empty()) {
     const std::string dat = (fs::temp_directory_path() / "lumina-threads.dat").string();
     std::ofstream d(dat);
-    std::string plot = "set terminal pngcairo size 900,600; set output 'docs/images/threads.png'; "
-                       "set xlabel 'threads'; set ylabel 'Mrays/s (all rays)'; set title 'Lumina: Mrays/s against "
+    std::string plot = "set terminal pngcairo size 900,600; set output '" + reportImage(args, "threads.png") +
+                       "'; set xlabel 'threads'; set ylabel 'Mrays/s (all rays)'; set title 'Lumina: Mrays/s against "
                        "threads'; set key top left; set xtics 1; plot ";
     for (size_t i = 0; i < figs.size(); ++i) {
       for (auto [t, m] : figs[i].scaling) d << t << " " << m << "\n";
