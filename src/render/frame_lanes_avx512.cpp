@@ -99,9 +99,15 @@ struct Gathered16 {
                                                                     const float* base) {
   return _mm512_mask_i32gather_ps(src, m, _mm512_add_epi32(scaled, _mm512_set1_epi32(field)), base, 4);
 }
-// The value of the first lane of `m` in `v`.
-[[gnu::target("avx512f"), gnu::always_inline]] inline uint32_t firstOf(M m, __m512i v) {
-  return uint32_t(_mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_maskz_compress_epi32(m, v))));
+// The next of the distinct values `v` holds in lanes `left` (a packet's lanes hit one to
+// three meshes or materials, so the kernels loop over those instead of over lanes): the
+// value of left's first lane, with `same` the lanes of `left` that hold it, taken out of
+// `left`.
+[[gnu::target("avx512f"), gnu::always_inline]] inline uint32_t takeDistinct(M& left, __m512i v, M& same) {
+  const uint32_t value = uint32_t(_mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_maskz_compress_epi32(left, v))));
+  same = M(left & _mm512_cmpeq_epi32_mask(v, _mm512_set1_epi32(int(value))));
+  left = M(left & ~same);
+  return value;
 }
 
 }  // namespace
@@ -143,9 +149,8 @@ struct Gathered16 {
     material = _mm512_mask_i32gather_epi32(material, sphere, at, materials, 4);
   }
   for (M left = M(hit & ~sphere & ~instance); left;) {
-    const uint32_t id = rays.geomId[__builtin_ctz(left)];
-    const M same = M(left & _mm512_cmpeq_epi32_mask(geom, _mm512_set1_epi32(int(id))));
-    left = M(left & ~same);
+    M same;
+    const uint32_t id = takeDistinct(left, geom, same);
     const Mesh& mesh = scene.meshes[id];
     // A gather's indices are 32-bit: 3 x a triangle's or a vertex's index must fit.
     constexpr size_t kGatherable = size_t(INT32_MAX) / 3;
@@ -197,10 +202,8 @@ struct Gathered16 {
   V kdR = zero, kdG = zero, kdB = zero, ksR = zero, ksG = zero, ksB = zero, shininess = zero;
   M lit = 0;
   for (M left = M(hit & ~instance); left;) {
-    const uint32_t index = firstOf(left, material);
-    const M same = M(left & _mm512_cmpeq_epi32_mask(material, _mm512_set1_epi32(int(index))));
-    left = M(left & ~same);
-    const Material& m = scene.materials[index];
+    M same;
+    const Material& m = scene.materials[takeDistinct(left, material, same)];
     kdR = _mm512_mask_mov_ps(kdR, same, splat(m.diffuse.x)), kdG = _mm512_mask_mov_ps(kdG, same, splat(m.diffuse.y));
     kdB = _mm512_mask_mov_ps(kdB, same, splat(m.diffuse.z));
     ksR = _mm512_mask_mov_ps(ksR, same, splat(m.specular.x)), ksG = _mm512_mask_mov_ps(ksG, same, splat(m.specular.y));
@@ -256,10 +259,8 @@ struct Gathered16 {
   const V zero = _mm512_setzero_ps();
   const V dR = load(direct.r), dG = load(direct.g), dB = load(direct.b);
   for (M left = M(hits); left;) {
-    const uint32_t index = firstOf(left, material);
-    const M same = M(left & _mm512_cmpeq_epi32_mask(material, _mm512_set1_epi32(int(index))));
-    left = M(left & ~same);
-    const Material& m = scene.materials[index];
+    M same;
+    const Material& m = scene.materials[takeDistinct(left, material, same)];
     // surfaceLight's terms, in its order: emitted (front side only), then either the
     // diffuse colour (unlit) or the ambient term and the traced direct light.
     const M front = M(same & entering);

@@ -196,6 +196,8 @@ struct ShadowPacket {
 // Whether any of the first n rays of a traced packet hit something. A packet without
 // a hit has nothing to resolve, light or spawn: skipping directLight and the lane loops
 // for it took a bare-bunny frame 0.96 of the time, the POV-Ray frame 0.97.
+// (Not hitMask below != 0: without its shifts the loop is shorter, and hitMask in its
+// place measured 0.5% slower on the showcase, in the noise but on the wrong side of it.)
 inline bool anyHit(const Packet& p, int n) {
   uint32_t hits = 0;
   for (int k = 0; k < kLanes; ++k) hits |= uint32_t(k < n && !p.missed(k));  // a fixed 16 lanes, no early exit
@@ -625,26 +627,27 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + size_t(nl) * kPasses, Color(0.f));
     SecondaryWave& wave = t.waves[0];
     wave.clear();
-    if (p.inLanes && !passes && integrator.avx512()) {  // the local terms 16 lanes at a time; then the branches
+    // A packet in lanes (nothing reads its frames, light passes neither: see
+    // directLight): the local terms 16 lanes at a time on AVX-512, then the branches of
+    // the lanes that may branch.
+    if (p.inLanes && integrator.avx512()) {
       surfaceLightLanes16(scene, p.lanes, hitMask(p, nl), p.direct, t.colour);
       for (uint32_t b = p.branching; b != 0; b &= b - 1)
         spawnBranches(integrator, p, __builtin_ctz(b), wave, 0, 1.f, Color(1.f), __builtin_ctz(b), t.colour, counts,
                       differentials, Pass::Count, lanePasses);
-      traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
-      accumulate(nl);
-      return;
-    }
-    for (int k = 0; k < nl; ++k) {
-      if (firstHits) t.first[k].hit = false;
-      if (p.missed(k)) {
-        t.colour.set(k, scene.render.background);
-        if (passes) t.passes[k][size_t(Pass::Background)] = scene.render.background;
-        continue;
+    } else {
+      for (int k = 0; k < nl; ++k) {
+        if (firstHits) t.first[k].hit = false;
+        if (p.missed(k)) {
+          t.colour.set(k, scene.render.background);
+          if (passes) t.passes[k][size_t(Pass::Background)] = scene.render.background;
+          continue;
+        }
+        t.colour.set(k, localLight(integrator, p, k, firstHits ? &t.first[k] : nullptr));
+        if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
+        spawnBranches(integrator, p, k, wave, 0, 1.f, Color(1.f), k, t.colour, counts, differentials, Pass::Count,
+                      lanePasses);
       }
-      t.colour.set(k, localLight(integrator, p, k, firstHits ? &t.first[k] : nullptr));
-      if (passes) integrator.localPasses(p.frames[k], p.terms[k], t.passes[k]);
-      spawnBranches(integrator, p, k, wave, 0, 1.f, Color(1.f), k, t.colour, counts, differentials, Pass::Count,
-                    lanePasses);
     }
     traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
     accumulate(nl);
