@@ -99,6 +99,12 @@ struct Gathered16 {
                                                                     const float* base) {
   return _mm512_mask_i32gather_ps(src, m, _mm512_add_epi32(scaled, _mm512_set1_epi32(field)), base, 4);
 }
+// gatherField for an array of ints (indices), 0 outside lanes `m`.
+[[gnu::target("avx512f"), gnu::always_inline]] inline __m512i gatherInt(M m, __m512i scaled, int field,
+                                                                        const int* base) {
+  return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, _mm512_add_epi32(scaled, _mm512_set1_epi32(field)),
+                                     base, 4);
+}
 // The next of the distinct values `v` holds in lanes `left` (a packet's lanes hit one to
 // three meshes or materials, so the kernels loop over those instead of over lanes): the
 // value of left's first lane, with `same` the lanes of `left` that hold it, taken out of
@@ -178,13 +184,8 @@ struct Gathered16 {
     if (!mesh.normals.empty()) {
       const int* indices = reinterpret_cast<const int*>(mesh.indices.data());
       const float* normals = &mesh.normals[0].x;
-      const __m512i a = times(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), same, at3, indices, 4), 3);
-      const __m512i b = times(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), same,
-                                                          _mm512_add_epi32(at3, _mm512_set1_epi32(1)), indices, 4),
-                              3);
-      const __m512i q = times(_mm512_mask_i32gather_epi32(_mm512_setzero_si512(), same,
-                                                          _mm512_add_epi32(at3, _mm512_set1_epi32(2)), indices, 4),
-                              3);
+      const __m512i a = times(gatherInt(same, at3, 0, indices), 3), b = times(gatherInt(same, at3, 1, indices), 3),
+                    q = times(gatherInt(same, at3, 2, indices), 3);
       g.ax = gatherField(g.ax, same, a, 0, normals), g.ay = gatherField(g.ay, same, a, 1, normals);
       g.az = gatherField(g.az, same, a, 2, normals);
       g.bx = gatherField(g.bx, same, b, 0, normals), g.by = gatherField(g.by, same, b, 1, normals);

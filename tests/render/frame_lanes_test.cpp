@@ -1,9 +1,9 @@
 // resolveFrameLanes must resolve every hit it takes exactly as WhittedIntegrator::frame
 // does, bit for bit in every field the shadow tests and shading read, in its AVX-512 and
-// AVX2 forms and lane by lane; it must leave exactly the instance hits to the caller, clear every other
-// lane, and its lanes (LaneHit) must branch as the scalar frames do, with the directions
-// branchDirections works out ahead as well as without; and the local terms worked out in
-// lanes (surfaceLightLanes16) must be localOf's.
+// AVX2 forms and lane by lane; it must leave exactly the instance hits to the caller,
+// clear every other lane, and its lanes (LaneHit) must branch as the scalar frames do,
+// with the directions branchDirections works out ahead as well as without; and the local
+// terms worked out in lanes (surfaceLightLanes16) must be localOf's.
 #include "render/frame_lanes.h"
 
 #include <gtest/gtest.h>
@@ -87,7 +87,7 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
   };
   long hits = 0, spheres = 0, smooth = 0, instances = 0, unlit = 0, branching = 0, totals = 0, differ = 0;
   long emitting = 0;  // AVX-512 only: front-side hits on emitters among the local terms compared
-  RayPacket rays;  // one for all packets: lanes past n keep the last packet's hits
+  RayPacket rays;     // one for all packets: lanes past n keep the last packet's hits
   LaneGather gather;  // one for all packets too, as a tile's: its lanes keep earlier packets' values
   for (int packet = 0; packet < 4000; ++packet) {
     const int n = packet % 5 == 0 ? 1 + int(rng.next() % 16) : 16;
