@@ -6,10 +6,13 @@
 // Its 64-byte stores are what the AVX-512 shadow test loads back at once: the AVX2
 // form's 32-byte halves could not be forwarded to those loads. Only where
 // cpuHasAvx512f() (util/cpu.h).
+#include <algorithm>
 #include <cfloat>
+#include <cmath>
 
 #include "render/frame_lanes.h"
 #include "render/light_lanes.h"
+#include "render/wave_lanes.h"
 #include "util/avx512.h"
 
 namespace lumina {
@@ -252,7 +255,8 @@ struct Gathered16 {
 }
 
 [[gnu::target("avx512f")]] void surfaceLightLanes16(const Scene& scene, const FrameLanes& f, uint32_t hits,
-                                                    const ColorLanes& direct, ColorLanes& out) {
+                                                    const ColorLanes& direct, ColorLanes& out, const float* scaleR,
+                                                    const float* scaleG, const float* scaleB) {
   const Color& bg = scene.render.background;
   V r = _mm512_set1_ps(bg.x), g = _mm512_set1_ps(bg.y), b = _mm512_set1_ps(bg.z);
   const __m512i material = _mm512_load_si512(f.material);
@@ -278,7 +282,110 @@ struct Gathered16 {
     g = _mm512_mask_mov_ps(g, same, add(add(eG, splat(m.ambient.y * scene.ambient.y)), dG));
     b = _mm512_mask_mov_ps(b, same, add(add(eB, splat(m.ambient.z * scene.ambient.z)), dB));
   }
+  if (scaleR) r = mul(r, load(scaleR)), g = mul(g, load(scaleG)), b = mul(b, load(scaleB));
   _mm512_store_ps(out.r, r), _mm512_store_ps(out.g, g), _mm512_store_ps(out.b, b);
+}
+
+namespace {
+
+// schlick() (integrator.h) on 16 lanes: std::clamp's comparisons, so that NaN passes as there.
+[[gnu::target("avx512f"), gnu::always_inline]] inline V schlick16(float f0, V cosi) {
+  const V zero = _mm512_setzero_ps(), one = splat(1.f);
+  V m = sub(one, cosi);
+  m = _mm512_mask_mov_ps(m, _mm512_cmp_ps_mask(m, zero, _CMP_LT_OQ), zero);
+  m = _mm512_mask_mov_ps(m, _mm512_cmp_ps_mask(one, m, _CMP_LT_OQ), one);
+  const V m2 = mul(m, m);
+  return add(splat(f0), mul(mul(mul(splat(1.f - f0), m2), m2), m));
+}
+
+}  // namespace
+
+[[gnu::target("avx512f")]] void branchChildren16(const Scene& scene, const FrameLanes& f, uint32_t branching,
+                                                 bool reflection, bool refraction, const float* weight,
+                                                 const float* scaleR, const float* scaleG, const float* scaleB,
+                                                 ChildLanes& out) {
+  const V zero = _mm512_setzero_ps(), one = splat(1.f), cut = splat(kMinBranchWeight);
+  const __m512i material = _mm512_load_si512(f.material);
+  const V w = weight ? load(weight) : one;
+  const V sR = scaleR ? load(scaleR) : one, sG = scaleG ? load(scaleG) : one, sB = scaleB ? load(scaleB) : one;
+  V rR = zero, rG = zero, rB = zero, rW = zero, tR = zero, tG = zero, tB = zero, tW = zero;
+  M reflect = 0, refract = 0;
+  for (M left = M(branching); left;) {
+    M same;
+    const Material& m = scene.materials[takeDistinct(left, material, same)];
+    // branches()' terms, in its order: the weights shared out, then Schlick's factor.
+    const float share = std::max(1.f, m.reflect + m.transmit);
+    V rw = mul(w, splat(m.reflect)), tw = mul(w, splat(m.transmit));
+    if (share > 1.f) rw = div(rw, splat(share)), tw = div(tw, splat(share));
+    V kr = splat(m.reflect), kt = splat(m.transmit);
+    if (m.fresnelF0 >= 0.f) {
+      // -dot(directionOf, facingNormalOf), the direction being -v.
+      const V cosi = neg(dot3(neg(load(f.vx)), neg(load(f.vy)), neg(load(f.vz)), load(f.nx), load(f.ny), load(f.nz)));
+      const V fr = schlick16(m.fresnelF0, cosi), rest = sub(one, fr);
+      kr = mul(kr, fr), kt = mul(kt, rest), rw = mul(rw, fr), tw = mul(tw, rest);
+    }
+    if (reflection && m.reflect > 0.f) {
+      const M on = M(same & _mm512_cmp_ps_mask(rw, cut, _CMP_GE_OQ));
+      reflect = M(reflect | on);
+      rR = _mm512_mask_mov_ps(rR, on, mul(sR, kr)), rG = _mm512_mask_mov_ps(rG, on, mul(sG, kr));
+      rB = _mm512_mask_mov_ps(rB, on, mul(sB, kr)), rW = _mm512_mask_mov_ps(rW, on, rw);
+    }
+    if (refraction && m.transmit > 0.f) {  // the coefficient m.filter * kt, then the scale times it
+      const M on = M(same & _mm512_cmp_ps_mask(tw, cut, _CMP_GE_OQ));
+      refract = M(refract | on);
+      tR = _mm512_mask_mov_ps(tR, on, mul(sR, mul(splat(m.filter.x), kt)));
+      tG = _mm512_mask_mov_ps(tG, on, mul(sG, mul(splat(m.filter.y), kt)));
+      tB = _mm512_mask_mov_ps(tB, on, mul(sB, mul(splat(m.filter.z), kt)));
+      tW = _mm512_mask_mov_ps(tW, on, tw);
+    }
+  }
+  _mm512_store_ps(out.reflectR, rR), _mm512_store_ps(out.reflectG, rG), _mm512_store_ps(out.reflectB, rB);
+  _mm512_store_ps(out.reflectWeight, rW);
+  _mm512_store_ps(out.refractR, tR), _mm512_store_ps(out.refractG, tG), _mm512_store_ps(out.refractB, tB);
+  _mm512_store_ps(out.refractWeight, tW);
+  out.reflect = reflect;
+  out.refract = refract;
+}
+
+namespace {
+
+// Lanes `m` of 16 floats at `from`, packed to the front, stored at `to` (16 lanes: the
+// rest zero). A compress into a register, then a plain store: a compress straight to
+// memory is microcoded on AMD's cores.
+[[gnu::target("avx512f"), gnu::always_inline]] inline void packInto(float* to, M m, V from) {
+  _mm512_storeu_ps(to, _mm512_maskz_compress_ps(m, from));
+}
+
+// The children of lanes `m`, each with its origin (ox, oy, oz), direction (dx, dy, dz),
+// worth (r, g, b) and weight w, appended to `list` at `at`.
+[[gnu::target("avx512f"), gnu::always_inline]] inline void appendTo(WaveList& list, int& at, M m, const float* ox,
+                                                                    const float* oy, const float* oz, const float* dx,
+                                                                    const float* dy, const float* dz, const float* r,
+                                                                    const float* g, const float* b, const float* w,
+                                                                    __m512i lane) {
+  if (!m) return;
+  const int j = at;
+  packInto(list.orgX + j, m, load(ox)), packInto(list.orgY + j, m, load(oy)), packInto(list.orgZ + j, m, load(oz));
+  packInto(list.dirX + j, m, load(dx)), packInto(list.dirY + j, m, load(dy)), packInto(list.dirZ + j, m, load(dz));
+  _mm512_storeu_ps(list.tnear + j, _mm512_setzero_ps());  // spawnedAt's span: 0 to infinity
+  _mm512_storeu_ps(list.tfar + j, splat(INFINITY));
+  packInto(list.scaleR + j, m, load(r)), packInto(list.scaleG + j, m, load(g)), packInto(list.scaleB + j, m, load(b));
+  packInto(list.weight + j, m, load(w));
+  _mm512_storeu_si512(list.lane + j, _mm512_maskz_compress_epi32(m, lane));
+  _mm512_storeu_si512(list.seed + j, _mm512_setzero_si512());
+  at += __builtin_popcount(m);
+}
+
+}  // namespace
+
+[[gnu::target("avx512f")]] void appendChildren16(const BranchLanes& d, const ChildLanes& c, uint32_t reflect,
+                                                 uint32_t refract, const int32_t* lane, WaveList& reflections,
+                                                 int& reflected, WaveList& refractions, int& refracted) {
+  const __m512i lanes = _mm512_loadu_si512(lane);
+  appendTo(reflections, reflected, M(reflect), d.rox, d.roy, d.roz, d.rx, d.ry, d.rz, c.reflectR, c.reflectG,
+           c.reflectB, c.reflectWeight, lanes);
+  appendTo(refractions, refracted, M(refract), d.tox, d.toy, d.toz, d.tx, d.ty, d.tz, c.refractR, c.refractG,
+           c.refractB, c.refractWeight, lanes);
 }
 
 }  // namespace lumina

@@ -248,6 +248,7 @@ class WhittedIntegrator {
       branchMaterials_.push_back({scene.materials[i].ior, mayBranch(uint32_t(i))});
   }
 
+  const Features& features() const { return features_; }
   // Shadow-ray slots per shading point: one per light, then the emitter samples.
   size_t lightSlots() const { return scene_.lights.size() + emitterSamples_; }
 

@@ -193,8 +193,11 @@ inline int shadowTestLanes(const FrameLanes& __restrict f, const Light& light, R
 // localOf for every lane of `hits`, bit k for lane k, with `direct` its traced direct
 // light), and the scene's background elsewhere, into `out`: the same bits, 16 lanes at a
 // time, a material at a time (frame_lanes_avx512.cpp; only where cpuHasAvx512f()).
+// With `scaleR` (and G, B), each lane's colour times (scaleR, scaleG, scaleB)[k]: what a
+// wave's ray adds to its pixel.
 void surfaceLightLanes16(const Scene& scene, const FrameLanes& f, uint32_t hits, const ColorLanes& direct,
-                         ColorLanes& out);
+                         ColorLanes& out, const float* scaleR = nullptr, const float* scaleG = nullptr,
+                         const float* scaleB = nullptr);
 
 // shadowTestLanes in AVX-512 (light_lanes_avx512.cpp): all 16 lanes in one register,
 // every operation of the SSE2 form in its order (no fused multiply-adds), so the same

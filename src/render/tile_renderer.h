@@ -23,6 +23,7 @@
 #include "render/light_lanes.h"
 #include "render/renderer.h"
 #include "render/sampler.h"
+#include "render/wave_lanes.h"
 #include "util/cpu.h"
 #include "util/progress.h"
 #include "util/stats.h"
@@ -179,6 +180,10 @@ struct Packet {
   // Packets in lanes: the hits that may branch (bit k for lane k), and their directions.
   uint32_t branching = 0;
   BranchLanes dirs;
+  // Packets of a wave in lanes (see nextWaveInLanes): what each ray adds to its pixel,
+  // and its hit's children.
+  ColorLanes light;
+  ChildLanes children;
 
   bool missed(int k) const { return rays.geomId[k] == UINT32_MAX; }  // after the intersect
 };
@@ -305,75 +310,58 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
 // the recursion at once. Both the cap and the order in which a pixel's terms are summed
 // depend on that pixel's own rays alone, so the image does not depend on which pixels
 // share a block.
+// The wave's order is that of its lists: its reflection rays, then (joinLists) its
+// refraction rays, each list in the order its rays were spawned. Its rays are traced in
+// that order, 16 to a packet, reflections apart from refractions (packets that mixed the
+// two, most of them on the showcase, sent half their lanes one way through the BVH and
+// half the other); their light is added and their branches spawned in that order too.
 // With light passes (`passes`, one set per lane), each ray also carries the pass its
 // light goes to: reflection or refraction, by the first bounce of its chain.
 using LanePasses = Color[kPasses];
 struct SecondaryWave {
   static constexpr int kPerLane = 4, kCapacity = kLanes * kPerLane;
-  // A ray's place: in `rays` (reflections, list 0) or `refractions` (list 1), at `index`.
-  struct Item {
-    Color scale;
-    float weight;
-    int lane, depth;  // depth: of the surface the ray is about to hit
-    uint32_t seed;    // the hit's emitter-sample seed (LocalFrame::seed)
-    Pass pass;        // the light pass its light adds to
-    uint8_t list, index;
-  };
-  // The wave's rays in the form of a packet's first fields (RayPacket's org, tnear, dir,
-  // tfar), 64 lanes long: its packets copy them 16 lanes at a time, a field to a vector
-  // move. Item by item, sorting them by kind into their packets and storing each ray's
-  // fields lane by lane took a quarter of traceWaves (the sort's branches mispredicted,
-  // and each lane's count chained the next through memory).
-  struct alignas(64) Rays {
-    float orgX[kCapacity], orgY[kCapacity], orgZ[kCapacity], tnear[kCapacity];
-    float dirX[kCapacity], dirY[kCapacity], dirZ[kCapacity], tfar[kCapacity];
-    void set(int j, const Ray& r) {
-      orgX[j] = r.org.x, orgY[j] = r.org.y, orgZ[j] = r.org.z, tnear[j] = r.tnear;
-      dirX[j] = r.dir.x, dirY[j] = r.dir.y, dirZ[j] = r.dir.z, tfar[j] = r.tfar;
-    }
-  };
-  ScratchArray<Item, kCapacity> items;
-  bool hasDiff[kCapacity];  // scenes with filtered maps only: the items' differentials
-  ScratchArray<RayDifferential, kCapacity> diffs;
-  int count = 0;
-  int perLane[kLanes] = {};
-  // The reflections, then (joinLists) the refractions after them: the order the wave's
-  // rays are traced in, each kind in wave order, since packets that mixed the two (most
-  // of them, on the showcase) sent half their lanes one way through the BVH and half the
-  // other. Every lane holds a finite ray from the start (see RayPacket()): a packet copies
-  // all 16 lanes, its unused ones included.
-  Rays rays;
-  ScratchArray<Rays, 1> refractions;
+  static_assert(kCapacity == WaveList::kCapacity);
+  // The reflections (list 0), then, joined after them, the refractions: in place j of
+  // `rays` (after joinLists), the ray of place j in the wave's order. Only the places
+  // spawned into the refractions are ever read, so they are left unconstructed.
+  WaveList rays;
+  ScratchArray<WaveList, 1> refractions;
   int listCount[2] = {};
+  int count = 0;
+  int depth = 0;  // of the surfaces the wave's rays are about to hit: one depth per wave
+  int perLane[kLanes] = {};
+  // Scenes with filtered maps only: each list's rays' differentials, by place (list 1 at
+  // kCapacity on, until joinLists moves it after list 0).
+  bool hasDiff[2 * kCapacity];
+  ScratchArray<RayDifferential, 2 * kCapacity> diffs;
 
-  SecondaryWave() {
-    for (int j = 0; j < kCapacity; ++j) rays.set(j, Ray{{0.f, 0.f, 0.f}, {0.f, 0.f, 1.f}, 0.f, 0.f});
-  }
   void clear() {
     count = 0;
     listCount[0] = listCount[1] = 0;
     std::fill(std::begin(perLane), std::end(perLane), 0);
   }
-  // Item i's place in the tracing order (after joinLists).
-  int slotOf(const Item& it) const { return it.list ? listCount[0] + it.index : it.index; }
-  // Calls f(to, from) with each of the ray fields of `to` and `from` (a Rays or a
-  // RayPacket, whose fields have the same names).
-  template <class To, class From, class F>
-  [[gnu::always_inline]] static void eachField(To& to, const From& from, F&& f) {
-    f(to.orgX, from.orgX), f(to.orgY, from.orgY), f(to.orgZ, from.orgZ), f(to.tnear, from.tnear);
-    f(to.dirX, from.dirX), f(to.dirY, from.dirY), f(to.dirZ, from.dirZ), f(to.tfar, from.tfar);
+  WaveList& list(int l) { return l ? refractions[0] : rays; }
+  // Moves the refractions after the reflections, in `rays`. `differentials`: theirs too.
+  void joinLists(bool differentials) {
+    const int m = listCount[0], n = listCount[1];
+    if (n == 0) return;
+    const WaveList& from = refractions[0];
+    const size_t bytes = size_t(n) * sizeof(float);
+    const auto move = [&](auto* to, const auto* at) { std::memcpy(to + m, at, size_t(n) * sizeof *at); };
+    WaveList::eachRayField(rays, from, [&](float* to, const float* at) { std::memcpy(to + m, at, bytes); });
+    move(rays.scaleR, from.scaleR), move(rays.scaleG, from.scaleG), move(rays.scaleB, from.scaleB);
+    move(rays.weight, from.weight), move(rays.lane, from.lane), move(rays.seed, from.seed);
+    move(rays.pass, from.pass);
+    if (differentials) {
+      std::memmove(hasDiff + m, hasDiff + kCapacity, size_t(n) * sizeof(bool));
+      std::memmove(&diffs[size_t(m)], &diffs[kCapacity], size_t(n) * sizeof(RayDifferential));
+    }
   }
-  // Moves the refractions after the reflections, in `rays`.
-  void joinLists() {
-    const int m = listCount[0];
-    const size_t bytes = size_t(listCount[1]) * sizeof(float);
-    if (bytes == 0) return;
-    eachField(rays, refractions[0], [&](float* to, const float* from) { std::memcpy(to + m, from, bytes); });
-  }
-  // Lanes 16 b .. 16 b + 15 of the joined lists into packet `p`, with their kinds.
+  // Places 16 b .. 16 b + 15 of the joined lists into packet `p`, with their kinds.
   void fillPacket(int b, RayPacket& p) const {
     const int base = b * kLanes;
-    eachField(p, rays, [&](float* to, const float* from) { std::memcpy(to, from + base, kLanes * sizeof(float)); });
+    WaveList::eachRayField(p, rays,
+                           [&](float* to, const float* from) { std::memcpy(to, from + base, kLanes * sizeof(float)); });
     for (int k = 0; k < kLanes; ++k) p.kind[k] = base + k < listCount[0] ? RayKind::Reflection : RayKind::Refraction;
   }
 
@@ -394,24 +382,24 @@ struct SecondaryWave {
                                                                         : Pass::Refraction;
       if (perLane[lane] < kPerLane) {
         ++perLane[lane];
+        ++count;
+        this->depth = depth + 1;
+        const int l = next[k].ray.kind == RayKind::Reflection ? 0 : 1;
+        const int j = listCount[l]++;
         if (surface) {
-          hasDiff[count] = next[k].hasDiff;
-          diffs[count] = next[k].diff;
+          hasDiff[l * kCapacity + j] = next[k].hasDiff;
+          diffs[size_t(l * kCapacity + j)] = next[k].diff;
         }
-        // Field by field: an Item built whole on the stack and copied in stalled its
-        // wide loads on the narrow stores just made (a quarter of traceWaves).
-        Item& item = items[count++];
-        const uint8_t list = next[k].ray.kind == RayKind::Reflection ? 0 : 1;
-        const int index = listCount[list]++;
-        (list ? refractions[0] : rays).set(index, next[k].ray);
-        item.list = list;
-        item.index = uint8_t(index);
-        item.scale = scale * next[k].coefficient;
-        item.weight = next[k].weight;
-        item.lane = lane;
-        item.depth = depth + 1;
-        item.seed = integrator.seeded() ? childSeed(seedOf(f), k) : 0u;
-        item.pass = branchPass;
+        // Field by field, where it lies: a ray or a colour built whole on the stack and
+        // copied in stalled the wide loads on the narrow stores just made.
+        WaveList& to = list(l);
+        to.setRay(j, next[k].ray);
+        const Color worth = scale * next[k].coefficient;
+        to.scaleR[j] = worth.x, to.scaleG[j] = worth.y, to.scaleB[j] = worth.z;
+        to.weight[j] = next[k].weight;
+        to.lane[j] = lane;
+        to.seed[j] = integrator.seeded() ? childSeed(seedOf(f), k) : 0u;
+        to.pass[j] = branchPass;
       } else {
         const Color c = integrator.trace(next[k].ray, depth + 1, next[k].weight, counts, nullptr,
                                          next[k].hasDiff ? &next[k].diff : nullptr, childSeed(seedOf(f), k)) *
@@ -432,12 +420,12 @@ template <class Accel>
   return integrator.local(p.frames[k], p.hits[k], first, p.direct.at(k));
 }
 
-// For a packet in lanes, after directLight: which of its first n hits may branch, and
-// their directions, 16 lanes at a time.
+// For a packet in lanes, after directLight: which of its first n hits (at `depth`) may
+// branch, and their directions, 16 lanes at a time. At the scene's maximum depth none do.
 template <class Accel>
-void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int n) {
+void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, int depth) {
   p.branching = 0;
-  if (!p.inLanes) return;
+  if (!p.inLanes || depth >= integrator.scene().render.maxDepth) return;
   const BranchMaterial* materials = integrator.branchMaterials();
   float ior[kLanes];
   for (int k = 0; k < kLanes; ++k) {
@@ -449,6 +437,18 @@ void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int 
     ior[k] = m.ior;
   }
   if (p.branching) branchDirections(p.lanes, ior, p.dirs, integrator.avx2(), integrator.avx512());
+}
+
+// For a packet in lanes on AVX-512, after prepareBranches: its children, 16 lanes at a
+// time, into p.children (see branchChildren16; null weights and scales: 1).
+template <class Accel>
+void prepareChildren(const WhittedIntegrator<Accel>& integrator, Packet& p, const float* weight = nullptr,
+                     const float* scaleR = nullptr, const float* scaleG = nullptr, const float* scaleB = nullptr) {
+  p.children.reflect = p.children.refract = 0;
+  if (!p.branching) return;
+  const Features& features = integrator.features();
+  branchChildren16(integrator.scene(), p.lanes, p.branching, features.reflection, features.refraction, weight, scaleR,
+                   scaleG, scaleB, p.children);
 }
 
 // Queues the branches of the hit in lane k of a traced packet into `wave` (see
@@ -474,62 +474,122 @@ template <class Accel>
 
 constexpr int kWavePackets = SecondaryWave::kCapacity / kLanes;
 
+// The lanes form of traceWaves' loop over a wave's places (scenes shaded in lanes, on
+// AVX-512, without light passes): each packet's light and children were worked out 16
+// lanes at a time (p.light, p.children); here, place by place in the wave's order, each
+// ray's light goes to its pixel and its children claim their places under the pixel's
+// cap (a child over it is traced at once, and its light added, as spawn does), then the
+// children are appended to `next` a packet at a time. The same terms in the same order,
+// so the same bits, as the loop over frames.
+template <class Accel>
+void nextWaveInLanes(const WhittedIntegrator<Accel>& integrator, const SecondaryWave& wave, Packet (&ps)[kWavePackets],
+                     SecondaryWave& next, ColorLanes& colour, RayCounts& counts) {
+  constexpr int kCap = SecondaryWave::kPerLane;
+  const WaveList& rays = wave.rays;
+  const int count = wave.count, depth = wave.depth;
+  for (int s = 0; s < count; ++s) {
+    Packet& p = ps[s / kLanes];
+    const int k = s % kLanes, lane = rays.lane[s];
+    colour.add(lane, p.light.at(k));
+    const int children = int((p.children.reflect >> k) & 1) + int((p.children.refract >> k) & 1);
+    if (next.perLane[lane] + children <= kCap) {  // all but the deepest glass: no child over the cap
+      next.perLane[lane] += children;
+      continue;
+    }
+    int branch = 0;  // the child's index among its parent's branches (childSeed)
+    const auto claim = [&](uint32_t& mask, const Vec3f& origin, const Vec3f& dir, RayKind kind, float weight,
+                           const Color& worth) {
+      if (!((mask >> k) & 1)) return;
+      if (next.perLane[lane] < kCap) {
+        ++next.perLane[lane];
+      } else {
+        mask &= ~(1u << k);
+        Ray ray;
+        spawnedAt(origin, dir, kind, ray);
+        colour.add(lane,
+                   integrator.trace(ray, depth + 1, weight, counts, nullptr, nullptr, childSeed(0u, branch)) * worth);
+      }
+      ++branch;
+    };
+    const BranchLanes& d = p.dirs;
+    const ChildLanes& c = p.children;
+    claim(p.children.reflect, {d.rox[k], d.roy[k], d.roz[k]}, {d.rx[k], d.ry[k], d.rz[k]}, RayKind::Reflection,
+          c.reflectWeight[k], {c.reflectR[k], c.reflectG[k], c.reflectB[k]});
+    claim(p.children.refract, {d.tox[k], d.toy[k], d.toz[k]}, {d.tx[k], d.ty[k], d.tz[k]}, RayKind::Refraction,
+          c.refractWeight[k], {c.refractR[k], c.refractG[k], c.refractB[k]});
+  }
+  for (int base = 0; base < count; base += kLanes) {
+    const Packet& p = ps[base / kLanes];
+    if (p.children.reflect | p.children.refract)
+      appendChildren16(p.dirs, p.children, p.children.reflect, p.children.refract, rays.lane + base, next.rays,
+                       next.listCount[0], next.refractions[0], next.listCount[1]);
+  }
+  next.count = next.listCount[0] + next.listCount[1];
+  next.depth = depth + 1;
+}
+
 // Traces waves[0] and the waves it spawns until none is left, adding to each pixel's
 // colour (and, with `passes`, to the pixel's light passes); waves[1], ps and sh are
 // scratch. (All live as long as the tile.)
-// A wave's reflection rays go to the intersector apart from its refraction rays, in
-// packets of their own: a glass pixel spawns one of each, and packets that mixed the two
-// (most of them, on the showcase) sent half their lanes one way through the BVH and half
-// the other. Only the tracing is reordered: each packet keeps its own hits and frames, and
-// the rays' light is added and their branches spawned in the wave's order afterwards, so
-// every pixel sums the same terms in the same order as before.
+// Only the tracing is grouped: each packet keeps its own hits and frames, and the rays'
+// light is added and their branches spawned in the wave's order afterwards.
 template <class Accel>
 void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Packet (&ps)[kWavePackets],
                 ShadowPacket& sh, ColorLanes& colour, RayCounts& counts, LanePasses* passes) {
   const Scene& scene = integrator.scene();
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
+  const bool inLanes = integrator.shadesInLanes() && integrator.avx512() && !passes;  // see nextWaveInLanes
   SecondaryWave* wave = &waves[0];
   SecondaryWave* next = &waves[1];
-  int order[SecondaryWave::kCapacity];  // seeds and differentials only: the item in each place of the tracing order
   while (wave->count > 0) {
     next->clear();
-    const int count = wave->count;
-    wave->joinLists();
+    const int count = wave->count, depth = wave->depth;
+    wave->joinLists(differentials);
     counts.add(RayKind::Reflection, uint64_t(wave->listCount[0]));
     counts.add(RayKind::Refraction, uint64_t(wave->listCount[1]));
-    if (seeded || differentials)
-      for (int i = 0; i < count; ++i) order[wave->slotOf(wave->items[i])] = i;
+    const WaveList& rays = wave->rays;
     for (int base = 0; base < count; base += kLanes) {
       Packet& p = ps[base / kLanes];
       const int n = std::min(kLanes, count - base);
       wave->fillPacket(base / kLanes, p.rays);
       if (seeded)
         for (int k = 0; k < n; ++k)
-          p.frames[k].seed = wave->items[order[base + k]].seed;  // frame() keeps it: the shadow tests read it
+          p.frames[k].seed = rays.seed[base + k];  // frame() keeps it: the shadow tests read it
       if (differentials)
         for (int k = 0; k < n; ++k) {
-          p.hasDiff[k] = wave->hasDiff[order[base + k]];
-          p.diffs[k] = wave->diffs[order[base + k]];
+          p.hasDiff[k] = wave->hasDiff[base + k];
+          p.diffs[k] = wave->diffs[size_t(base + k)];
         }
       LaneMask valid;
       firstLanes(n, valid);
       intersectPacket(integrator.accel(), p.rays, valid);
-      if (!anyHit(p, n)) continue;  // all sky: the loop below reads only that they missed
-      directLight(integrator, p, n, sh, counts, false, false);
-      prepareBranches(integrator, p, n);
+      const bool hit = anyHit(p, n);
+      if (hit) {  // all sky: nothing to light or spawn (the loops below read only that they missed)
+        directLight(integrator, p, n, sh, counts, false, false);
+        prepareBranches(integrator, p, n, depth);
+      } else {
+        p.branching = 0;
+      }
+      if (!inLanes) continue;
+      surfaceLightLanes16(scene, p.lanes, hit ? hitMask(p, n) : 0u, p.direct, p.light, rays.scaleR + base,
+                          rays.scaleG + base, rays.scaleB + base);
+      prepareChildren(integrator, p, rays.weight + base, rays.scaleR + base, rays.scaleG + base, rays.scaleB + base);
     }
-    for (int i = 0; i < count; ++i) {
-      const SecondaryWave::Item& it = wave->items[i];
-      const int slot = wave->slotOf(it);
-      Packet& p = ps[slot / kLanes];
-      const int k = slot % kLanes;
-      const bool miss = p.missed(k);
-      const Color c = miss ? scene.render.background * it.scale : localLight(integrator, p, k, nullptr) * it.scale;
-      colour.add(it.lane, c);
-      if (passes) passes[it.lane][size_t(it.pass)] += c;
-      if (!miss)
-        spawnBranches(integrator, p, k, *next, it.depth, it.weight, it.scale, it.lane, colour, counts, differentials,
-                      it.pass, passes);
+    if (inLanes) {
+      nextWaveInLanes(integrator, *wave, ps, *next, colour, counts);
+    } else {
+      for (int s = 0; s < count; ++s) {
+        Packet& p = ps[s / kLanes];
+        const int k = s % kLanes, lane = rays.lane[s];
+        const Color scale = rays.scale(s);
+        const bool miss = p.missed(k);
+        const Color c = miss ? scene.render.background * scale : localLight(integrator, p, k, nullptr) * scale;
+        colour.add(lane, c);
+        if (passes) passes[lane][size_t(rays.pass[s])] += c;
+        if (!miss)
+          spawnBranches(integrator, p, k, *next, depth, rays.weight[s], scale, lane, colour, counts, differentials,
+                        rays.pass[s], passes);
+      }
     }
     std::swap(wave, next);
   }
@@ -623,18 +683,22 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
       return;
     }
     directLight(integrator, p, nl, t.shadow, counts, passes, firstHits);
-    prepareBranches(integrator, p, nl);
+    prepareBranches(integrator, p, nl, 0);
     if (passes) std::fill(&t.passes[0][0], &t.passes[0][0] + size_t(nl) * kPasses, Color(0.f));
     SecondaryWave& wave = t.waves[0];
     wave.clear();
     // A packet in lanes (nothing reads its frames, light passes neither: see
-    // directLight): the local terms 16 lanes at a time on AVX-512, then the branches of
-    // the lanes that may branch.
+    // directLight): the local terms and the children 16 lanes at a time on AVX-512, the
+    // children appended to the wave in lane order (a pixel has two at most: no cap).
     if (p.inLanes && integrator.avx512()) {
       surfaceLightLanes16(scene, p.lanes, hitMask(p, nl), p.direct, t.colour);
-      for (uint32_t b = p.branching; b != 0; b &= b - 1)
-        spawnBranches(integrator, p, __builtin_ctz(b), wave, 0, 1.f, Color(1.f), __builtin_ctz(b), t.colour, counts,
-                      differentials, Pass::Count, lanePasses);
+      prepareChildren(integrator, p);
+      if (p.children.reflect | p.children.refract) {
+        appendChildren16(p.dirs, p.children, p.children.reflect, p.children.refract, kLaneOrder, wave.rays,
+                         wave.listCount[0], wave.refractions[0], wave.listCount[1]);
+        wave.count = wave.listCount[0] + wave.listCount[1];
+        wave.depth = 1;
+      }
     } else {
       for (int k = 0; k < nl; ++k) {
         if (firstHits) t.first[k].hit = false;

@@ -3,7 +3,8 @@
 // AVX2 forms and lane by lane; it must leave exactly the instance hits to the caller,
 // clear every other lane, and its lanes (LaneHit) must branch as the scalar frames do,
 // with the directions branchDirections works out ahead as well as without; and the local
-// terms worked out in lanes (surfaceLightLanes16) must be localOf's.
+// terms worked out in lanes (surfaceLightLanes16) must be localOf's, and the children
+// worked out and appended in lanes (branchChildren16, appendChildren16) branches()'.
 #include "render/frame_lanes.h"
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include "render/light_lanes.h"
 #include "render/optics.h"
 #include "render/sampler.h"
+#include "render/wave_lanes.h"
 #include "scene/scene_json.h"
 #include "support/test_scenes.h"
 #include "util/cpu.h"
@@ -46,6 +48,7 @@ Scene mixedScene() {
     if (m.name == "ground") m.unlit = true;
     if (m.name == "glass") m.fresnelF0 = 0.04f;
     if (m.name == "ground" || m.name == "mirror") m.emission = Color(0.25f, 0.5f, 0.75f);  // unlit and lit emitters
+    if (m.name == "mirror") m.transmit = 0.5f;  // reflect + transmit over 1: branches() shares the weights out
   }
   return s;
 }
@@ -87,6 +90,7 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
   };
   long hits = 0, spheres = 0, smooth = 0, instances = 0, unlit = 0, branching = 0, totals = 0, differ = 0;
   long emitting = 0;  // AVX-512 only: front-side hits on emitters among the local terms compared
+  long children = 0, cut = 0;  // AVX-512 only: the children compared, and those of them near the cutoff
   RayPacket rays;     // one for all packets: lanes past n keep the last packet's hits
   LaneGather gather;  // one for all packets too, as a tile's: its lanes keep earlier packets' values
   for (int packet = 0; packet < 4000; ++packet) {
@@ -123,6 +127,41 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
         differ += std::memcmp(&want, &got, sizeof want) != 0;
         emitting += on && lanes.entering[k] != 0 && s.materials[lanes.material[k]].emits();
       }
+      // The children in lanes: each resolved hit's branches() from its lane, at the
+      // lane's weight, times its scale, appended in lane order after places already
+      // taken, the reflections apart from the refractions.
+      alignas(64) float weight[16], sR[16], sG[16], sB[16];
+      for (int k = 0; k < 16; ++k) {
+        weight[k] = rng.uniform() < 0.2f ? 2e-4f * (0.5f + rng.uniform()) : rng.uniform();  // some near the cutoff
+        sR[k] = rng.uniform(), sG[k] = rng.uniform(), sB[k] = rng.uniform();
+      }
+      ChildLanes c;
+      branchChildren16(s, lanes, resolved, features.reflection, features.refraction, weight, sR, sG, sB, c);
+      WaveList lists[2];
+      int ends[2] = {3, 5};
+      appendChildren16(dirs, c, c.reflect, c.refract, kLaneOrder, lists[0], ends[0], lists[1], ends[1]);
+      int at[2] = {3, 5};
+      for (int k = 0; k < 16; ++k) {
+        Branch want[2];
+        const BranchDirections d{dirs, k};
+        const int nb =
+            (resolved >> k) & 1 ? integrator.branches(LaneHit{lanes, s, k}, 0, weight[k], want, nullptr, &d) : 0;
+        differ += int((c.reflect >> k) & 1) + int((c.refract >> k) & 1) != nb;
+        for (int i = 0; i < nb; ++i) {
+          const int l = want[i].ray.kind == RayKind::Reflection ? 0 : 1, j = at[l]++;
+          const WaveList& got = lists[l];
+          const Color worth = Color(sR[k], sG[k], sB[k]) * want[i].coefficient;
+          const Vec3f org(got.orgX[j], got.orgY[j], got.orgZ[j]), dir(got.dirX[j], got.dirY[j], got.dirZ[j]);
+          const Color scale = got.scale(j);
+          differ += std::memcmp(&org, &want[i].ray.org, sizeof org) ||
+                    std::memcmp(&dir, &want[i].ray.dir, sizeof dir) || got.tnear[j] != want[i].ray.tnear ||
+                    got.tfar[j] != want[i].ray.tfar || std::memcmp(&scale, &worth, sizeof worth) ||
+                    got.weight[j] != want[i].weight || got.lane[j] != k;
+          children += 1;
+          cut += want[i].weight < 1e-3f;
+        }
+      }
+      differ += at[0] != ends[0] || at[1] != ends[1];
     }
     for (int k = 0; k < 16; ++k) {
       const bool hit = k < n && rays.hit(k);
@@ -181,6 +220,8 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
   EXPECT_GT(totals, 20);  // total internal reflection inside the glass, both ways compared
   if (avx512) {
     EXPECT_GT(emitting, 1000);
+    EXPECT_GT(children, 5000);
+    EXPECT_GT(cut, 100);
   }
 }
 

@@ -186,19 +186,21 @@ TEST(Renderer, AWaveTakesAtMostFourRaysAPixelAndTracesTheRestAtOnce) {
   EXPECT_EQ(colour.at(4), Color(0.f));
   wave.spawn(integrator, glass, 0, 1.f, Color(1.f), 6, colour, counts);
   EXPECT_EQ(wave.count, detail::SecondaryWave::kPerLane + 2);
-  for (int k = 0; k < wave.count; ++k) EXPECT_EQ(wave.items[k].depth, 1);
+  EXPECT_EQ(wave.depth, 1);
 
-  // The rays by kind, each kind in wave order, and (joined) the reflections first.
+  // The rays by kind, each kind in spawn order, and (joined) the reflections first, each
+  // place with its pixel and its worth.
   EXPECT_EQ(wave.listCount[0], 3);
   EXPECT_EQ(wave.listCount[1], 3);
-  wave.joinLists();
-  const int order[] = {0, 3, 1, 4, 2, 5};  // the items' places: reflect, transmit, ...
-  for (int i = 0; i < wave.count; ++i) {
-    EXPECT_EQ(wave.slotOf(wave.items[i]), order[i]) << i;
-    const Ray& want = both[i % 2].ray;
-    const int j = order[i];
-    EXPECT_EQ(Vec3f(wave.rays.dirX[j], wave.rays.dirY[j], wave.rays.dirZ[j]), want.dir) << i;
-    EXPECT_EQ(Vec3f(wave.rays.orgX[j], wave.rays.orgY[j], wave.rays.orgZ[j]), want.org) << i;
+  wave.joinLists(false);
+  const int lanes[] = {5, 5, 6, 5, 5, 6};
+  for (int j = 0; j < wave.count; ++j) {
+    const Branch& want = both[j < 3 ? 0 : 1];
+    EXPECT_EQ(Vec3f(wave.rays.dirX[j], wave.rays.dirY[j], wave.rays.dirZ[j]), want.ray.dir) << j;
+    EXPECT_EQ(Vec3f(wave.rays.orgX[j], wave.rays.orgY[j], wave.rays.orgZ[j]), want.ray.org) << j;
+    EXPECT_EQ(wave.rays.lane[j], lanes[j]) << j;
+    EXPECT_EQ(wave.rays.scale(j), want.coefficient) << j;
+    EXPECT_EQ(wave.rays.weight[j], want.weight) << j;
   }
   RayPacket packet;
   wave.fillPacket(0, packet);
