@@ -228,8 +228,8 @@ inline void firstLanes(int n, LaneMask& mask) {
 // no scalar frames (`needFrames`: the AOVs and light passes read them), the hits are
 // resolved 16 lanes at a time into p.lanes alone (p.inLanes).
 template <class Accel>
-void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket& sh, RayCounts& counts,
-                 bool split = false, bool needFrames = true) {
+void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, ShadowPacket (&shadows)[2],
+                 RayCounts& counts, bool split = false, bool needFrames = true) {
   int hitLanes[kLanes], nh = 0;  // hitLanes: frames path only (what emitter samples and `split` read)
   const bool differentials = integrator.differentials(), textured = integrator.textured();
   p.inLanes = integrator.shadesInLanes() && !split && !needFrames;
@@ -265,28 +265,9 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
   p.direct.clear();
   const Scene& scene = integrator.scene();
   const size_t lights = integrator.lightSlots();
-  for (size_t l = 0; l < lights && nh > 0; ++l) {
-    int ns = 0;
-    if (l < scene.lights.size()) {  // point and directional lights: all lanes at once
-      if (!integrator.lightActive(l)) continue;
-      LightTerms* terms = split ? &sh.terms[0] : nullptr;
-      ns = integrator.avx512() ? shadowTestLanes512(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
-           : integrator.avx2() ? shadowTestLanes8(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live)
-                               : shadowTestLanes(p.lanes, scene.lights[l], sh.rays, sh.contribution, terms, sh.live);
-    } else {  // emitter samples, lane by lane
-      std::fill(std::begin(sh.live), std::end(sh.live), 0);
-      for (int k = 0; k < nh; ++k) {
-        const int i = hitLanes[k];
-        Ray ray;
-        Color c;
-        if (!integrator.shadowTest(p.frames[i], l, ray, c, split ? &sh.terms[i] : nullptr)) continue;
-        sh.rays.setRay(i, ray);
-        sh.contribution.set(i, c);
-        sh.live[i] = -1;
-        ++ns;
-      }
-    }
-    if (ns == 0) continue;
+  // Light l's shadow rays traced, and the lit lanes' terms added (ns: how many it has).
+  const auto trace = [&](ShadowPacket& sh, int ns) {
+    if (ns == 0) return;
     occludedPacket(integrator.accel(), sh.rays, sh.live);
     counts.add(RayKind::Shadow, uint64_t(ns));
     LaneMask lit;  // live and not blocked
@@ -299,6 +280,40 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
         p.terms[i].diffuse += sh.terms[i].diffuse;
         p.terms[i].specular += sh.terms[i].specular;
       }
+  };
+  // Point and directional lights, all lanes at once, two lights' tests before their
+  // shadow rays: the second test's divisions and square roots run while the first's
+  // chain of them ends (one light at a time, a packet waited on each chain in turn).
+  // The terms are still added light by light, in the lights' order.
+  size_t l = 0;
+  while (l < scene.lights.size() && nh > 0) {
+    int ns[2], tested = 0;
+    for (; l < scene.lights.size() && tested < 2; ++l) {
+      if (!integrator.lightActive(l)) continue;
+      ShadowPacket& sh = shadows[tested];
+      LightTerms* terms = split ? &sh.terms[0] : nullptr;
+      const Light& light = scene.lights[l];
+      ns[tested++] = integrator.avx512() ? shadowTestLanes512(p.lanes, light, sh.rays, sh.contribution, terms, sh.live)
+                     : integrator.avx2() ? shadowTestLanes8(p.lanes, light, sh.rays, sh.contribution, terms, sh.live)
+                                         : shadowTestLanes(p.lanes, light, sh.rays, sh.contribution, terms, sh.live);
+    }
+    for (int i = 0; i < tested; ++i) trace(shadows[i], ns[i]);
+  }
+  for (l = scene.lights.size(); l < lights && nh > 0; ++l) {  // emitter samples, lane by lane
+    ShadowPacket& sh = shadows[0];
+    int ns = 0;
+    std::fill(std::begin(sh.live), std::end(sh.live), 0);
+    for (int k = 0; k < nh; ++k) {
+      const int i = hitLanes[k];
+      Ray ray;
+      Color c;
+      if (!integrator.shadowTest(p.frames[i], l, ray, c, split ? &sh.terms[i] : nullptr)) continue;
+      sh.rays.setRay(i, ray);
+      sh.contribution.set(i, c);
+      sh.live[i] = -1;
+      ++ns;
+    }
+    trace(sh, ns);
   }
 }
 
@@ -535,7 +550,7 @@ void nextWaveInLanes(const WhittedIntegrator<Accel>& integrator, const Secondary
 // light is added and their branches spawned in the wave's order afterwards.
 template <class Accel>
 void traceWaves(const WhittedIntegrator<Accel>& integrator, SecondaryWave (&waves)[2], Packet (&ps)[kWavePackets],
-                ShadowPacket& sh, ColorLanes& colour, RayCounts& counts, LanePasses* passes) {
+                ShadowPacket (&sh)[2], ColorLanes& colour, RayCounts& counts, LanePasses* passes) {
   const Scene& scene = integrator.scene();
   const bool differentials = integrator.differentials(), seeded = integrator.seeded();
   const bool inLanes = integrator.shadesInLanes() && integrator.avx512() && !passes;  // see nextWaveInLanes
@@ -632,7 +647,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // Everything a sample needs, made once per tile (see Packet).
   struct Scratch {
     Packet primary, secondary[kWavePackets];
-    ShadowPacket shadow;
+    ShadowPacket shadow[2];
     SecondaryWave waves[2];
     PixelSample ps[kLanes];
     float px[kLanes], py[kLanes];
