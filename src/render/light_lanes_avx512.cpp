@@ -40,6 +40,10 @@ using M = __mmask16;
       slow |= same;
       continue;
     }
+    // specularPower's cut, in float as there, first: shiny materials' lanes mostly fall
+    // under it, and where all of them do, the squaring is skipped.
+    const M cut = _mm512_cmp_ps_mask(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
+    if (!(same & ~cut)) continue;
     __m512d base[2] = {base0[0], base0[1]};
     __m512d result[2] = {_mm512_set1_pd(1.0), _mm512_set1_pd(1.0)};
     for (uint32_t n = uint32_t(s);;) {
@@ -55,8 +59,6 @@ using M = __mmask16;
     const __m256 lo = _mm512_cvtpd_ps(result[0]), hi = _mm512_cvtpd_ps(result[1]);
     const V p =
         _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
-    // specularPower's cut, in float as there.
-    const M cut = _mm512_cmp_ps_mask(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
     out = _mm512_mask_mov_ps(out, M(same & ~cut), p);
   }
   _mm512_storeu_ps(power, out);
