@@ -202,9 +202,13 @@ void writeExrDeflate(const std::string& path, const ExrLayout& layout, const std
     const size_t chunks = (size_t(dw.height()) + size_t(chunkRows) - 1) / size_t(chunkRows);
     const size_t rawBytes = size_t(chunkRows) * width * pixelBytes;
     const int threads = layout.threads > 0 ? layout.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    // Enough blocks per band to keep every thread busy, within 32 MB of buffers.
-    const size_t band =
-        std::min(chunks, std::max(size_t(threads), std::min(size_t(8 * threads), (size_t(32) << 20) / rawBytes)));
+    // Two blocks per thread and band: enough to keep every thread busy, and few fresh
+    // pages. The band's buffers are new memory, which this machine's hypervisor backs only
+    // on each page's first write, a fault per 4 KB page (populateForWrite cannot spare
+    // them); the later bands reuse the pages. Bands of 8 blocks a thread faulted in 3.2 MB
+    // for the showcase's default output, and its write took 12.0 ms against 9.5 ms now
+    // (docs/benchmarks.md, round 16).
+    const size_t band = std::min(chunks, size_t(2 * threads));
     const bool deflate = layout.compression != ExrCompression::None;
     tbb::enumerable_thread_specific<Compressor> compressors;
     // Each block's raw bytes, then its compressed ones in the same place; the predicted
