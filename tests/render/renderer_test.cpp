@@ -135,6 +135,29 @@ Scene nestedGlass() {
   return s;
 }
 
+// No shipped scene has Fresnel glass (MTL illum 5 and 7) where packets shade in lanes
+// (the Cornell box's has emitters): nested glass with Schlick's weights, at 4 spp, over
+// the waves' cap, in the AVX-512 kernels (branchChildren16's Fresnel factor) and in SSE2.
+TEST(Renderer, Avx512KernelsGiveTheSse2ImageOfFresnelGlass) {
+  if (!cpuHasAvx512f()) GTEST_SKIP() << "this CPU has no AVX-512";
+  Scene s = nestedGlass();
+  s.render.spp = 4;
+  int fresnel = 0;
+  for (Material& m : s.materials)
+    if (m.transmit > 0.f) m.fresnelF0 = 0.04f, ++fresnel;
+  ASSERT_GT(fresnel, 0);
+  RenderOptions o;
+  o.threads = 2;
+  RenderOptions baseline = o;
+  baselineKernels(baseline);
+  const RenderResult wide = render(s, o), sse2 = render(s, baseline);
+  EXPECT_TRUE(sameBits(wide.film, sse2.film));
+  EXPECT_EQ(wide.rays.total(), sse2.rays.total());
+  Scene constant = nestedGlass();
+  constant.render.spp = 4;
+  EXPECT_FALSE(sameBits(render(constant, o).film, wide.film));  // Schlick's weights are in the image
+}
+
 // Glass inside glass at depth 12 gives pixels more reflection and refraction rays per
 // depth than a wave holds for them (4), so part of their trees is traced by the
 // recursion: the image must still not depend on how pixels are grouped into blocks
