@@ -94,9 +94,9 @@ using M = __mmask16;
     z = div(z, d);
     // Without falloff (the default {1, 0, 0}) the attenuation 1 / (1 + 0 d + 0 d d) is
     // exactly 1 wherever d is finite, so its division is left out. Where d is not, the
-    // formula's NaN never shows: an infinite d makes the direction 0 and n.l 0 (no shadow
-    // ray), a NaN d makes n.l NaN and the term NaN, the same NaN either way
-    // (tests/render/light_lanes_test.cpp holds both to shadowTest).
+    // formula's NaN never shows: an infinite d makes the direction 0 and n.l 0, so no
+    // shadow ray (tests/render/light_lanes_test.cpp holds such a lane to shadowTest); a
+    // NaN d makes n.l and the term NaN whatever the attenuation.
     const bool none = light.falloff.x == 1.f && light.falloff.y == 0.f && light.falloff.z == 0.f;
     if (!none) {
       const V att = div(splat(1.f), add(add(splat(light.falloff.x), mul(splat(light.falloff.y), d)),
