@@ -33,6 +33,10 @@ namespace {
       slow |= same;
       continue;
     }
+    // specularPower's cut, in float as there, first: where it takes every lane of this
+    // exponent, no squaring (specularPower16's rule).
+    const V cut = _mm256_cmp_ps(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
+    if ((same & ~_mm256_movemask_ps(cut)) == 0) continue;
     __m256d base[2] = {base0[0], base0[1]};
     __m256d result[2] = {_mm256_set1_pd(1.0), _mm256_set1_pd(1.0)};
     for (uint32_t n = uint32_t(s);;) {
@@ -46,8 +50,7 @@ namespace {
       base[1] = _mm256_mul_pd(base[1], base[1]);
     }
     const V p = _mm256_set_m128(_mm256_cvtpd_ps(result[1]), _mm256_cvtpd_ps(result[0]));
-    // specularPower's cut, in float as there; the lanes of this exponent take p.
-    const V cut = _mm256_cmp_ps(mul(splat(s), sub(splat(1.f), x)), splat(kSpecularExponentCut), _CMP_GT_OS);
+    // The lanes of this exponent take p, but where the cut takes them.
     const V mine = _mm256_castsi256_ps(
         _mm256_cmpgt_epi32(_mm256_and_si256(_mm256_set1_epi32(same), _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128)),
                            _mm256_setzero_si256()));
