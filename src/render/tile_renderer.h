@@ -265,7 +265,7 @@ void directLight(const WhittedIntegrator<Accel>& integrator, Packet& p, int n, S
   p.direct.clear();
   const Scene& scene = integrator.scene();
   const size_t lights = integrator.lightSlots();
-  // Light l's shadow rays traced, and the lit lanes' terms added (ns: how many it has).
+  // A light's shadow packet traced, and its lit lanes' terms added (ns: how many rays it has).
   const auto trace = [&](ShadowPacket& sh, int ns) {
     if (ns == 0) return;
     occludedPacket(integrator.accel(), sh.rays, sh.live);

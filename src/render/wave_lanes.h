@@ -76,7 +76,7 @@ void branchChildren16(const Scene& scene, const FrameLanes& f, uint32_t branchin
                       ChildLanes& out);
 
 // The children of lanes `reflect` and `refract` (subsets of c's) appended to the ends of
-// `reflections` (at *reflected, which moves on) and `refractions` (at *refracted), in lane
+// `reflections` (at place `reflected`, which moves on) and `refractions` (at `refracted`), in lane
 // order, each with its ray (from `dirs`), its worth, its weight and its pixel's lane
 // (lane[k]). No seed, no pass: packets in lanes carry neither. Only where cpuHasAvx512f().
 void appendChildren16(const BranchLanes& dirs, const ChildLanes& c, uint32_t reflect, uint32_t refract,
