@@ -66,6 +66,7 @@ add_library(lumina_core STATIC
   src/render/frame_lanes_avx512.cpp
   src/render/frame_lanes.cpp
   src/render/camera_avx2.cpp
+  src/render/camera_avx512.cpp
   src/render/sampler_avx2.cpp
   src/render/sampler_avx512.cpp
   src/render/light_lanes_avx2.cpp

@@ -6,6 +6,7 @@
 #include "accel/ray_packet.h"
 #include "math/ray.h"
 #include "output/exr_file.h"
+#include "render/sampler.h"
 #include "scene/scene.h"
 
 namespace lumina {
@@ -25,6 +26,14 @@ struct PixelSteps {
 // operation of PinholeCamera::generate's in its order, so the same bits.
 void cameraDirections8(const Vec3f& forward, const Vec3f& right, const Vec3f& up, float width, float height,
                        const float* px, const float* py, float* dx, float* dy, float* dz);
+
+// Sample i of a BlockSampler's 16 lanes (its generators `rng`, the cell (column, row) of
+// size `cell`) as the directions through the pixels (xs[k], ys[k]), and tfar, in AVX-512
+// (camera_avx512.cpp; only where cpuHasAvx512f()): BlockSampler::sample, then
+// generatePrimed through xs[k] + dx[k], ys[k] + dy[k], in one kernel, the same bits.
+void cameraSampleDirections16(PcgLanes& rng, float column, float row, float cell, const int* xs, const int* ys, int n,
+                              const Vec3f& forward, const Vec3f& right, const Vec3f& up, float width, float height,
+                              RayPacket& out);
 
 class PinholeCamera {
  public:
@@ -102,6 +111,14 @@ class PinholeCamera {
       }
     }
     for (int i = 0; i < kPacketLanes; ++i) out.tfar[i] = INFINITY;
+  }
+
+  // Sample i of `block` through its pixels (xs[k], ys[k]), into a packet prime() has
+  // written: BlockSampler::sample and generatePrimed in one AVX-512 kernel (only where
+  // cpuHasAvx512f()), the same bits. Lanes n..15 repeat the last.
+  void generateBlockSample(BlockSampler& block, int i, const int* xs, const int* ys, int n, RayPacket& out) const {
+    cameraSampleDirections16(block.generators(), block.column(i), block.row(i), block.cell(), xs, ys, n, forward_,
+                             right_, up_, float(width_), float(height_), out);
   }
 
   const Vec3f& forward() const { return forward_; }

@@ -151,12 +151,19 @@ class BlockSampler {
       pcgUniformPairs16(rng_, u1, u2);
     else
       rng_.uniformPairs(u1, u2);
-    const float column = float(i % grid_), row = float(i / grid_);
+    const float c = column(i), r = row(i);
     for (int k = 0; k < PcgLanes::N; ++k) {
-      dx[k] = (column + u1[k]) * inv_;
-      dy[k] = (row + u2[k]) * inv_;
+      dx[k] = (c + u1[k]) * inv_;
+      dy[k] = (r + u2[k]) * inv_;
     }
   }
+  // What sample i is made of, for a kernel that draws it itself (PinholeCamera::
+  // generateBlockSample): the lanes' generators, stepped once per sample as sample()
+  // steps them, and the stratum's cell: offsets (column + u1) cell, (row + u2) cell.
+  PcgLanes& generators() { return rng_; }
+  float column(int i) const { return float(i % grid_); }
+  float row(int i) const { return float(i / grid_); }
+  float cell() const { return inv_; }
 
  private:
   PcgLanes rng_;

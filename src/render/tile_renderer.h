@@ -676,15 +676,9 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // pixel), then hands lanes 0..nl-1 to accumulate(nl). With `firstHits`, t.first says
   // what each camera ray hit and t.ps where it went in its pixel (the AOVs and the
   // pixel states need them); without, only whether it hit, p.missed(k) does.
-  const auto traceSample = [&](const int* xs, const int* ys, int nl, int s, bool firstHits, auto&& position,
-                               auto&& accumulate) __attribute__((always_inline)) {
-    for (int k = 0; k < nl; ++k) {
-      const PixelSample at = position(k);
-      if (firstHits) t.ps[k] = at;
-      t.px[k] = float(xs[k]) + at.dx;
-      t.py[k] = float(ys[k]) + at.dy;
-    }
-    camera.generatePrimed(t.px, t.py, nl, p.rays);
+  // traceCamera: the same for camera rays already in p.rays.
+  const auto traceCamera = [&](const int* xs, const int* ys, int nl, int s, bool firstHits, auto&& accumulate)
+      __attribute__((always_inline)) {
     if (seeded)
       for (int k = 0; k < nl; ++k) p.frames[k].seed = pixelSeed(xs[k], ys[k], s, scene.render.sampleSeed);
     if (differentials) std::fill(p.hasDiff, p.hasDiff + nl, false);  // the camera gives them
@@ -730,6 +724,17 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     }
     traceWaves(integrator, t.waves, t.secondary, t.shadow, t.colour, counts, lanePasses);
     accumulate(nl);
+  };
+  const auto traceSample = [&](const int* xs, const int* ys, int nl, int s, bool firstHits, auto&& position,
+                               auto&& accumulate) __attribute__((always_inline)) {
+    for (int k = 0; k < nl; ++k) {
+      const PixelSample at = position(k);
+      if (firstHits) t.ps[k] = at;
+      t.px[k] = float(xs[k]) + at.dx;
+      t.py[k] = float(ys[k]) + at.dy;
+    }
+    camera.generatePrimed(t.px, t.py, nl, p.rays);
+    traceCamera(xs, ys, nl, s, firstHits, accumulate);
   };
   // Adds lane k's sample to pixel px: colour, coverage, AOVs, passes, Cryptomatte.
   const auto addToPixel = [&](PixelState & px, int k) __attribute__((always_inline)) {
@@ -804,6 +809,13 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     }
     if (blockStrata) {  // square strata: the lanes' generators step together
       BlockSampler block(xs, ys, n, spp, scene.render.sampleSeed, integrator.avx2(), integrator.avx512());
+      if (integrator.avx512() && !firstHits) {  // no sample positions kept: the rays in one kernel
+        for (int s = 0; s < spp; ++s) {
+          camera.generateBlockSample(block, s, xs, ys, n, p.rays);
+          traceCamera(xs, ys, n, s, false, accumulate);
+        }
+        return;
+      }
       alignas(32) float dx[kLanes], dy[kLanes];
       for (int s = 0; s < spp; ++s) {
         block.sample(s, dx, dy);

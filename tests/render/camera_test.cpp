@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "util/cpu.h"
@@ -62,6 +63,53 @@ TEST(Camera, SixteenLanesGiveTheScalarRaysBitForBit) {
 TEST(Camera, AndSoDoTheAvx2Lanes) {
   if (!cpuHasAvx2()) GTEST_SKIP() << "no AVX2 on this CPU";
   expectPacketsGiveTheScalarRays(true);
+}
+
+// The AVX-512 block sample (generateBlockSample): BlockSampler::sample's jitter, the
+// pixel positions and the directions in one kernel, against the three apart, for every
+// sample of blocks across the frame, full and partial (lanes n..15 repeat the last), at
+// 4 and 9 spp (so the generators must also be left as sample() leaves them).
+TEST(Camera, Avx512BlockSamplesGiveTheSamplerAndCameraRaysBitForBit) {
+  if (!cpuHasAvx512f()) GTEST_SKIP() << "no AVX-512 on this CPU";
+  Camera c;
+  c.position = {0.3f, 1.7f, 5.6f};
+  c.lookAt = {0.f, 0.75f, 0.f};
+  c.fovDegrees = 38.f;
+  c.width = 1021;
+  c.height = 767;
+  const PinholeCamera camera(c, true);
+  long differ = 0, lanes = 0;
+  RayPacket fused, apart;
+  camera.prime(fused);
+  camera.prime(apart);
+  for (int spp : {4, 9})
+    for (int n : {16, 7, 1})
+      for (int by = 0; by < c.height; by += 52)
+        for (int bx = 0; bx < c.width; bx += 36) {
+          int xs[16], ys[16];
+          for (int k = 0; k < n; ++k) {
+            xs[k] = std::min(bx + k % 4, c.width - 1);
+            ys[k] = std::min(by + k / 4, c.height - 1);
+          }
+          BlockSampler one(xs, ys, n, spp, 7u, false, false), other(xs, ys, n, spp, 7u, false, true);
+          for (int s = 0; s < spp; ++s) {
+            float dx[16], dy[16], px[16], py[16];
+            one.sample(s, dx, dy);
+            for (int k = 0; k < n; ++k) {
+              px[k] = float(xs[k]) + dx[k];
+              py[k] = float(ys[k]) + dy[k];
+            }
+            camera.generatePrimed(px, py, n, apart);
+            camera.generateBlockSample(other, s, xs, ys, n, fused);
+            for (int k = 0; k < kPacketLanes; ++k, ++lanes) {
+              const Ray a = apart.ray(k), b = fused.ray(k);
+              differ += std::memcmp(&a.org, &b.org, sizeof a.org) != 0 ||
+                        std::memcmp(&a.dir, &b.dir, sizeof a.dir) != 0 || a.tnear != b.tnear || a.tfar != b.tfar;
+            }
+          }
+        }
+  EXPECT_EQ(differ, 0) << "of " << lanes;
+  EXPECT_GT(lanes, 10000);
 }
 
 }  // namespace
