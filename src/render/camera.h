@@ -2,6 +2,7 @@
 // Pinhole camera: pixel coordinates (x right, y down from the top row) to world rays.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "accel/ray_packet.h"
 #include "math/ray.h"
@@ -27,13 +28,19 @@ struct PixelSteps {
 void cameraDirections8(const Vec3f& forward, const Vec3f& right, const Vec3f& up, float width, float height,
                        const float* px, const float* py, float* dx, float* dy, float* dz);
 
-// Sample i of a BlockSampler's 16 lanes (its generators `rng`, the cell (column, row) of
-// size `cell`) as the directions through the pixels (xs[k], ys[k]), and tfar, in AVX-512
-// (camera_avx512.cpp; only where cpuHasAvx512f()): BlockSampler::sample, then
-// generatePrimed through xs[k] + dx[k], ys[k] + dy[k], in one kernel, the same bits.
-void cameraSampleDirections16(PcgLanes& rng, float column, float row, float cell, const int* xs, const int* ys, int n,
-                              const Vec3f& forward, const Vec3f& right, const Vec3f& up, float width, float height,
-                              RayPacket& out);
+// Camera ray directions of 16 lanes, for one sample.
+struct alignas(64) CameraDirections16 {
+  float x[kPacketLanes], y[kPacketLanes], z[kPacketLanes];
+};
+
+// Samples first .. first + count - 1 of a BlockSampler's 16 lanes (its generators `rng`,
+// its strata `cells`) as the directions through the pixels (xs[k], ys[k]), into out[0 ..
+// count - 1], in AVX-512 (camera_avx512.cpp; only where cpuHasAvx512f()):
+// BlockSampler::sample, then generatePrimed through xs[k] + dx[k], ys[k] + dy[k], in
+// one kernel, the same bits. Lanes n..15 repeat the last.
+void cameraSampleDirections16(PcgLanes& rng, const BlockCells& cells, int first, int count, const int* xs,
+                              const int* ys, int n, const Vec3f& forward, const Vec3f& right, const Vec3f& up,
+                              float width, float height, CameraDirections16* out);
 
 class PinholeCamera {
  public:
@@ -113,12 +120,20 @@ class PinholeCamera {
     for (int i = 0; i < kPacketLanes; ++i) out.tfar[i] = INFINITY;
   }
 
-  // Sample i of `block` through its pixels (xs[k], ys[k]), into a packet prime() has
-  // written: BlockSampler::sample and generatePrimed in one AVX-512 kernel (only where
-  // cpuHasAvx512f()), the same bits. Lanes n..15 repeat the last.
-  void generateBlockSample(BlockSampler& block, int i, const int* xs, const int* ys, int n, RayPacket& out) const {
-    cameraSampleDirections16(block.generators(), block.column(i), block.row(i), block.cell(), xs, ys, n, forward_,
-                             right_, up_, float(width_), float(height_), out);
+  // Samples first .. first + count - 1 of `block` through its pixels (xs[k], ys[k]), in
+  // order (cameraSampleDirections16; only where cpuHasAvx512f()); a sample's
+  // directions go into a packet prime() has written by primeDirections.
+  void blockSampleDirections(BlockSampler& block, int first, int count, const int* xs, const int* ys, int n,
+                             CameraDirections16* out) const {
+    cameraSampleDirections16(block.generators(), block.cells(), first, count, xs, ys, n, forward_, right_, up_,
+                             float(width_), float(height_), out);
+  }
+  // What generatePrimed writes, from directions worked out ahead: the directions and tfar.
+  static void primeDirections(const CameraDirections16& d, RayPacket& out) {
+    std::memcpy(out.dirX, d.x, sizeof d.x);
+    std::memcpy(out.dirY, d.y, sizeof d.y);
+    std::memcpy(out.dirZ, d.z, sizeof d.z);
+    for (int i = 0; i < kPacketLanes; ++i) out.tfar[i] = INFINITY;
   }
 
   const Vec3f& forward() const { return forward_; }

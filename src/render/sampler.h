@@ -126,6 +126,12 @@ void pcgUniformPairs16(PcgLanes& lanes, float* u1, float* u2);
 // The same in AVX-512 Foundation (sampler_avx512.cpp); only where cpuHasAvx512f().
 void pcgUniformPairs16Avx512(PcgLanes& lanes, float* u1, float* u2);
 
+// A square grid of strata in a pixel: grid x grid cells of side `size` (1 / grid).
+struct BlockCells {
+  int grid;
+  float size;
+};
+
 // The samples of a block of pixels whose sample count is a perfect square above 1 (grid x
 // grid strata), all lanes at once: lane k's sample i is exactly
 // PixelSampler(xs[k], ys[k], spp, seed).sample(i). Samples must be taken in order, i = 0,
@@ -151,19 +157,18 @@ class BlockSampler {
       pcgUniformPairs16(rng_, u1, u2);
     else
       rng_.uniformPairs(u1, u2);
-    const float c = column(i), r = row(i);
+    const float column = float(i % grid_), row = float(i / grid_);
     for (int k = 0; k < PcgLanes::N; ++k) {
-      dx[k] = (c + u1[k]) * inv_;
-      dy[k] = (r + u2[k]) * inv_;
+      dx[k] = (column + u1[k]) * inv_;
+      dy[k] = (row + u2[k]) * inv_;
     }
   }
-  // What sample i is made of, for a kernel that draws it itself (PinholeCamera::
-  // generateBlockSample): the lanes' generators, stepped once per sample as sample()
-  // steps them, and the stratum's cell: offsets (column + u1) cell, (row + u2) cell.
+  // What the samples are made of, for a kernel that draws them itself
+  // (PinholeCamera::blockSampleDirections): the lanes' generators, stepped twice per
+  // sample as sample() steps them, and the strata: sample i's offsets are (i % grid +
+  // u1) size, (i / grid + u2) size.
   PcgLanes& generators() { return rng_; }
-  float column(int i) const { return float(i % grid_); }
-  float row(int i) const { return float(i / grid_); }
-  float cell() const { return inv_; }
+  BlockCells cells() const { return {grid_, inv_}; }
 
  private:
   PcgLanes rng_;

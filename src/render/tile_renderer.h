@@ -642,6 +642,9 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // 4x4 blocks, coherent packets that Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
   constexpr int kBlock = 4;
+  // Camera samples worked out at once on AVX-512 (see cameraSampleDirections16): a 4-spp
+  // block's all.
+  constexpr int kSamplesAhead = 4;
   static_assert(kBlock * kBlock == kLanes);
   const int spp = sppOverride > 0 ? sppOverride : scene.render.spp;
   // Everything a sample needs, made once per tile (see Packet).
@@ -651,6 +654,7 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     SecondaryWave waves[2];
     PixelSample ps[kLanes];
     float px[kLanes], py[kLanes];
+    CameraDirections16 ahead[kSamplesAhead];  // a block's next samples' camera rays (AVX-512)
     ColorLanes colour;  // this sample's colour per lane
     FirstHit first[kLanes];
     LanePasses passes[kLanes];  // this sample's light passes (light passes only)
@@ -810,9 +814,13 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
     if (blockStrata) {  // square strata: the lanes' generators step together
       BlockSampler block(xs, ys, n, spp, scene.render.sampleSeed, integrator.avx2(), integrator.avx512());
       if (integrator.avx512() && !firstHits) {  // no sample positions kept: the rays in one kernel
-        for (int s = 0; s < spp; ++s) {
-          camera.generateBlockSample(block, s, xs, ys, n, p.rays);
-          traceCamera(xs, ys, n, s, false, accumulate);
+        for (int first = 0; first < spp; first += kSamplesAhead) {
+          const int count = std::min(kSamplesAhead, spp - first);
+          camera.blockSampleDirections(block, first, count, xs, ys, n, t.ahead);
+          for (int s = first; s < first + count; ++s) {
+            PinholeCamera::primeDirections(t.ahead[s - first], p.rays);
+            traceCamera(xs, ys, n, s, false, accumulate);
+          }
         }
         return;
       }

@@ -65,10 +65,11 @@ TEST(Camera, AndSoDoTheAvx2Lanes) {
   expectPacketsGiveTheScalarRays(true);
 }
 
-// The AVX-512 block sample (generateBlockSample): BlockSampler::sample's jitter, the
-// pixel positions and the directions in one kernel, against the three apart, for every
-// sample of blocks across the frame, full and partial (lanes n..15 repeat the last), at
-// 4 and 9 spp (so the generators must also be left as sample() leaves them).
+// The AVX-512 block samples (blockSampleDirections): BlockSampler::sample's jitter, the
+// pixel positions and the directions in one kernel, several samples at once, against
+// the three apart, for every sample of blocks across the frame, full and partial (lanes
+// n..15 repeat the last), at 4 and 9 spp (runs of 4 and one of 1, so the generators must
+// also be left as sample() leaves them).
 TEST(Camera, Avx512BlockSamplesGiveTheSamplerAndCameraRaysBitForBit) {
   if (!cpuHasAvx512f()) GTEST_SKIP() << "no AVX-512 on this CPU";
   Camera c;
@@ -92,6 +93,8 @@ TEST(Camera, Avx512BlockSamplesGiveTheSamplerAndCameraRaysBitForBit) {
             ys[k] = std::min(by + k / 4, c.height - 1);
           }
           BlockSampler one(xs, ys, n, spp, 7u, false, false), other(xs, ys, n, spp, 7u, false, true);
+          // Ahead in runs of 4, then the rest (5 of 9 spp: 4 and 1), as the tile loop does.
+          CameraDirections16 ahead[4];
           for (int s = 0; s < spp; ++s) {
             float dx[16], dy[16], px[16], py[16];
             one.sample(s, dx, dy);
@@ -100,7 +103,9 @@ TEST(Camera, Avx512BlockSamplesGiveTheSamplerAndCameraRaysBitForBit) {
               py[k] = float(ys[k]) + dy[k];
             }
             camera.generatePrimed(px, py, n, apart);
-            camera.generateBlockSample(other, s, xs, ys, n, fused);
+            if (s % 4 == 0) camera.blockSampleDirections(other, s, std::min(4, spp - s), xs, ys, n, ahead);
+            for (int k = 0; k < kPacketLanes; ++k) fused.tfar[k] = 0.5f;  // as a hit leaves it
+            PinholeCamera::primeDirections(ahead[s % 4], fused);
             for (int k = 0; k < kPacketLanes; ++k, ++lanes) {
               const Ray a = apart.ray(k), b = fused.ray(k);
               differ += std::memcmp(&a.org, &b.org, sizeof a.org) != 0 ||
