@@ -57,9 +57,7 @@ using M = __mmask16;
       base[1] = _mm512_mul_pd(base[1], base[1]);
     }
     const __m256 lo = _mm512_cvtpd_ps(result[0]), hi = _mm512_cvtpd_ps(result[1]);
-    const V p =
-        _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
-    out = _mm512_mask_mov_ps(out, M(same & ~cut), p);
+    out = _mm512_mask_mov_ps(out, M(same & ~cut), joinHalves(lo, hi));
   }
   _mm512_storeu_ps(power, out);
   for (M m = slow; m; m &= M(m - 1)) {

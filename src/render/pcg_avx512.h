@@ -44,10 +44,4 @@ struct PcgConstants {
   return _mm256_mul_ps(_mm512_cvtpd_ps(wide), _mm256_set1_ps(1.f / 16777216.f));
 }
 
-// Two halves of 8 floats as one register of 16, `lo` in lanes 0-7.
-[[gnu::target("avx512f"), gnu::always_inline]] inline __m512 joinHalves(__m256 lo, __m256 hi) {
-  return _mm512_castpd_ps(
-      _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
-}
-
 }  // namespace lumina::avx512

@@ -87,6 +87,11 @@ LUMINA_AVX512 __mmask16 nonZero(const int32_t* p) {
 LUMINA_AVX512 void storeMask(int32_t* to, __mmask16 m) {
   _mm512_storeu_si512(to, _mm512_maskz_mov_epi32(m, _mm512_set1_epi32(-1)));
 }
+// Two halves of 8 floats as one register of 16, `lo` in lanes 0-7 (AVX-512F has no
+// 256-bit float insert of its own).
+LUMINA_AVX512 __m512 joinHalves(__m256 lo, __m256 hi) {
+  return _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
+}
 #undef LUMINA_AVX512
 
 }  // namespace lumina::avx512

@@ -41,9 +41,11 @@ using ShadowKernel = int (*)(const FrameLanes&, const Light&, RayPacket&, ColorL
 void expectScalarDecisions(ShadowKernel kernel) {
   Scene s = emptyScene();
   addSphere(s, {0, 0, 0}, 1.f);
-  // Whole, large, fractional and no specular exponents; no specular at all; unlit.
+  // Whole exponents of several bit patterns (1, 10, 300 and the largest wholePower
+  // takes), one past that bound, fractional and no specular exponents; no specular at
+  // all; unlit.
   std::vector<uint32_t> materials;
-  for (float shininess : {10.f, 300.f, 7.5f, 0.f}) {
+  for (float shininess : {10.f, 300.f, 7.5f, 0.f, 1.f, 65536.f, 65537.f}) {
     Material m;
     m.diffuse = {0.3f, 0.55f, 0.7f};
     m.specular = {0.4f, 0.2f, 0.1f};
