@@ -120,6 +120,13 @@ void branchDirections(const FrameLanes& f, const float* ior, BranchLanes& out, b
 bool resolveLanes16(const Scene& scene, const FaceNormals* faces, const RayPacket& rays, int n, FrameLanes& out,
                     ResolvedLanes& lanes);
 void branchDirections16(const FrameLanes& f, const float* ior, BranchLanes& out);
+// prepareBranches (render/tile_renderer.h) in AVX-512: of the hits among the first n
+// lanes of `rays` (resolved into `f`), those whose material may branch (`materials`: by
+// scene index), bit k for lane k, and, if any, their directions (branchDirections16 with
+// each such lane's index of refraction, 1 elsewhere), a material at a time instead of a
+// lookup per lane.
+uint32_t branchLanes16(const BranchMaterial* materials, const RayPacket& rays, int n, const FrameLanes& f,
+                       BranchLanes& out);
 
 // Lane k of a packet resolved in lanes, as WhittedIntegrator::branches reads a frame
 // (integrator.h's shadingOf and the rest): the values set() took from the frame, read

@@ -254,6 +254,29 @@ struct Gathered16 {
   spawnOrigins16(f, tx, ty, tz, out.tox, out.toy, out.toz);
 }
 
+[[gnu::target("avx512f")]] uint32_t branchLanes16(const BranchMaterial* materials, const RayPacket& rays, int n,
+                                                  const FrameLanes& f, BranchLanes& out) {
+  const M first = M(_mm512_cmplt_epi32_mask(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                            _mm512_set1_epi32(n)));
+  const M hits = M(first & _mm512_cmpneq_epu32_mask(_mm512_load_si512(rays.geomId), _mm512_set1_epi32(-1)));
+  const __m512i material = _mm512_load_si512(f.material);
+  V ior = splat(1.f);
+  M branching = 0;
+  for (M left = hits; left;) {
+    M same;
+    const BranchMaterial& m = materials[takeDistinct(left, material, same)];
+    if (!m.mayBranch) continue;
+    branching = M(branching | same);
+    ior = _mm512_mask_mov_ps(ior, same, splat(m.ior));
+  }
+  if (branching) {
+    alignas(64) float iors[kPacketLanes];
+    _mm512_store_ps(iors, ior);
+    branchDirections16(f, iors, out);
+  }
+  return branching;
+}
+
 [[gnu::target("avx512f")]] void surfaceLightLanes16(const Scene& scene, const FrameLanes& f, uint32_t hits,
                                                     const ColorLanes& direct, ColorLanes& out, const float* scaleR,
                                                     const float* scaleG, const float* scaleB) {

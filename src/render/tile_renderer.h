@@ -442,6 +442,10 @@ void prepareBranches(const WhittedIntegrator<Accel>& integrator, Packet& p, int 
   p.branching = 0;
   if (!p.inLanes || depth >= integrator.scene().render.maxDepth) return;
   const BranchMaterial* materials = integrator.branchMaterials();
+  if (integrator.avx512()) {
+    p.branching = branchLanes16(materials, p.rays, n, p.lanes, p.dirs);
+    return;
+  }
   float ior[kLanes];
   for (int k = 0; k < kLanes; ++k) {
     ior[k] = 1.f;

@@ -4,7 +4,8 @@
 // clear every other lane, and its lanes (LaneHit) must branch as the scalar frames do,
 // with the directions branchDirections works out ahead as well as without; and the local
 // terms worked out in lanes (surfaceLightLanes16) must be localOf's, and the children
-// worked out and appended in lanes (branchChildren16, appendChildren16) branches()'.
+// worked out and appended in lanes (branchChildren16, appendChildren16) branches()', and
+// the lanes chosen to branch in lanes (branchLanes16) prepareBranches' lane-by-lane ones.
 #include "render/frame_lanes.h"
 
 #include <gtest/gtest.h>
@@ -91,6 +92,7 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
   long hits = 0, spheres = 0, smooth = 0, instances = 0, unlit = 0, branching = 0, totals = 0, differ = 0;
   long emitting = 0;  // AVX-512 only: front-side hits on emitters among the local terms compared
   long children = 0, cut = 0;  // AVX-512 only: the children compared, and those of them near the cutoff
+  long chosenLanes = 0, notChosen = 0;  // AVX-512 only: hits branchLanes16 must and must not pick
   RayPacket rays;     // one for all packets: lanes past n keep the last packet's hits
   LaneGather gather;  // one for all packets too, as a tile's: its lanes keep earlier packets' values
   for (int packet = 0; packet < 4000; ++packet) {
@@ -162,6 +164,24 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
         }
       }
       differ += at[0] != ends[0] || at[1] != ends[1];
+      // prepareBranches' choice in lanes (branchLanes16): the first n lanes' hits whose
+      // material may branch, as the lane-by-lane loop picks them, and their directions
+      // with their own index of refraction (1 elsewhere).
+      const BranchMaterial* materials = integrator.branchMaterials();
+      uint32_t mayBranch = 0;
+      alignas(64) float branchIor[16];
+      for (int k = 0; k < 16; ++k) {
+        branchIor[k] = 1.f;
+        if (k >= n || !rays.hit(k) || !materials[lanes.material[k]].mayBranch) continue;
+        mayBranch |= 1u << k;
+        branchIor[k] = materials[lanes.material[k]].ior;
+      }
+      BranchLanes wantDirs, gotDirs;
+      branchDirections16(lanes, branchIor, wantDirs);
+      const uint32_t chosen = branchLanes16(materials, rays, n, lanes, gotDirs);
+      differ += chosen != mayBranch || (mayBranch && std::memcmp(&wantDirs, &gotDirs, sizeof wantDirs) != 0);
+      chosenLanes += __builtin_popcount(mayBranch);
+      notChosen += __builtin_popcount(r.hit & ~mayBranch);
     }
     for (int k = 0; k < 16; ++k) {
       const bool hit = k < n && rays.hit(k);
@@ -222,6 +242,8 @@ void expectScalarFrames(bool avx2, bool avx512, bool cachedNormals) {
     EXPECT_GT(emitting, 1000);
     EXPECT_GT(children, 5000);
     EXPECT_GT(cut, 100);
+    EXPECT_GT(chosenLanes, 5000);
+    EXPECT_GT(notChosen, 5000);
   }
 }
 
