@@ -13,14 +13,20 @@
 namespace lumina {
 namespace {
 
-// Both packet forms: the SSE2 loop, and cameraDirections8 where the CPU has AVX2.
-void expectPacketsGiveTheScalarRays(bool avx2) {
+// The showcase's view, off centre, at width x height.
+Camera testCamera(int width, int height) {
   Camera c;
   c.position = {0.3f, 1.7f, 5.6f};
   c.lookAt = {0.f, 0.75f, 0.f};
   c.fovDegrees = 38.f;
-  c.width = 1024;
-  c.height = 768;
+  c.width = width;
+  c.height = height;
+  return c;
+}
+
+// Both packet forms: the SSE2 loop, and cameraDirections8 where the CPU has AVX2.
+void expectPacketsGiveTheScalarRays(bool avx2) {
+  const Camera c = testCamera(1024, 768);
   const PinholeCamera camera(c, avx2);
   long differ = 0, lanes = 0;
   // The tile loop's packet: primed once, then given directions packet after packet.
@@ -72,12 +78,7 @@ TEST(Camera, AndSoDoTheAvx2Lanes) {
 // also be left as sample() leaves them).
 TEST(Camera, Avx512BlockSamplesGiveTheSamplerAndCameraRaysBitForBit) {
   if (!cpuHasAvx512f()) GTEST_SKIP() << "no AVX-512 on this CPU";
-  Camera c;
-  c.position = {0.3f, 1.7f, 5.6f};
-  c.lookAt = {0.f, 0.75f, 0.f};
-  c.fovDegrees = 38.f;
-  c.width = 1021;
-  c.height = 767;
+  const Camera c = testCamera(1021, 767);
   const PinholeCamera camera(c, true);
   long differ = 0, lanes = 0;
   RayPacket fused, apart;
