@@ -2,14 +2,15 @@
 // Pcg32's step and float over 8 lanes of 64-bit state, in AVX-512 Foundation, for the
 // AVX-512 kernel files that run PcgLanes (sampler_avx512.cpp, camera_avx512.cpp):
 // sampler_avx2.cpp's arithmetic (the 64-bit product from 32-bit halves, the 24-bit
-// outputs through a double), twice as wide, so the same bits as Pcg32. Include it after
-// util/avx512.h, in files built for the baseline whose functions are marked for AVX-512.
+// outputs through a double), twice as wide, so the same bits as Pcg32. For files built
+// for the baseline whose functions are marked for AVX-512 (it brings util/avx512.h first).
 #include "util/avx512.h"  // first of the intrinsics: GCC 12's false warnings off
 #include "render/sampler.h"
 
 namespace lumina::avx512 {
 
-// The multiplier's 32-bit halves, each in every 64-bit lane, as times() takes them.
+// The multiplier's 32-bit halves, each in every 64-bit lane, as pcgTimes takes them, and
+// the generators' increment.
 struct PcgConstants {
   __m512i low, high, inc;
 };

@@ -646,8 +646,8 @@ bool renderTile(const PixelBounds& tile, const Scene& scene, const PinholeCamera
   // 4x4 blocks, coherent packets that Embree traverses together. Each pixel still sees
   // only its own samples, so the image does not depend on how pixels are grouped.
   constexpr int kBlock = 4;
-  // Camera samples worked out at once on AVX-512 (see cameraSampleDirections16): a 4-spp
-  // block's all.
+  // Camera samples worked out together on AVX-512 (cameraSampleDirections16): all four of
+  // a 4-spp block.
   constexpr int kSamplesAhead = 4;
   static_assert(kBlock * kBlock == kLanes);
   const int spp = sppOverride > 0 ? sppOverride : scene.render.spp;
