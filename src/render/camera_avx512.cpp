@@ -18,8 +18,7 @@ namespace lumina {
   __m512i low = _mm512_load_si512(rng.state), high = _mm512_load_si512(rng.state + 8);
   // Lanes n..15 take lane n - 1's pixel, as generatePrimed's clamp (their generators
   // are lane n - 1's, so their jitter is too).
-  const __m512i lane = _mm512_min_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                                        _mm512_set1_epi32(n - 1));
+  const __m512i lane = _mm512_min_epi32(laneIndices(), _mm512_set1_epi32(n - 1));
   const __mmask16 filled = __mmask16(n >= 16 ? 0xffffu : (1u << n) - 1u);
   const V x0 = _mm512_cvtepi32_ps(_mm512_permutexvar_epi32(lane, _mm512_maskz_loadu_epi32(filled, xs)));
   const V y0 = _mm512_cvtepi32_ps(_mm512_permutexvar_epi32(lane, _mm512_maskz_loadu_epi32(filled, ys)));

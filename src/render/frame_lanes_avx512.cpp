@@ -108,6 +108,11 @@ struct Gathered16 {
   return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, _mm512_add_epi32(scaled, _mm512_set1_epi32(field)),
                                      base, 4);
 }
+// The lanes among the first n whose ray hit something (`geom`: the packet's geometry ids).
+[[gnu::target("avx512f"), gnu::always_inline]] inline M hitLanes16(__m512i geom, int n) {
+  return M(_mm512_cmplt_epi32_mask(laneIndices(), _mm512_set1_epi32(n)) &
+           _mm512_cmpneq_epu32_mask(geom, _mm512_set1_epi32(-1)));
+}
 // The next of the distinct values `v` holds in lanes `left` (a packet's lanes hit one to
 // three meshes or materials, so the kernels loop over those instead of over lanes): the
 // value of left's first lane, with `same` the lanes of `left` that hold it, taken out of
@@ -129,9 +134,7 @@ struct Gathered16 {
 [[gnu::target("avx512f")]] bool resolveLanes16(const Scene& scene, const FaceNormals* faces, const RayPacket& rays,
                                                int n, FrameLanes& out, ResolvedLanes& lanes) {
   const __m512i geom = _mm512_load_si512(rays.geomId), prim = _mm512_load_si512(rays.primId);
-  const M first = M(_mm512_cmplt_epi32_mask(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                                            _mm512_set1_epi32(n)));
-  const M hit = M(first & _mm512_cmpneq_epu32_mask(geom, _mm512_set1_epi32(-1)));
+  const M hit = hitLanes16(geom, n);
   lanes.hit = hit;
   lanes.left = 0;
   if (!hit) {  // a packet of misses (most of a bare OBJ's sky): nothing to gather or work out
@@ -256,9 +259,7 @@ struct Gathered16 {
 
 [[gnu::target("avx512f")]] uint32_t branchLanes16(const BranchMaterial* materials, const RayPacket& rays, int n,
                                                   const FrameLanes& f, BranchLanes& out) {
-  const M first = M(_mm512_cmplt_epi32_mask(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-                                            _mm512_set1_epi32(n)));
-  const M hits = M(first & _mm512_cmpneq_epu32_mask(_mm512_load_si512(rays.geomId), _mm512_set1_epi32(-1)));
+  const M hits = hitLanes16(_mm512_load_si512(rays.geomId), n);
   const __m512i material = _mm512_load_si512(f.material);
   V ior = splat(1.f);
   M branching = 0;

@@ -87,6 +87,10 @@ LUMINA_AVX512 __mmask16 nonZero(const int32_t* p) {
 LUMINA_AVX512 void storeMask(int32_t* to, __mmask16 m) {
   _mm512_storeu_si512(to, _mm512_maskz_mov_epi32(m, _mm512_set1_epi32(-1)));
 }
+// Each lane's index, 0 to 15.
+LUMINA_AVX512 __m512i laneIndices() {
+  return _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+}
 // Two halves of 8 floats as one register of 16, `lo` in lanes 0-7 (AVX-512F has no
 // 256-bit float insert of its own).
 LUMINA_AVX512 __m512 joinHalves(__m256 lo, __m256 hi) {
